@@ -1,0 +1,1 @@
+"""The thin, generic FMI layer: any registered model becomes a pythonfmu co-simulation slave."""

@@ -1,0 +1,261 @@
+"""One generic pythonfmu slave for every registered model.
+
+A generated script (see :mod:`hydrofmu.fmi.build`) subclasses :class:`ModelSlave` and sets
+``model_class`` (and the parameter values baked in at build time). Everything else is here:
+
+* variables come from :func:`~hydrofmu.fmi.variables.variable_table`, values live in one list
+  indexed by value reference;
+* during initialisation mode the outputs follow the inputs through the model's steady state, so
+  a master can propagate values before ``fmi2ExitInitializationMode``;
+* ``do_step`` advances the model over the communication step with the inputs held;
+* nothing raises into pythonfmu (which would turn any exception into fmi2Fatal and free the
+  instance). Problems are logged and recorded in ``fmu_status``; the FMU's binary
+  (``shim.c``) reads it and returns fmi2Error. After an error the instance stays failed until
+  ``fmi2Reset``;
+* the FMU state is everything that shapes the future: variable values, model state, setpoints,
+  time and mode; it serialises to JSON (exact float round trip).
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+from pythonfmu import Fmi2Slave
+from pythonfmu.enums import Fmi2Status
+
+from ..models.base import Model
+from ..params import ParameterError
+from .variables import STATUS_VR, variable_table
+
+OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
+
+_TIME_TOLERANCE = 1e-9
+"""Relative tolerance on the current communication point (rounding of t0 + n h)."""
+
+
+class ModelSlave(Fmi2Slave):
+    """pythonfmu slave running any :class:`~hydrofmu.models.base.Model`."""
+
+    model_class: ClassVar[type[Model]]
+    parameter_values: ClassVar[dict[str, float]] = {}
+    """Parameter values baked in at build time (start values of the parameters)."""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(**kwargs)
+        params = self.model_class.Parameters(**self.parameter_values)
+        self._table = variable_table(self.model_class, params)
+        self._kind = [v.kind for v in self._table]
+        self._name = [v.name for v in self._table]
+        self._start = [None if v.kind == "status" else v.start for v in self._table]
+        self._real_vrs = frozenset(v.vr for v in self._table if v.kind != "status")
+        self._vr = {kind: [v.vr for v in self._table if v.kind == kind]
+                    for kind in ("parameter", "input", "output", "state", "setpoint")}
+        self._reset_instance()
+
+    # ---------------------------------------------------------------- bookkeeping
+    def _reset_instance(self) -> None:
+        self._values = list(self._start)
+        self._model: Model | None = None
+        self._x: tuple[float, ...] = ()
+        self._mode = "instantiated"
+        self._time = 0.0
+        self._status = OK
+        self._failed = False
+
+    def _begin(self) -> bool:
+        """Start an FMI call: clear the status unless the instance has failed."""
+        if self._failed:
+            self._status = ERROR
+            self.log("the instance is in error state after an earlier error; "
+                     "call fmi2Reset or fmi2FreeInstance", Fmi2Status.error)
+            return False
+        self._status = OK
+        return True
+
+    def _error(self, message: str) -> None:
+        self.log(message, Fmi2Status.error)
+        self._status = ERROR
+        self._failed = True
+
+    def _internal_error(self, where: str, exc: Exception) -> None:
+        self._error(f"{where}: {type(exc).__name__}: {exc}")
+
+    def _inputs(self) -> tuple[float, ...]:
+        values = self._values
+        return tuple(values[vr] for vr in self._vr["input"])
+
+    def _build_model(self) -> Model:
+        values = {self._name[vr]: self._values[vr] for vr in self._vr["parameter"]}
+        return self.model_class(self.model_class.Parameters(**values))
+
+    def _publish(self, x: tuple[float, ...], u: tuple[float, ...]) -> bool:
+        """Write outputs, states and setpoints; refuse (error) if any is not finite."""
+        y = self._model.output(x, u)
+        s = self._model.setpoint_values()
+        for kind, numbers in (("output", y), ("state", x), ("setpoint", s)):
+            for vr, value in zip(self._vr[kind], numbers):
+                if not math.isfinite(value):
+                    self._error(f"{kind} {self._name[vr]} became {value!r} at t = "
+                                f"{self._time:.9g} s; the inputs were "
+                                + ", ".join(f"{self._name[i]} = {self._values[i]!r}"
+                                            for i in self._vr["input"]))
+                    return False
+        values = self._values
+        for vr, value in zip(self._vr["output"], y):
+            values[vr] = value
+        for vr, value in zip(self._vr["state"], x):
+            values[vr] = value
+        for vr, value in zip(self._vr["setpoint"], s):
+            values[vr] = value
+        self._x = x
+        return True
+
+    def _steady_state(self) -> bool:
+        """Initialise the model from the current parameters and inputs (init mode)."""
+        try:
+            self._model = self._build_model()
+        except ParameterError as error:
+            self._error(str(error))
+            return False
+        u = self._inputs()
+        return self._publish(self._model.initialize(u), u)
+
+    # ---------------------------------------------------------------- FMI calls
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        if self._begin():
+            self._time = float(start_time)
+
+    def enter_initialization_mode(self):
+        if not self._begin():
+            return
+        if self._mode != "instantiated":
+            self._error(f"fmi2EnterInitializationMode called in mode {self._mode!r}")
+            return
+        self._mode = "initialization"
+
+    def exit_initialization_mode(self):
+        if not self._begin():
+            return
+        if self._mode != "initialization":
+            self._error(f"fmi2ExitInitializationMode called in mode {self._mode!r}")
+            return
+        try:
+            if self._steady_state():
+                self._mode = "step"
+        except Exception as exc:  # never let an exception reach pythonfmu (fmi2Fatal)
+            self._internal_error("initialisation", exc)
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if not self._begin():
+            return False
+        try:
+            if self._mode != "step":
+                self._error(f"fmi2DoStep called in mode {self._mode!r}; "
+                            "call fmi2ExitInitializationMode first")
+                return False
+            if not step_size > 0.0:
+                self._error(f"fmi2DoStep: communication step size {step_size!r} s must be > 0")
+                return False
+            expected = self._time
+            if abs(current_time - expected) > _TIME_TOLERANCE * max(1.0, abs(expected)):
+                self._error(f"fmi2DoStep: current time {current_time!r} s does not match the "
+                            f"end of the previous step, {expected!r} s")
+                return False
+            u = self._inputs()
+            x = self._model.advance(self._x, u, step_size)
+            self._time = current_time + step_size
+            return self._publish(x, u)
+        except Exception as exc:
+            self._internal_error("fmi2DoStep", exc)
+            return False
+
+    def terminate(self):
+        if self._begin():
+            self._mode = "terminated"
+
+    def get_real(self, vrs):
+        try:
+            if not self._real_vrs.issuperset(vrs):
+                bad = [vr for vr in vrs if vr not in self._real_vrs]
+                self._begin()
+                self._error(f"fmi2GetReal: value reference(s) {bad} are not Real variables")
+                return [0.0] * len(vrs)
+            if self._mode == "initialization" and not self._failed:
+                self._steady_state()
+            values = self._values
+            return [values[vr] for vr in vrs]
+        except Exception as exc:
+            self._internal_error("fmi2GetReal", exc)
+            return [0.0] * len(vrs)
+
+    def set_real(self, vrs, values):
+        if not self._begin():
+            return
+        try:
+            for vr, value in zip(vrs, values):
+                if vr not in self._real_vrs:
+                    self._error(f"fmi2SetReal: value reference {vr} is not a Real variable")
+                    return
+                kind, name = self._kind[vr], self._name[vr]
+                if not math.isfinite(value):
+                    self._error(f"fmi2SetReal: {kind} {name} = {value!r} is not finite")
+                    return
+                if kind == "parameter" and self._mode not in ("instantiated", "initialization"):
+                    self._error(f"fmi2SetReal: parameter {name} is fixed: it can be set only "
+                                f"before fmi2ExitInitializationMode (mode is {self._mode!r})")
+                    return
+                if kind not in ("parameter", "input"):
+                    self._error(f"fmi2SetReal: {kind} {name} cannot be set")
+                    return
+                self._values[vr] = float(value)
+        except Exception as exc:
+            self._internal_error("fmi2SetReal", exc)
+
+    def get_integer(self, vrs):
+        if all(vr == STATUS_VR for vr in vrs):
+            return [self._status] * len(vrs)
+        self._begin()
+        self._error(f"fmi2GetInteger: value references {list(vrs)}: only {STATUS_VR} "
+                    "(fmu_status) is an Integer")
+        return [0] * len(vrs)
+
+    def _no_such(self, function: str, vrs) -> list:
+        self._begin()
+        if vrs:
+            self._error(f"{function}: this FMU has no variables of that type "
+                        f"(value references {list(vrs)})")
+        return []
+
+    def set_integer(self, vrs, values):
+        self._no_such("fmi2SetInteger", vrs)
+
+    def get_boolean(self, vrs):
+        return self._no_such("fmi2GetBoolean", vrs)
+
+    def set_boolean(self, vrs, values):
+        self._no_such("fmi2SetBoolean", vrs)
+
+    def get_string(self, vrs):
+        return self._no_such("fmi2GetString", vrs)
+
+    def set_string(self, vrs, values):
+        self._no_such("fmi2SetString", vrs)
+
+    # ---------------------------------------------------------------- FMU state
+    def _get_fmu_state(self) -> dict[str, Any]:
+        self._status = OK if not self._failed else ERROR
+        return {"values": [v for v in self._values], "x": list(self._x), "mode": self._mode,
+                "time": self._time, "failed": self._failed,
+                "setpoints": list(self._model.setpoint_values()) if self._model else []}
+
+    def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        try:
+            self._status = OK
+            self._values = list(state["values"])
+            self._x = tuple(state["x"])
+            self._mode, self._time, self._failed = state["mode"], state["time"], state["failed"]
+            self._model = self._build_model() if self._x else None
+            if self._model is not None:
+                self._model.restore_setpoints(state["setpoints"])
+        except Exception as exc:
+            self._internal_error("fmi2SetFMUstate", exc)

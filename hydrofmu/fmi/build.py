@@ -1,0 +1,177 @@
+"""Build FMUs from the registry: ``hydrofmu build [MODEL ...]``.
+
+Each FMU is a zip written here (not by pythonfmu's builder, which imports the script into the
+building process) with
+
+* ``modelDescription.xml`` from the model's variable table (units, ranges, initial, structure);
+* ``binaries/linux64/<identifier>.so``: the status shim (``shim.c``), compiled for this FMU's
+  variable layout, and ``pythonfmu-export.so``: pythonfmu's binary, which the shim loads;
+* ``resources/``: the generated slave script, pythonfmu's Python runtime, and a copy of the
+  hydrofmu package under a name unique to its content (``_hydrofmu_<hash>``), so FMUs from
+  different builds or versions never run each other's code in one process.
+
+A pythonfmu FMU runs Python code: the importing machine needs a Python with hydrofmu's
+requirements (numpy, scipy) installed, and a Linux x86-64 host (the shim is built for it).
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+from typing import Iterable, Mapping
+
+import pythonfmu
+
+from .. import __version__
+from ..registry import REGISTRY, entry
+from .model_description import model_description
+from .variables import STATUS_VR, variable_table
+
+PACKAGE_DIR = Path(__file__).resolve().parent.parent
+FMI_DIR = Path(__file__).resolve().parent
+PYTHONFMU_DIR = Path(pythonfmu.__file__).resolve().parent
+PYTHONFMU_BINARY = PYTHONFMU_DIR / "resources" / "binaries" / "linux64" / "libpythonfmu-export.so"
+DEFAULT_STEP = 0.01
+DEFAULT_STOP = 60.0
+
+
+class BuildError(RuntimeError):
+    """An FMU could not be built (the message says which and why)."""
+
+
+RUNTIME_FILES = ("__init__.py", "params.py", "units.py", "plant.py", "data/*.toml",
+                 "models/*.py", "fmi/__init__.py", "fmi/adapter.py", "fmi/variables.py")
+"""The part of the package an FMU runs: models and the adapter (no harness, no build code)."""
+
+
+def _package_files() -> list[Path]:
+    """The files of the hydrofmu package that every FMU carries."""
+    return sorted({p for pattern in RUNTIME_FILES for p in PACKAGE_DIR.glob(pattern)})
+
+
+def _runtime_modules() -> list[str]:
+    """Dotted names (relative to the package) of the Python modules an FMU carries."""
+    names = []
+    for path in _package_files():
+        if path.suffix == ".py":
+            parts = path.relative_to(PACKAGE_DIR).with_suffix("").parts
+            names.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return [n for n in names if n]
+
+
+def package_hash() -> str:
+    """A short hash of the package's content and version: the embedded package's name."""
+    digest = hashlib.sha256(__version__.encode())
+    for path in _package_files():
+        digest.update(str(path.relative_to(PACKAGE_DIR)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]
+
+
+def _fmi_headers() -> Path:
+    import fmpy  # the FMI 2.0 headers ship with fmpy, a hydrofmu requirement
+
+    return Path(fmpy.__file__).resolve().parent / "c-code"
+
+
+def compile_shim(output: Path, *, last_real_vr: int, input_vrs: list[int]) -> None:
+    """Compile the status shim for one FMU's variable layout."""
+    compiler = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+    if compiler is None:
+        raise BuildError("no C compiler found (set CC, or install gcc): the FMU binary is "
+                         "compiled at build time")
+    first, last = (min(input_vrs), max(input_vrs)) if input_vrs else (1, 0)
+    if input_vrs and input_vrs != list(range(first, last + 1)):
+        raise BuildError(f"input value references {input_vrs} are not contiguous")
+    command = [compiler, "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Werror",
+               f"-I{_fmi_headers()}", f"-I{FMI_DIR}", f"-DHYDROFMU_STATUS_VR={STATUS_VR}",
+               f"-DHYDROFMU_LAST_REAL_VR={last_real_vr}", f"-DHYDROFMU_FIRST_INPUT_VR={first}",
+               f"-DHYDROFMU_LAST_INPUT_VR={last}", str(FMI_DIR / "shim.c"), "-o", str(output),
+               "-ldl", "-lm"]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise BuildError(f"compiling the FMU binary failed:\n{' '.join(command)}\n"
+                         f"{result.stderr}")
+
+
+def slave_script(*, identifier: str, package: str, model_module: str, model_class: str,
+                 parameter_values: Mapping[str, float]) -> str:
+    """The generated pythonfmu script of one FMU.
+
+    It imports every module of the embedded package up front: FMUs of one build share the
+    package (same content, same name), and a host may delete the folder of the FMU that first
+    imported it (fmpy does, after a simulation), so nothing may be left to import lazily.
+    """
+    values = ",\n".join(f"        {name!r}: {value!r}" for name, value in parameter_values.items())
+    eager = "".join(f"import {package}.{name}  # noqa: F401\n" for name in _runtime_modules())
+    return (f'"""{identifier}: generated by hydrofmu {__version__}; do not edit."""\n'
+            "import ctypes\n\n"
+            "# pythonfmu's binary executes this file at every fmi2Instantiate and then releases a\n"
+            "# reference to this module's namespace that it never took (findClass in\n"
+            "# PySlaveInstance.cpp); without this compensating reference the namespace is freed\n"
+            "# and the next instantiation crashes the process.\n"
+            "ctypes.pythonapi.Py_IncRef(ctypes.py_object(globals()))\n"
+            f"{eager}"
+            f"from {package}.fmi.adapter import ModelSlave\n"
+            f"from {package}.{model_module} import {model_class}\n\n\n"
+            f"class {identifier}(ModelSlave):\n"
+            f"    model_class = {model_class}\n"
+            f"    parameter_values = {{\n{values},\n    }}\n")
+
+
+def build_fmu(key: str, dest: str | Path = "fmus",
+              parameter_values: Mapping[str, float] | None = None) -> Path:
+    """Build the FMU of registry model ``key`` into ``dest``; returns the FMU's path.
+
+    ``parameter_values`` override the defaults (the Appendix plant) as start values; they are
+    validated first, with the model's own errors.
+    """
+    spec = entry(key)
+    model = spec.model
+    params = model.Parameters(**dict(parameter_values or {}))
+    table = variable_table(model, params)
+    digest = package_hash()
+    package = f"_hydrofmu_{digest}"
+    script = slave_script(identifier=spec.identifier, package=package,
+                          model_module=model.__module__.split(".", 1)[1],
+                          model_class=model.__name__, parameter_values=params.as_dict())
+    script_hash = hashlib.sha256(script.encode()).hexdigest()[:8]
+    module = f"{spec.identifier}_{digest}_{script_hash}"
+    guid = uuid.uuid5(uuid.NAMESPACE_URL, f"hydrofmu:{module}")
+    xml = model_description(
+        identifier=spec.identifier, guid=guid, table=table, version=__version__,
+        description=f"{spec.summary}; paper: {model.figure}. Needs Python with numpy and "
+                    f"scipy on the importing machine (a pythonfmu FMU).",
+        generation_tool=f"hydrofmu {__version__} (pythonfmu {pythonfmu.__version__})",
+        step_size=DEFAULT_STEP, stop_time=DEFAULT_STOP)
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    target = dest / f"{spec.identifier}.fmu"
+    with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
+        shim = Path(temp) / f"{spec.identifier}.so"
+        reals = [v.vr for v in table if v.kind != "status"]
+        compile_shim(shim, last_real_vr=max(reals),
+                     input_vrs=[v.vr for v in table if v.kind == "input"])
+        partial = Path(temp) / target.name
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
+            fmu.writestr("modelDescription.xml", xml)
+            fmu.write(shim, f"binaries/linux64/{spec.identifier}.so")
+            fmu.write(PYTHONFMU_BINARY, "binaries/linux64/pythonfmu-export.so")
+            fmu.writestr("resources/slavemodule.txt", module)
+            fmu.writestr(f"resources/{module}.py", script)
+            for path in sorted(PYTHONFMU_DIR.glob("*.py")):
+                fmu.write(path, f"resources/pythonfmu/{path.name}")
+            for path in _package_files():
+                fmu.write(path, f"resources/{package}/{path.relative_to(PACKAGE_DIR)}")
+        os.replace(shutil.copy2(partial, dest / f".{target.name}.partial"), target)
+    return target
+
+
+def build(keys: Iterable[str] | None = None, dest: str | Path = "fmus") -> list[Path]:
+    """Build the named FMUs (all registered ones by default)."""
+    return [build_fmu(key, dest) for key in (list(keys) if keys else list(REGISTRY))]

@@ -1,0 +1,92 @@
+"""Write an FMI 2.0 co-simulation ``modelDescription.xml`` from a model's variable table.
+
+Written here rather than by pythonfmu, so that units (``UnitDefinitions``), ranges, ``initial``
+attributes, ``InitialUnknowns`` and the capability flags all come from the one variable table
+that the slave uses at run time.
+"""
+from __future__ import annotations
+
+import datetime
+import uuid
+from xml.etree.ElementTree import Element, SubElement, indent, tostring
+
+from ..units import UNITS
+from .variables import Variable
+
+LOG_CATEGORIES = {
+    "logStatusWarning": "Messages with fmi2Warning status (always logged).",
+    "logStatusError": "Messages with fmi2Error status (always logged).",
+    "logStatusFatal": "Messages with fmi2Fatal status (always logged).",
+    "logAll": "Every message, including informative ones (with debug logging on).",
+}
+
+
+def _number(value: float) -> str:
+    return repr(float(value))
+
+
+def model_description(*, identifier: str, description: str, version: str, generation_tool: str,
+                      guid: uuid.UUID, table: list[Variable], step_size: float,
+                      stop_time: float) -> bytes:
+    """The model description XML (UTF-8 bytes) of one FMU."""
+    now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    root = Element("fmiModelDescription", {
+        "fmiVersion": "2.0", "modelName": identifier, "guid": "{" + str(guid) + "}",
+        "description": description, "author": "hydrofmu", "version": version,
+        "generationTool": generation_tool, "generationDateAndTime": now,
+        "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
+    SubElement(root, "CoSimulation", {
+        "modelIdentifier": identifier,
+        "needsExecutionTool": "true",  # a Python with hydrofmu's requirements
+        "canHandleVariableCommunicationStepSize": "true",
+        "canInterpolateInputs": "false",
+        "maxOutputDerivativeOrder": "0",
+        "canRunAsynchronuously": "false",
+        "canBeInstantiatedOnlyOncePerProcess": "false",
+        "canNotUseMemoryManagementFunctions": "true",
+        "canGetAndSetFMUstate": "true",
+        "canSerializeFMUstate": "true",
+        "providesDirectionalDerivative": "false"})
+    units = SubElement(root, "UnitDefinitions")
+    for name in sorted({v.unit for v in table}):
+        unit = SubElement(units, "Unit", {"name": name})
+        base = UNITS[name]
+        if base:
+            SubElement(unit, "BaseUnit", {k: (_number(v) if k == "factor" else str(int(v)))
+                                          for k, v in base.items()})
+    categories = SubElement(root, "LogCategories")
+    for name, text in LOG_CATEGORIES.items():
+        SubElement(categories, "Category", {"name": name, "description": text})
+    SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": _number(stop_time),
+                                           "stepSize": _number(step_size)})
+    variables = SubElement(root, "ModelVariables")
+    for v in table:
+        attributes = {"name": v.name, "valueReference": str(v.vr),
+                      "description": v.description, "causality": v.causality,
+                      "variability": v.variability}
+        if v.initial is not None:
+            attributes["initial"] = v.initial
+        scalar = SubElement(variables, "ScalarVariable", attributes)
+        if v.kind == "status":
+            SubElement(scalar, "Integer", {"start": str(int(v.start))})
+            continue
+        typed = {"unit": v.unit}
+        if v.minimum is not None:
+            typed["min"] = _number(v.minimum)
+        if v.maximum is not None:
+            typed["max"] = _number(v.maximum)
+        if v.start is not None and v.initial != "calculated":
+            typed["start"] = _number(v.start)
+        SubElement(scalar, "Real", typed)
+    structure = SubElement(root, "ModelStructure")
+    index = {v.vr: i + 1 for i, v in enumerate(table)}  # 1-based ScalarVariable index
+    outputs = SubElement(structure, "Outputs")
+    for v in table:
+        if v.kind == "output":
+            SubElement(outputs, "Unknown", {"index": str(index[v.vr])})
+    initial = SubElement(structure, "InitialUnknowns")
+    for v in table:
+        if v.kind in ("output", "setpoint"):
+            SubElement(initial, "Unknown", {"index": str(index[v.vr])})
+    indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8") + b"\n"

@@ -1,0 +1,439 @@
+/*
+ * hydrofmu FMI status shim: the binary of every hydrofmu FMU.
+ *
+ * pythonfmu's binary reports any Python exception as fmi2Fatal (and frees the Python object),
+ * and has no way for Python code to return fmi2Error. This small library sits in front of it:
+ * it loads pythonfmu's binary from the same folder (RTLD_LOCAL, so two FMUs never share it),
+ * forwards every FMI 2.0 co-simulation call, and after the calls that can fail reads the
+ * Integer variable fmu_status (value reference HYDROFMU_STATUS_VR) that the Python slave sets
+ * (0 OK, 1 warning, 2 discard, 3 error). An error makes the call return fmi2Error, and the
+ * instance refuses further work until fmi2Reset, as the FMI standard asks.
+ *
+ * Logging: messages with status warning or worse always reach the host's logger; OK messages
+ * only while the host has debug logging on. Messages are passed as data ("%s"), never as a
+ * format string.
+ *
+ * The common path costs no extra call into Python: while stepping, getting Real variables and
+ * setting finite Real inputs cannot fail once the value references are checked here, and a
+ * successful fmi2DoStep needs no status. Anything else is settled by asking Python.
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+/* The variable layout of this FMU, given by the builder (hydrofmu/fmi/build.py). */
+#ifndef HYDROFMU_STATUS_VR
+#define HYDROFMU_STATUS_VR 0
+#endif
+#ifndef HYDROFMU_LAST_REAL_VR
+#error "HYDROFMU_LAST_REAL_VR (Real variables are 1..HYDROFMU_LAST_REAL_VR) must be defined"
+#endif
+#ifndef HYDROFMU_FIRST_INPUT_VR
+#error "HYDROFMU_FIRST_INPUT_VR and HYDROFMU_LAST_INPUT_VR (inputs, inclusive) must be defined"
+#endif
+#define INNER_LIBRARY "pythonfmu-export.so"
+
+typedef struct {
+    void *handle;
+#define FMI_FUNCTION(name) name##TYPE *name;
+#include "shim_functions.h"
+#undef FMI_FUNCTION
+} Inner;
+
+typedef enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED } Mode;
+
+typedef struct {
+    fmi2Component inner;
+    fmi2CallbackFunctions host;    /* the host's callbacks */
+    fmi2CallbackFunctions wrapped; /* ours, given to pythonfmu */
+    char *name;
+    int logging_on;
+    int failed;
+    Mode mode;
+} Shim;
+
+static Inner inner;
+static int inner_loaded = 0;
+
+static void host_log(const fmi2CallbackFunctions *host, const char *name, fmi2Status status,
+                     const char *category, const char *message) {
+    if (host && host->logger)
+        host->logger(host->componentEnvironment, name, status, category, "%s", message);
+}
+
+static int load_inner(const fmi2CallbackFunctions *host, const char *name) {
+    Dl_info info;
+    char path[4096];
+    const char *slash;
+    size_t length;
+    if (inner_loaded) return 1;
+    if (!dladdr((void *)&load_inner, &info) || !info.dli_fname) {
+        host_log(host, name, fmi2Fatal, "logStatusFatal", "hydrofmu: cannot locate the FMU binary");
+        return 0;
+    }
+    slash = strrchr(info.dli_fname, '/');
+    length = slash ? (size_t)(slash - info.dli_fname + 1) : 0;
+    if (length + strlen(INNER_LIBRARY) + 1 > sizeof path) return 0;
+    memcpy(path, info.dli_fname, length);
+    strcpy(path + length, INNER_LIBRARY);
+    inner.handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!inner.handle) {
+        char message[4608];
+        snprintf(message, sizeof message, "hydrofmu: cannot load %s: %s", path, dlerror());
+        host_log(host, name, fmi2Fatal, "logStatusFatal", message);
+        return 0;
+    }
+#define FMI_FUNCTION(fn)                                                                   \
+    inner.fn = (fn##TYPE *)dlsym(inner.handle, #fn);                                       \
+    if (!inner.fn) {                                                                       \
+        host_log(host, name, fmi2Fatal, "logStatusFatal", "hydrofmu: missing " #fn);       \
+        return 0;                                                                          \
+    }
+#include "shim_functions.h"
+#undef FMI_FUNCTION
+    inner_loaded = 1;
+    return 1;
+}
+
+/* Unload pythonfmu's binary with this one, so that both live exactly as long as the host
+ * keeps the FMU loaded (pythonfmu shuts its Python state down when it is unloaded). */
+__attribute__((destructor)) static void unload_inner(void) {
+    if (inner_loaded) dlclose(inner.handle);
+    inner_loaded = 0;
+}
+
+/* The logger given to pythonfmu: filter, then pass the message on as data. */
+static void shim_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
+                        fmi2String category, fmi2String message, ...) {
+    Shim *s = (Shim *)env;
+    if (!s) return;
+    if (status == fmi2OK && !s->logging_on) return;
+    host_log(&s->host, name, status, category, message ? message : "");
+}
+
+/* The status the Python slave recorded for the call just made. */
+static fmi2Status python_status(Shim *s) {
+    const fmi2ValueReference vr = HYDROFMU_STATUS_VR;
+    fmi2Integer value = 0;
+    if (inner.fmi2GetInteger(s->inner, &vr, 1, &value) > fmi2Warning) return fmi2Error;
+    return value >= 3 ? fmi2Error : (fmi2Status)value;
+}
+
+/* Combine the inner call's status with the Python status; remember failures. */
+static fmi2Status settle(Shim *s, fmi2Status status) {
+    if (status <= fmi2Warning) {
+        fmi2Status py = python_status(s);
+        if (py > status) status = py;
+    }
+    if (status >= fmi2Error) s->failed = 1;
+    return status;
+}
+
+static int all_in(const fmi2ValueReference vr[], size_t n, long first, long last) {
+    size_t i;
+    for (i = 0; i < n; i++)
+        if ((long)vr[i] < first || (long)vr[i] > last) return 0;
+    return 1;
+}
+
+#define SHIM(c) Shim *s = (Shim *)(c); if (!s) return fmi2Error
+#define REFUSE_IF_FAILED(fn)                                                               \
+    if (s->failed) {                                                                       \
+        host_log(&s->host, s->name, fmi2Error, "logStatusError",                           \
+                 fn ": the instance is in error state after an earlier error; "            \
+                 "call fmi2Reset or fmi2FreeInstance");                                    \
+        return fmi2Error;                                                                  \
+    }
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
+                              fmi2String resources, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean logging_on) {
+    Shim *s;
+    if (!load_inner(functions, name)) return NULL;
+    if (type != fmi2CoSimulation) {
+        host_log(functions, name, fmi2Error, "logStatusError",
+                 "hydrofmu FMUs support co-simulation only");
+        return NULL;
+    }
+    s = (Shim *)calloc(1, sizeof *s);
+    if (!s) return NULL;
+    if (functions) s->host = *functions;
+    s->wrapped = s->host;
+    s->wrapped.logger = shim_logger;
+    s->wrapped.componentEnvironment = s;
+    s->name = strdup(name ? name : "");
+    s->logging_on = logging_on;
+    s->mode = INSTANTIATED;
+    s->inner = inner.fmi2Instantiate(name, type, guid, resources, &s->wrapped, visible, fmi2True);
+    if (!s->inner) {
+        free(s->name);
+        free(s);
+        return NULL;
+    }
+    if (python_status(s) >= fmi2Error) {
+        inner.fmi2FreeInstance(s->inner);
+        free(s->name);
+        free(s);
+        return NULL;
+    }
+    return s;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Shim *s = (Shim *)c;
+    if (!s) return;
+    inner.fmi2FreeInstance(s->inner);
+    free(s->name);
+    free(s);
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
+                               const fmi2String categories[]) {
+    SHIM(c);
+    (void)n;
+    (void)categories;
+    s->logging_on = on;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined, fmi2Real tolerance,
+                               fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop) {
+    SHIM(c);
+    REFUSE_IF_FAILED("fmi2SetupExperiment");
+    return settle(s, inner.fmi2SetupExperiment(s->inner, tolerance_defined, tolerance, start,
+                                               stop_defined, stop));
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    fmi2Status status;
+    SHIM(c);
+    REFUSE_IF_FAILED("fmi2EnterInitializationMode");
+    status = settle(s, inner.fmi2EnterInitializationMode(s->inner));
+    if (status <= fmi2Warning) s->mode = INITIALIZATION;
+    return status;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    fmi2Status status;
+    SHIM(c);
+    REFUSE_IF_FAILED("fmi2ExitInitializationMode");
+    status = settle(s, inner.fmi2ExitInitializationMode(s->inner));
+    if (status <= fmi2Warning) s->mode = STEPPING;
+    return status;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    SHIM(c);
+    s->mode = TERMINATED;
+    return inner.fmi2Terminate(s->inner);
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    fmi2Status status;
+    SHIM(c);
+    status = inner.fmi2Reset(s->inner);
+    if (status <= fmi2Warning) {
+        s->failed = 0;
+        s->mode = INSTANTIATED;
+    }
+    return status;
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       fmi2Real value[]) {
+    fmi2Status status;
+    SHIM(c);
+    status = inner.fmi2GetReal(s->inner, vr, n, value);
+    if (s->mode == STEPPING && all_in(vr, n, 1, HYDROFMU_LAST_REAL_VR)) return status;
+    return settle(s, status);
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Integer value[]) {
+    SHIM(c);
+    return settle(s, inner.fmi2GetInteger(s->inner, vr, n, value));
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Boolean value[]) {
+    SHIM(c);
+    if (n == 0) return fmi2OK;
+    return settle(s, inner.fmi2GetBoolean(s->inner, vr, n, value));
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         fmi2String value[]) {
+    SHIM(c);
+    if (n == 0) return fmi2OK;
+    return settle(s, inner.fmi2GetString(s->inner, vr, n, value));
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       const fmi2Real value[]) {
+    size_t i;
+    int finite = 1;
+    fmi2Status status;
+    SHIM(c);
+    REFUSE_IF_FAILED("fmi2SetReal");
+    for (i = 0; i < n; i++)
+        if (!isfinite(value[i])) finite = 0;
+    status = inner.fmi2SetReal(s->inner, vr, n, value);
+    if (!finite && status <= fmi2Warning) {
+        /* Python has logged which variable; make sure the call fails even so. */
+        s->failed = 1;
+        return fmi2Error;
+    }
+    if (s->mode == STEPPING && all_in(vr, n, HYDROFMU_FIRST_INPUT_VR, HYDROFMU_LAST_INPUT_VR))
+        return status;
+    return settle(s, status);
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Integer value[]) {
+    SHIM(c);
+    REFUSE_IF_FAILED("fmi2SetInteger");
+    if (n == 0) return fmi2OK;
+    return settle(s, inner.fmi2SetInteger(s->inner, vr, n, value));
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Boolean value[]) {
+    SHIM(c);
+    REFUSE_IF_FAILED("fmi2SetBoolean");
+    if (n == 0) return fmi2OK;
+    return settle(s, inner.fmi2SetBoolean(s->inner, vr, n, value));
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         const fmi2String value[]) {
+    SHIM(c);
+    REFUSE_IF_FAILED("fmi2SetString");
+    if (n == 0) return fmi2OK;
+    return settle(s, inner.fmi2SetString(s->inner, vr, n, value));
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    SHIM(c);
+    return settle(s, inner.fmi2GetFMUstate(s->inner, state));
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    fmi2Status status;
+    SHIM(c);
+    status = settle(s, inner.fmi2SetFMUstate(s->inner, state));
+    return status;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    SHIM(c);
+    return inner.fmi2FreeFMUstate(s->inner, state);
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    SHIM(c);
+    return inner.fmi2SerializedFMUstateSize(s->inner, state, size);
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[],
+                                 size_t size) {
+    SHIM(c);
+    return inner.fmi2SerializeFMUstate(s->inner, state, bytes, size);
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
+                                   fmi2FMUstate *state) {
+    SHIM(c);
+    return inner.fmi2DeSerializeFMUstate(s->inner, bytes, size, state);
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[],
+                                        size_t n_unknown, const fmi2ValueReference known[],
+                                        size_t n_known, const fmi2Real dv_known[],
+                                        fmi2Real dv_unknown[]) {
+    SHIM(c);
+    (void)unknown; (void)n_unknown; (void)known; (void)n_known; (void)dv_known; (void)dv_unknown;
+    host_log(&s->host, s->name, fmi2Error, "logStatusError",
+             "fmi2GetDirectionalDerivative is not supported (providesDirectionalDerivative=false)");
+    return fmi2Error;
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    SHIM(c);
+    (void)vr; (void)n; (void)order; (void)value;
+    host_log(&s->host, s->name, fmi2Error, "logStatusError",
+             "fmi2SetRealInputDerivatives is not supported (canInterpolateInputs=false)");
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    SHIM(c);
+    (void)vr; (void)n; (void)order; (void)value;
+    host_log(&s->host, s->name, fmi2Error, "logStatusError",
+             "fmi2GetRealOutputDerivatives is not supported (maxOutputDerivativeOrder=0)");
+    return fmi2Error;
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_set_prior) {
+    fmi2Status status;
+    SHIM(c);
+    REFUSE_IF_FAILED("fmi2DoStep");
+    status = inner.fmi2DoStep(s->inner, t, h, no_set_prior);
+    if (status == fmi2OK) return fmi2OK; /* the common path: no extra call */
+    if (status == fmi2Discard && python_status(s) >= fmi2Error) status = fmi2Error;
+    if (status >= fmi2Error) s->failed = 1;
+    return status;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    SHIM(c);
+    host_log(&s->host, s->name, fmi2Error, "logStatusError",
+             "fmi2CancelStep: this FMU steps synchronously (canRunAsynchronuously=false)");
+    return fmi2Error;
+}
+
+static fmi2Status no_status(Shim *s, const char *fn) {
+    char message[256];
+    snprintf(message, sizeof message, "%s: this FMU steps synchronously; no status to ask", fn);
+    host_log(&s->host, s->name, fmi2Discard, "logStatusDiscard", message);
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *value) {
+    SHIM(c);
+    (void)k; (void)value;
+    return no_status(s, "fmi2GetStatus");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *value) {
+    SHIM(c);
+    (void)k; (void)value;
+    return no_status(s, "fmi2GetRealStatus");
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *value) {
+    SHIM(c);
+    (void)k; (void)value;
+    return no_status(s, "fmi2GetIntegerStatus");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *value) {
+    SHIM(c);
+    (void)k; (void)value;
+    return no_status(s, "fmi2GetBooleanStatus");
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *value) {
+    SHIM(c);
+    (void)k; (void)value;
+    return no_status(s, "fmi2GetStringStatus");
+}

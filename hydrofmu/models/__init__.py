@@ -1,0 +1,1 @@
+"""The models of the report, as plain numerical code (no FMI)."""

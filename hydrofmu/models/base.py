@@ -1,0 +1,114 @@
+"""The shape every hydrofmu model has: plain numerics, no FMI.
+
+A model is a class with
+
+* ``Parameters``: its frozen parameter dataclass (:mod:`hydrofmu.params`);
+* ``inputs``, ``outputs``: its ports, in a fixed order (values travel as tuples in that order);
+* ``states``: its state variables, named as a hydraulic engineer reads them;
+* ``setpoints``: quantities fixed at initialisation from the operating point (a load
+  reference, the initial load), kept as attributes and saved with the state;
+* ``initialize(u)``: the steady state for the inputs ``u`` (sets the setpoints, returns x0);
+* ``derivatives(x, u)``, ``output(x, u)``: the equations;
+* ``advance(x, u, h)``: the state after ``h`` seconds with the inputs held (zero-order hold, as
+  in co-simulation). The default integrates ``derivatives`` with classical Runge-Kutta (RK4) in
+  equal sub-steps no longer than ``max_step()``, projecting onto the limits after each; a model
+  with an exact solution overrides it.
+
+Values are plain Python floats in tuples: the systems are small and called every communication
+step, where numpy's per-call overhead would dominate.
+"""
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import ClassVar, Sequence
+
+from ..params import Parameters
+
+Vector = tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Port:
+    """An input or output of a model. ``start`` is an input's value when nothing drives it."""
+
+    name: str
+    unit: str
+    description: str
+    start: float = 0.0
+
+
+@dataclass(frozen=True)
+class State:
+    """A state variable of a model."""
+
+    name: str
+    unit: str
+    description: str
+
+
+class Model(ABC):
+    """Base class of every turbine, conduit, governor and rotor model."""
+
+    Parameters: ClassVar[type[Parameters]]
+    inputs: ClassVar[tuple[Port, ...]]
+    outputs: ClassVar[tuple[Port, ...]]
+    states: ClassVar[tuple[State, ...]]
+    setpoints: ClassVar[tuple[State, ...]] = ()
+    figure: ClassVar[str] = ""
+    """Where the model is in the paper (figure and equations)."""
+
+    def __init__(self, params: Parameters | None = None):
+        self.p = params if params is not None else self.Parameters()
+        if not isinstance(self.p, self.Parameters):
+            raise TypeError(f"{type(self).__name__} needs {self.Parameters.__name__}, "
+                            f"not {type(self.p).__name__}")
+
+    @classmethod
+    def default_inputs(cls) -> Vector:
+        """The inputs' start values: the model's operating point when nothing drives it."""
+        return tuple(port.start for port in cls.inputs)
+
+    @abstractmethod
+    def initialize(self, u: Sequence[float]) -> Vector:
+        """Set the setpoints and return the steady state for the inputs ``u``."""
+
+    @abstractmethod
+    def derivatives(self, x: Sequence[float], u: Sequence[float]) -> Vector:
+        """Time derivatives of the states."""
+
+    @abstractmethod
+    def output(self, x: Sequence[float], u: Sequence[float]) -> Vector:
+        """Output values, in the order of ``outputs``."""
+
+    def limit(self, x: Vector) -> Vector:
+        """Project a state onto its admissible set (position limits); identity by default."""
+        return x
+
+    def max_step(self) -> float:
+        """Longest internal integration step [s] that keeps RK4 accurate for this model."""
+        return math.inf
+
+    def advance(self, x: Vector, u: Sequence[float], h: float) -> Vector:
+        """State after ``h`` seconds with ``u`` held: RK4 in equal sub-steps."""
+        n = max(1, math.ceil(h / self.max_step() - 1e-9))
+        dt = h / n
+        f = self.derivatives
+        for _ in range(n):
+            k1 = f(x, u)
+            k2 = f(tuple(xi + 0.5 * dt * ki for xi, ki in zip(x, k1)), u)
+            k3 = f(tuple(xi + 0.5 * dt * ki for xi, ki in zip(x, k2)), u)
+            k4 = f(tuple(xi + dt * ki for xi, ki in zip(x, k3)), u)
+            x = self.limit(tuple(xi + dt / 6.0 * (a + 2.0 * b + 2.0 * c + d)
+                                 for xi, a, b, c, d in zip(x, k1, k2, k3, k4)))
+        return x
+
+    def setpoint_values(self) -> Vector:
+        """Current values of the setpoints, in the order of ``setpoints``."""
+        return tuple(getattr(self, s.name) for s in self.setpoints)
+
+    def restore_setpoints(self, values: Sequence[float]) -> None:
+        """Restore setpoints saved by :meth:`setpoint_values`."""
+        for s, value in zip(self.setpoints, values):
+            setattr(self, s.name, float(value))

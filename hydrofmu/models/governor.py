@@ -1,0 +1,122 @@
+"""Mechanical-hydraulic governor with transient droop (the paper's Fig. 13, sec. 3.1).
+
+A two-stage hydraulic position servo moves the gate. In the standard reading of Fig. 13 (as in
+PSS/E IEEEG3 and PSLF HYGOV4, shared/MODELS.md section 4)::
+
+    error  e  = (speed_ref - speed) - Rp (G - G_ref) - Rt (G - z)
+    pilot     Tp dv/dt = e / Tg - v                 (pilot valve and servomotor, Tp; servo Tg)
+    rate      v_lim = min(max(v, MXGTCR), MXGTOR)   (gate closing / opening rate limits)
+    gate      dG/dt = v_lim, held inside [GMIN, GMAX] without wind-up
+    dashpot   TR dz/dt = G - z                      (so Rt (G - z) = Rt TR s/(1 + TR s) G)
+
+``G_ref`` is the load reference expressed as the gate opening at reference speed; it is set at
+initialisation so that the governor holds ``gate_0`` at the initial speed, and shifted by the
+input ``load_ref_change``. In steady state ``speed_ref - speed = Rp (G - G_ref)``: the speed
+regulation is the permanent droop Rp. Gate rates are fractions of full stroke per second; the
+closing rate is negative, as the paper writes it.
+
+The non-windup gate limit: the gate velocity is zero while the gate sits on a limit and the
+demand pushes further out, so the gate leaves the limit as soon as the demand reverses.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..params import Parameters, parameter
+from ..plant import PlantDataSheet, appendix_plant
+from .base import Model, Port, State
+
+_SHEET = appendix_plant()
+_GOV = _SHEET.governor
+
+
+def _appendix(name: str) -> float:
+    """A governor setting of the Appendix plant (validated with the rest by the dataclass)."""
+    return _GOV[name]["value"]
+
+
+@dataclass(frozen=True)
+class MechanicalHydraulicGovernorParameters(Parameters):
+    """Fig. 13 governor; defaults: the Appendix plant's governor data."""
+
+    label = "mechanical-hydraulic governor"
+    Rp: float = parameter(_appendix("Rp"), unit="pu", ge=0, description="permanent droop")
+    Rt: float = parameter(_appendix("Rt"), unit="pu", ge=0, description="transient droop")
+    TR: float = parameter(_appendix("TR"), unit="s", gt=0,
+                          description="dashpot (reset) time constant")
+    Tp: float = parameter(_appendix("Tp"), unit="s", gt=0,
+                          description="pilot valve and servomotor time constant")
+    Tg: float = parameter(_appendix("Tg"), unit="s", gt=0,
+                          description="main servo time constant (servo gain Q = 1/Tg)")
+    MXGTOR: float = parameter(_appendix("MXGTOR"), unit="pu/s", gt=0,
+                              description="maximum gate opening rate")
+    MXGTCR: float = parameter(_appendix("MXGTCR"), unit="pu/s", lt=0,
+                              description="maximum gate closing rate (negative)")
+    GMAX: float = parameter(_appendix("GMAX"), unit="pu", gt=0, description="maximum gate limit")
+    GMIN: float = parameter(_appendix("GMIN"), unit="pu", ge=0, description="minimum gate limit")
+    gate_0: float = parameter(_SHEET.turbine.rated_gate, unit="pu", ge=0,
+                              description="gate opening held at initialisation")
+
+    @classmethod
+    def from_plant(cls, sheet: PlantDataSheet) -> "MechanicalHydraulicGovernorParameters":
+        """The governor section of a data sheet (units checked), holding the rated gate."""
+        settings = dict(sheet.governor)
+        settings.setdefault("gate_0", {"value": sheet.turbine.rated_gate, "unit": "pu"})
+        return cls.from_mapping(settings, source=f"{sheet.source} [governor]")
+
+    def check_consistency(self) -> None:
+        if not self.GMIN < self.GMAX:
+            self.fail(f"GMIN = {self.GMIN} pu must be below GMAX = {self.GMAX} pu")
+        if not self.GMIN <= self.gate_0 <= self.GMAX:
+            self.fail(f"gate_0 = {self.gate_0} pu must lie within [GMIN, GMAX] = "
+                      f"[{self.GMIN}, {self.GMAX}] pu")
+
+
+class MechanicalHydraulicGovernor(Model):
+    """Fig. 13: pilot and main servo, rate and gate limits, permanent and transient droop."""
+
+    Parameters = MechanicalHydraulicGovernorParameters
+    figure = "Fig. 13, sec. 3.1"
+    inputs = (
+        Port("speed", "pu", "rotor speed (1 = rated)", start=1.0),
+        Port("speed_ref", "pu", "speed reference", start=1.0),
+        Port("load_ref_change", "pu", "change of the load reference (gate at reference speed)",
+             start=0.0),
+    )
+    outputs = (Port("gate", "pu", "gate opening (1 = fully open)"),)
+    states = (
+        State("pilot_velocity", "pu/s", "gate velocity demanded by the pilot servo"),
+        State("gate_position", "pu", "gate position"),
+        State("dashpot_gate", "pu", "gate position through the dashpot lag TR"),
+    )
+    setpoints = (State("gate_ref", "pu", "load reference: gate opening at reference speed"),)
+
+    def initialize(self, u):
+        speed, speed_ref, load_ref_change = u
+        p = self.p
+        # Steady state: v = 0, z = G = gate_0 and zero error.
+        offset = (speed_ref - speed) / p.Rp if p.Rp > 0 else 0.0
+        self.gate_ref = p.gate_0 - offset - load_ref_change
+        return (0.0, p.gate_0, p.gate_0)
+
+    def derivatives(self, x, u):
+        v, gate, z = x
+        speed, speed_ref, load_ref_change = u
+        p = self.p
+        error = (speed_ref - speed) - p.Rp * (gate - self.gate_ref - load_ref_change) \
+            - p.Rt * (gate - z)
+        rate = min(max(v, p.MXGTCR), p.MXGTOR)
+        if (gate >= p.GMAX and rate > 0.0) or (gate <= p.GMIN and rate < 0.0):
+            rate = 0.0
+        return ((error / p.Tg - v) / p.Tp, rate, (gate - z) / p.TR)
+
+    def limit(self, x):
+        v, gate, z = x
+        return (v, min(max(gate, self.p.GMIN), self.p.GMAX), z)
+
+    def output(self, x, u):
+        return (x[1],)
+
+    def max_step(self):
+        p = self.p
+        return 0.5 * min(p.Tp, p.TR, p.Tg / max(p.Rp + p.Rt, 1e-12))

@@ -1,0 +1,72 @@
+"""Rotor of the generating unit with an isolated load (the test harness's other side).
+
+Not in the report's scope, but every study of it needs one (shared/MODELS.md section 5): the
+swing equation in torque form and a load with frequency sensitivity::
+
+    2 H d(speed)/dt = (Pm - Pe) / speed
+    Pe = (load_0 + load_change) (1 + D_load (speed - 1))
+
+``load_0`` is set at initialisation so that the load balances the mechanical power input:
+the unit starts in steady state at rated speed whatever its operating point. ``load_change``
+is added to it, so any master can apply load steps, and ``load_change = -load_0`` is a total
+load rejection (breaker opening).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..params import Parameters, parameter
+from ..plant import appendix_per_unit
+from .base import Model, Port, State
+from .operating_point import appendix_operating_point
+
+_PU = appendix_per_unit()
+
+
+@dataclass(frozen=True)
+class RotorIsolatedLoadParameters(Parameters):
+    """Rotor and isolated load; H defaults to the paper's examples (4 s)."""
+
+    label = "rotor with isolated load"
+    H: float = parameter(_PU.H, unit="s", gt=0, description="inertia constant of the unit")
+    D_load: float = parameter(0.0, unit="pu", ge=0,
+                              description="load frequency sensitivity dPe/dspeed per unit load")
+
+
+class RotorIsolatedLoad(Model):
+    """Swing equation of the unit feeding an isolated load."""
+
+    Parameters = RotorIsolatedLoadParameters
+    figure = "sec. 3.0 (Fig. 10), shared/MODELS.md section 5"
+    inputs = (
+        Port("mech_power", "pu", "mechanical power on the generator MVA base",
+             start=appendix_operating_point().mech_power),
+        Port("load_change", "pu", "change of the electrical load from its initial value",
+             start=0.0),
+    )
+    outputs = (
+        Port("speed", "pu", "rotor speed (1 = rated)"),
+        Port("elec_power", "pu", "electrical power drawn by the load"),
+    )
+    states = (State("rotor_speed", "pu", "rotor speed"),)
+    setpoints = (State("load_0", "pu", "electrical load at initialisation and rated speed"),)
+
+    def initialize(self, u):
+        mech_power, load_change = u
+        self.load_0 = mech_power - load_change
+        return (1.0,)
+
+    def _elec_power(self, speed, load_change):
+        return (self.load_0 + load_change) * (1.0 + self.p.D_load * (speed - 1.0))
+
+    def derivatives(self, x, u):
+        (speed,), (mech_power, load_change) = x, u
+        pe = self._elec_power(speed, load_change)
+        return ((mech_power - pe) / (2.0 * self.p.H * speed),)
+
+    def output(self, x, u):
+        speed = x[0]
+        return (speed, self._elec_power(speed, u[1]))
+
+    def max_step(self):
+        return 0.2 * 2.0 * self.p.H / (1.0 + self.p.D_load)

@@ -1,0 +1,97 @@
+"""Nonlinear turbine with an inelastic water column (the paper's Fig. 2, sec. 2.1).
+
+A simple hydraulic turbine fed by one penstock from a constant-head reservoir (or a very large
+surge tank), rigid conduit, incompressible water, unrestricted tailrace. Per unit (sec. 2.1):
+
+* momentum of the water column (eq. 2):  ``Tw dq/dt = 1 - h - f_p q^2``
+* turbine law (eq. 4):                   ``q = G sqrt(h)``, so ``h = (q / G)^2``
+* mechanical power (eq. 5):              ``Pm = At h (q - q_nl) - D G dw``
+
+with ``dw = speed - 1``. The downstream side is not modelled, which is exact for an impulse
+(Pelton) turbine and the usual assumption for a reaction turbine with a short draft tube.
+
+With the gate held over a step (zero-order hold, as in co-simulation) the momentum equation is
+a Riccati equation, ``Tw dq/dt = 1 - a q^2`` with ``a = 1/G^2 + f_p``, solved exactly:
+``u(t) = (u0 + tanh(k t)) / (1 + u0 tanh(k t))`` for ``u = sqrt(a) q``, ``k = sqrt(a) / Tw``.
+So the model is exact for any communication step and stays well behaved as the gate closes
+(where the equation becomes stiff: the inelastic column has an infinite water hammer). Gate
+openings below ``GATE_CLOSED`` are treated as that small opening (flow decays to ~0, head 1).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..params import Parameters, parameter
+from ..plant import PerUnitPlant, appendix_per_unit
+from .base import Model, Port, State
+
+GATE_CLOSED = 1e-6
+"""Gate opening [pu] below which the gate counts as closed (guards h = (q/G)^2)."""
+
+_PU = appendix_per_unit()
+
+
+@dataclass(frozen=True)
+class InelasticTurbineParameters(Parameters):
+    """Fig. 2 turbine-penstock; defaults: the Appendix plant's penstock and turbine."""
+
+    label = "inelastic turbine"
+    Tw: float = parameter(_PU.penstock.Tw, unit="s", gt=0,
+                          description="water starting time of the penstock (eq. 3)")
+    f_p: float = parameter(_PU.penstock.f, unit="pu", ge=0,
+                           description="penstock head loss coefficient, loss = f_p q^2")
+    q_nl: float = parameter(_PU.q_nl, unit="pu", ge=0, lt=1,
+                            description="no-load flow, accounting for fixed turbine losses")
+    At: float = parameter(_PU.At, unit="pu", gt=0,
+                          description="turbine gain from flow and head to power (eq. 6)")
+    D: float = parameter(_PU.D, unit="pu", ge=0,
+                         description="speed deviation damping, proportional to gate (eq. 5)")
+
+    @classmethod
+    def from_plant(cls, plant: PerUnitPlant) -> "InelasticTurbineParameters":
+        """The Fig. 2 parameters of a plant's penstock and turbine."""
+        return cls(Tw=plant.penstock.Tw, f_p=plant.penstock.f, q_nl=plant.q_nl, At=plant.At,
+                   D=plant.D)
+
+
+class InelasticTurbine(Model):
+    """Fig. 2: nonlinear turbine, inelastic water column, penstock friction, q_nl, damping D."""
+
+    Parameters = InelasticTurbineParameters
+    figure = "Fig. 2, eqs. 2-6"
+    inputs = (
+        Port("gate", "pu", "gate opening (1 = fully open)", start=_PU.gate_rated),
+        Port("speed", "pu", "rotor speed (1 = rated)", start=1.0),
+    )
+    outputs = (
+        Port("mech_power", "pu", "mechanical power on the generator MVA base"),
+        Port("flow", "pu", "turbine flow"),
+        Port("head", "pu", "head at the turbine admission"),
+    )
+    states = (State("q_penstock", "pu", "flow in the penstock"),)
+
+    def initialize(self, u):
+        gate, _ = u
+        g = max(gate, GATE_CLOSED)
+        return (g / math.sqrt(1.0 + self.p.f_p * g * g),)
+
+    def derivatives(self, x, u):
+        (q,), (gate, _) = x, u
+        g = max(gate, GATE_CLOSED)
+        return ((1.0 - (q / g) ** 2 - self.p.f_p * q * q) / self.p.Tw,)
+
+    def output(self, x, u):
+        (q,), (gate, speed) = x, u
+        h = (q / max(gate, GATE_CLOSED)) ** 2
+        p = self.p
+        return (p.At * h * (q - p.q_nl) - p.D * gate * (speed - 1.0), q, h)
+
+    def advance(self, x, u, h):
+        """Exact solution of the momentum equation over ``h`` with the gate held."""
+        (q,), (gate, _) = x, u
+        g = max(gate, GATE_CLOSED)
+        s = math.sqrt(1.0 / (g * g) + self.p.f_p)
+        u0 = s * q
+        t = math.tanh(s * h / self.p.Tw)
+        return ((u0 + t) / (1.0 + u0 * t) / s,)

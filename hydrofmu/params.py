@@ -1,0 +1,164 @@
+"""Parameter metadata: the one place where unit, meaning and valid range of every parameter live.
+
+A model's parameters are a frozen dataclass deriving from :class:`Parameters`, whose fields are
+declared with :func:`parameter`. That single declaration feeds
+
+* validation (:meth:`Parameters.validate`, run on construction and on :func:`dataclasses.replace`),
+* the FMU's variable list (name, unit, description, start, min, max),
+* the documentation tables (:func:`parameter_table`),
+* reading parameter sets from files (:meth:`Parameters.from_mapping`).
+
+Example::
+
+    @dataclass(frozen=True)
+    class LagParameters(Parameters):
+        T: float = parameter(0.5, unit="s", description="lag time constant", gt=0)
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Iterator, Mapping
+
+_META_KEY = "hydrofmu"
+
+
+class ParameterError(ValueError):
+    """A parameter value, a data sheet entry or a parameter file entry is invalid.
+
+    The message names the parameter (and the file or model it belongs to), the value given and
+    what was expected.
+    """
+
+
+@dataclass(frozen=True)
+class ParamInfo:
+    """Metadata of one parameter field."""
+
+    unit: str
+    description: str
+    gt: float | None = None
+    ge: float | None = None
+    lt: float | None = None
+    le: float | None = None
+
+    @property
+    def minimum(self) -> float | None:
+        """The lower bound as FMI writes it (inclusive)."""
+        return self.ge if self.ge is not None else self.gt
+
+    @property
+    def maximum(self) -> float | None:
+        """The upper bound as FMI writes it (inclusive)."""
+        return self.le if self.le is not None else self.lt
+
+    def range_text(self) -> str:
+        """The valid range in words, e.g. '> 0' or '>= 0 and <= 1'."""
+        parts = [f"{op} {bound:g}" for op, bound in
+                 ((">", self.gt), (">=", self.ge), ("<", self.lt), ("<=", self.le))
+                 if bound is not None]
+        return " and ".join(parts) if parts else "any finite value"
+
+    def accepts(self, value: float) -> bool:
+        """Whether a (finite) value lies in the valid range."""
+        return not ((self.gt is not None and not value > self.gt)
+                    or (self.ge is not None and not value >= self.ge)
+                    or (self.lt is not None and not value < self.lt)
+                    or (self.le is not None and not value <= self.le))
+
+
+def parameter(default: Any = dataclasses.MISSING, *, unit: str, description: str, gt: float | None = None,
+              ge: float | None = None, lt: float | None = None, le: float | None = None):
+    """Declare a parameter field with its unit, meaning and valid range (bounds as given).
+
+    Without a default the field is required (data sheet entries are).
+    """
+    info = ParamInfo(unit=unit, description=description, gt=gt, ge=ge, lt=lt, le=le)
+    return field(default=default, metadata={_META_KEY: info})
+
+
+def param_info(f: dataclasses.Field) -> ParamInfo:
+    """The metadata of a field declared with :func:`parameter`."""
+    return f.metadata[_META_KEY]
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Base of every parameter set: validates itself on construction.
+
+    Subclasses set ``label`` (used in error messages) and may override :meth:`check_consistency`
+    for constraints between fields (for example GMIN < GMAX).
+    """
+
+    label: ClassVar[str] = "model"
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    @classmethod
+    def fields(cls) -> Iterator[tuple[dataclasses.Field, ParamInfo]]:
+        """The declared parameter fields, in declaration order, with their metadata."""
+        for f in dataclasses.fields(cls):
+            if _META_KEY in f.metadata:
+                yield f, f.metadata[_META_KEY]
+
+    def validate(self) -> None:
+        """Check every field against its range, then the constraints between fields."""
+        for f, info in self.fields():
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParameterError(
+                    f"{self.label} parameter {f.name} = {value!r}: expected a number "
+                    f"({info.description}, unit {info.unit})")
+            if not math.isfinite(value) or not info.accepts(value):
+                raise ParameterError(
+                    f"{self.label} parameter {f.name} = {value!r} {info.unit} is out of range: "
+                    f"expected {info.range_text()} ({info.description})")
+        self.check_consistency()
+
+    def check_consistency(self) -> None:
+        """Constraints between fields; raise :class:`ParameterError` naming them."""
+
+    def fail(self, message: str) -> None:
+        """Raise a :class:`ParameterError` prefixed with this parameter set's label."""
+        raise ParameterError(f"{self.label}: {message}")
+
+    def as_dict(self) -> dict[str, float]:
+        """The parameter values by field name."""
+        return {f.name: getattr(self, f.name) for f, _ in self.fields()}
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping[str, Any], source: str) -> "Parameters":
+        """Build from ``{name: {value = ..., unit = "..."}}`` as read from a TOML table.
+
+        Every key must be a known parameter, every value must carry the parameter's unit, and
+        missing parameters take their defaults. ``source`` (file and table) prefixes errors.
+        """
+        known = {f.name: info for f, info in cls.fields()}
+        values = {}
+        for key, entry in mapping.items():
+            if key not in known:
+                raise ParameterError(
+                    f"{source}: unknown key {key!r}; expected one of {', '.join(known)}")
+            info = known[key]
+            if not isinstance(entry, Mapping) or set(entry) != {"value", "unit"}:
+                raise ParameterError(
+                    f"{source}: {key} = {entry!r}: expected {{ value = <number>, "
+                    f"unit = \"{info.unit}\" }}")
+            if entry["unit"] != info.unit:
+                raise ParameterError(
+                    f"{source}: {key} has unit {entry['unit']!r}; expected {info.unit!r}")
+            values[key] = entry["value"]
+        try:
+            return cls(**values)
+        except ParameterError as error:
+            raise ParameterError(f"{source}: {error}") from None
+
+
+def parameter_table(cls: type[Parameters]) -> list[dict[str, str]]:
+    """One row per parameter: name, unit, default, valid range, description (for docs)."""
+    return [{"name": f.name, "unit": info.unit,
+             "default": "required" if f.default is dataclasses.MISSING else f"{f.default:.6g}",
+             "range": info.range_text(), "description": info.description}
+            for f, info in cls.fields()]

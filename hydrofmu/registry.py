@@ -1,0 +1,37 @@
+"""The ordered registry of models: one entry drives the FMU build, the docs and the CLI."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .models.base import Model
+from .models.governor import MechanicalHydraulicGovernor
+from .models.rotor import RotorIsolatedLoad
+from .models.turbine import InelasticTurbine
+
+
+@dataclass(frozen=True)
+class Entry:
+    key: str
+    """name on the command line and in scenario files"""
+    model: type[Model]
+    identifier: str
+    """FMI model identifier and FMU file name"""
+    summary: str
+
+
+REGISTRY: dict[str, Entry] = {e.key: e for e in (
+    Entry("turbine_inelastic", InelasticTurbine, "HydroTurbineInelastic",
+          "Nonlinear turbine, inelastic water column (Fig. 2)"),
+    Entry("governor_mechanical", MechanicalHydraulicGovernor, "HydroGovernorMechanical",
+          "Mechanical-hydraulic governor with transient droop (Fig. 13)"),
+    Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
+          "Rotor swing equation with an isolated, frequency-sensitive load"),
+)}
+
+
+def entry(key: str) -> Entry:
+    """The registry entry of a model key; the error lists the known keys."""
+    try:
+        return REGISTRY[key]
+    except KeyError:
+        raise KeyError(f"unknown model {key!r}; known models: {', '.join(REGISTRY)}") from None
