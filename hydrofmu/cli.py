@@ -1,0 +1,88 @@
+"""The ``hydrofmu`` command: build FMUs, list models, run scenarios."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .params import ParameterError, parameter_table
+from .registry import REGISTRY, entry
+
+
+def _build(args: argparse.Namespace) -> int:
+    from .fmi.build import build
+
+    for path in build(args.models or None, args.dest):
+        print(f"built {path}")
+    return 0
+
+
+def _list(args: argparse.Namespace) -> int:
+    for key, e in REGISTRY.items():
+        print(f"{key:24s} {e.identifier + '.fmu':30s} {e.summary}")
+    return 0
+
+
+def _doc(args: argparse.Namespace) -> int:
+    e = entry(args.model)
+    model = e.model
+    print(f"{e.key}: {e.summary} ({model.figure}); FMU {e.identifier}.fmu\n")
+    rows = parameter_table(model.Parameters)
+    print(f"{'parameter':10s} {'unit':6s} {'default':>10s}  {'range':18s} description")
+    for row in rows:
+        print(f"{row['name']:10s} {row['unit']:6s} {row['default']:>10s}  {row['range']:18s} "
+              f"{row['description']}")
+    for title, ports in (("inputs", model.inputs), ("outputs", model.outputs)):
+        print(f"\n{title}: " + ", ".join(f"{p.name} [{p.unit}]" for p in ports))
+    return 0
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from .harness.run import run_scenario
+    from .harness.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.step:
+        scenario = scenario.with_step(args.step)
+    output = run_scenario(scenario, args.fmu_dir, args.out, plot=not args.no_plot)
+    print(f"wrote {output.csv}" + (f" and {output.png}" if output.png else ""))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="hydrofmu", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    build = commands.add_parser("build", help="build FMUs (all registered models by default)")
+    build.add_argument("models", nargs="*", choices=list(REGISTRY) + [[]], metavar="MODEL",
+                       help=f"model keys: {', '.join(REGISTRY)}")
+    build.add_argument("--dest", default="fmus", help="folder to write the FMUs to")
+    build.set_defaults(run=_build)
+
+    listing = commands.add_parser("list", help="list the registered models")
+    listing.set_defaults(run=_list)
+
+    doc = commands.add_parser("doc", help="print a model's parameters and ports")
+    doc.add_argument("model", choices=list(REGISTRY), metavar="MODEL")
+    doc.set_defaults(run=_doc)
+
+    simulate = commands.add_parser("simulate", help="co-simulate a scenario: CSV and PNG")
+    simulate.add_argument("scenario", help="a shipped scenario name or a scenario .toml file")
+    simulate.add_argument("--fmu-dir", default="fmus", help="where the built FMUs are")
+    simulate.add_argument("--out", default="out", help="folder for the CSV and PNG")
+    simulate.add_argument("--step", type=float, help="override the communication step [s]")
+    simulate.add_argument("--no-plot", action="store_true", help="write the CSV only")
+    simulate.set_defaults(run=_simulate)
+
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (ParameterError, KeyError) as error:
+        print(f"hydrofmu: error: {error}", file=sys.stderr)
+        return 2
+    except RuntimeError as error:  # SimulationError, BuildError
+        print(f"hydrofmu: error: {error}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Co-simulation of FMUs with fmpy, and the monolithic reference of the same closed loop."""

@@ -1,0 +1,260 @@
+"""An fmpy-based co-simulation master for FMI 2.0 co-simulation FMUs.
+
+* FMUs are wired by port name (:func:`~hydrofmu.harness.wiring.connect_by_name`);
+* during initialisation mode, values are propagated along the connections until they no
+  longer change, so each FMU computes its steady state from its neighbours' outputs;
+* the master steps every FMU with a fixed communication step ``h``, the time of step ``n``
+  being ``t0 + n h`` (never accumulated), exchanging values between steps (Jacobi scheme);
+* scheduled input changes are applied at the first communication point at or after their
+  time;
+* every output of every FMU is recorded at every communication point.
+
+Any FMI call that returns fmi2Error or worse stops the run with a :class:`SimulationError`
+that names the FMU, the call, the time and the messages the FMU logged.
+"""
+from __future__ import annotations
+
+import ctypes
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+
+from .results import Result
+from .scenario import Event
+from .wiring import Connection, connect_by_name
+
+_STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+_INIT_PASSES = 50
+
+
+class SimulationError(RuntimeError):
+    """An FMU failed during a co-simulation; the message says which, where and why."""
+
+
+@dataclass
+class _Component:
+    name: str
+    fmu: FMU2Slave
+    unzip_dir: str
+    inputs: dict[str, int]
+    outputs: dict[str, int]
+    parameters: dict[str, int]
+    out_vrs: ctypes.Array
+    out_values: ctypes.Array
+
+
+class CoSimulation:
+    """Load FMUs, wire them by port name and co-simulate them.
+
+    ``fmus`` maps component names to FMU files; ``parameters`` gives parameter start values per
+    component. Use as a context manager, or call :meth:`close`.
+    """
+
+    def __init__(self, fmus: Mapping[str, str | Path],
+                 parameters: Mapping[str, Mapping[str, float]] | None = None,
+                 debug_logging: bool = False):
+        self.messages: list[str] = []
+        self._callbacks = self._make_callbacks()
+        self._components: dict[str, _Component] = {}
+        self._parameters = {k: dict(v) for k, v in (parameters or {}).items()}
+        try:
+            for name, path in fmus.items():
+                self._components[name] = self._load(name, Path(path), debug_logging)
+            self.connections: list[Connection] = connect_by_name(
+                {c.name: (list(c.inputs), list(c.outputs)) for c in self._components.values()})
+            for name, values in self._parameters.items():
+                component = self._component(name)
+                for key in values:
+                    if key not in component.parameters and key not in component.inputs:
+                        raise SimulationError(f"{name}: no parameter or input {key!r}; "
+                                              f"parameters: {', '.join(component.parameters)}")
+        except BaseException:
+            self.close()
+            raise
+        self.output_names = [f"{c.name}.{port}" for c in self._components.values()
+                             for port in c.outputs]
+
+    # ------------------------------------------------------------------ loading
+    def _make_callbacks(self) -> fmi2CallbackFunctions:
+        def logger(_env, instance, status, category, message):
+            text = f"[{_STATUS[status] if 0 <= status < 6 else status}] " \
+                   f"{instance.decode(errors='replace')}: {message.decode(errors='replace')}"
+            self.messages.append(text)
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(ctypes.CDLL(None).calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(ctypes.CDLL(None).free)
+        addLoggerProxy(ctypes.byref(callbacks))
+        self._logger = logger  # keep the Python callback alive
+        return callbacks
+
+    def _load(self, name: str, path: Path, debug_logging: bool) -> _Component:
+        if not path.exists():
+            raise SimulationError(f"{name}: FMU {path} not found (build it: hydrofmu build)")
+        description = read_model_description(str(path))
+        if description.coSimulation is None:
+            raise SimulationError(f"{name}: {path} is not a co-simulation FMU")
+        unzip_dir = extract(str(path), unzipdir=tempfile.mkdtemp(prefix=f"hydrofmu_{name}_"))
+        fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzip_dir, instanceName=name,
+                        modelIdentifier=description.coSimulation.modelIdentifier)
+        by_causality: dict[str, dict[str, int]] = {"input": {}, "output": {}, "parameter": {}}
+        for v in description.modelVariables:
+            if v.type == "Real" and v.causality in by_causality:
+                by_causality[v.causality][v.name] = v.valueReference
+        outputs = by_causality["output"]
+        component = _Component(
+            name=name, fmu=fmu, unzip_dir=unzip_dir, inputs=by_causality["input"],
+            outputs=outputs, parameters=by_causality["parameter"],
+            out_vrs=(ctypes.c_uint * len(outputs))(*outputs.values()),
+            out_values=(ctypes.c_double * len(outputs))())
+        try:
+            fmu.instantiate(callbacks=self._callbacks, loggingOn=debug_logging)
+        except Exception:
+            shutil.rmtree(unzip_dir, ignore_errors=True)
+            raise SimulationError(f"{name}: fmi2Instantiate of {path} failed"
+                                  + self._recent_messages()) from None
+        return component
+
+    def _component(self, name: str) -> _Component:
+        try:
+            return self._components[name]
+        except KeyError:
+            raise SimulationError(f"no component {name!r}; components: "
+                                  f"{', '.join(self._components)}") from None
+
+    def _recent_messages(self) -> str:
+        return ("\nFMU messages:\n  " + "\n  ".join(self.messages[-10:])) if self.messages else ""
+
+    def _call(self, component: _Component, what: str, function, *args, time=None):
+        try:
+            return function(*args)
+        except FMICallException as error:
+            when = f" at t = {time:.9g} s" if time is not None else ""
+            raise SimulationError(f"{component.name}: {what} failed{when} ({error})"
+                                  + self._recent_messages()) from None
+
+    # ------------------------------------------------------------------ running
+    def _read_outputs(self, component: _Component) -> None:
+        component.fmu.fmi2GetReal(component.fmu.component, component.out_vrs,
+                                  len(component.out_vrs), component.out_values)
+
+    def _plan_transfers(self):
+        """For each target component: (input vrs, list of (source, output index))."""
+        plan = []
+        for target in self._components.values():
+            links = [(c, list(self._components[c.source].outputs).index(c.port))
+                     for c in self.connections if c.target == target.name]
+            if links:
+                vrs = (ctypes.c_uint * len(links))(*(target.inputs[c.port] for c, _ in links))
+                sources = [(self._components[c.source], index) for c, index in links]
+                plan.append((target, vrs, sources, (ctypes.c_double * len(links))()))
+        return plan
+
+    def _transfer(self, plan, time=None) -> None:
+        for target, vrs, sources, values in plan:
+            for i, (source, index) in enumerate(sources):
+                values[i] = source.out_values[index]
+            self._call(target, "fmi2SetReal", target.fmu.fmi2SetReal, target.fmu.component,
+                       vrs, len(vrs), values, time=time)
+
+    def _set(self, component: _Component, name: str, value: float, time=None) -> None:
+        vr = component.inputs.get(name, component.parameters.get(name))
+        if vr is None:
+            raise SimulationError(f"{component.name}: no input or parameter {name!r}")
+        self._call(component, f"setting {name} = {value!r}", component.fmu.setReal, [vr],
+                   [value], time=time)
+
+    def _initialize(self, start_time: float, stop_time: float, plan) -> None:
+        for c in self._components.values():
+            self._call(c, "fmi2SetupExperiment", c.fmu.setupExperiment, None, start_time,
+                       stop_time)
+            self._call(c, "fmi2EnterInitializationMode", c.fmu.enterInitializationMode)
+            for key, value in self._parameters.get(c.name, {}).items():
+                self._set(c, key, value)
+        previous = None
+        for _ in range(_INIT_PASSES):
+            for c in self._components.values():
+                self._call(c, "fmi2GetReal (initialisation)", self._read_outputs, c)
+            current = [tuple(c.out_values) for c in self._components.values()]
+            if current == previous:
+                break
+            self._transfer(plan)
+            previous = current
+        else:
+            raise SimulationError(f"initialisation did not settle in {_INIT_PASSES} passes: "
+                                  "the FMUs' steady states depend on each other in a loop")
+        for c in self._components.values():
+            self._call(c, "fmi2ExitInitializationMode", c.fmu.exitInitializationMode)
+            self._call(c, "fmi2GetReal", self._read_outputs, c)
+
+    def run(self, stop_time: float, step: float, events: Sequence[Event] = (),
+            start_time: float = 0.0) -> Result:
+        """Co-simulate from ``start_time`` to ``stop_time`` with communication step ``step``."""
+        if not step > 0:
+            raise SimulationError(f"communication step {step!r} s must be > 0")
+        n_steps = int(round((stop_time - start_time) / step))
+        if n_steps < 1 or abs(start_time + n_steps * step - stop_time) > 1e-9 * max(1, stop_time):
+            raise SimulationError(f"stop time {stop_time} s is not start time {start_time} s "
+                                  f"plus a whole number of steps of {step} s")
+        for event in events:
+            if event.input not in self._component(event.component).inputs:
+                raise SimulationError(f"event at {event.time} s: {event.component} has no input "
+                                      f"{event.input!r}")
+        plan = self._plan_transfers()
+        self._initialize(start_time, stop_time, plan)
+        components = list(self._components.values())
+        data = np.empty((n_steps + 1, 1 + len(self.output_names)))
+
+        def record(row: int, t: float) -> None:
+            data[row, 0] = t
+            column = 1
+            for c in components:
+                n = len(c.out_values)
+                data[row, column:column + n] = c.out_values
+                column += n
+
+        record(0, start_time)
+        pending = sorted(events, key=lambda e: e.time)
+        tolerance = 1e-9 * max(1.0, abs(stop_time))
+        for n in range(n_steps):
+            t = start_time + n * step
+            while pending and pending[0].time <= t + tolerance:
+                event = pending.pop(0)
+                self._set(self._components[event.component], event.input, event.value, time=t)
+            self._transfer(plan, time=t)
+            for c in components:
+                self._call(c, "fmi2DoStep", c.fmu.fmi2DoStep, c.fmu.component, t, step, 1,
+                           time=t)
+            for c in components:
+                self._call(c, "fmi2GetReal", self._read_outputs, c, time=t + step)
+            record(n + 1, start_time + (n + 1) * step)
+        for c in components:
+            self._call(c, "fmi2Terminate", c.fmu.terminate)
+        return Result(["time", *self.output_names], data)
+
+    def close(self) -> None:
+        """Free every instance and remove the extracted FMUs."""
+        for c in self._components.values():
+            try:
+                c.fmu.freeInstance()
+                c.fmu.freeLibrary()
+            except Exception:  # freeing after a failed instance must not mask the failure
+                pass
+            shutil.rmtree(c.unzip_dir, ignore_errors=True)
+        self._components = {}
+
+    def __enter__(self) -> "CoSimulation":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,148 @@
+"""Monolithic reference: the same connected models solved as one ODE system with scipy.
+
+The models are the pure model classes the FMUs wrap, connected by port name exactly as the
+co-simulation master connects the FMUs, and initialised the same way (values propagated until
+they settle). The whole system is integrated by ``solve_ivp`` with tight tolerances, restarting
+at every scheduled input change, so the only difference to a co-simulation is the coupling
+error of the communication step (inputs held over each step).
+"""
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..models.base import Model
+from ..registry import REGISTRY
+from .results import Result
+from .scenario import Scenario
+from .wiring import connect_by_name
+
+_INIT_PASSES = 50
+
+
+class ConnectedModels:
+    """Models wired by port name, with external inputs for the ports nothing drives."""
+
+    def __init__(self, models: Mapping[str, Model]):
+        self.models = dict(models)
+        self.connections = connect_by_name(
+            {name: ([p.name for p in m.inputs], [p.name for p in m.outputs])
+             for name, m in self.models.items()})
+        self._feeds = {(c.target, c.port): c.source for c in self.connections}
+        self.external = {(name, p.name): p.start for name, m in self.models.items()
+                         for p in m.inputs if (name, p.name) not in self._feeds}
+        self._slices, start = {}, 0
+        for name, m in self.models.items():
+            self._slices[name] = slice(start, start + len(m.states))
+            start += len(m.states)
+        self.n_states = start
+        self.output_names = [f"{name}.{p.name}" for name, m in self.models.items()
+                             for p in m.outputs]
+
+    def _inputs(self, name: str, outputs: Mapping[str, dict[str, float]]) -> tuple[float, ...]:
+        values = []
+        for port in self.models[name].inputs:
+            source = self._feeds.get((name, port.name))
+            values.append(self.external[(name, port.name)] if source is None
+                          else outputs[source][port.name])
+        return tuple(values)
+
+    def _evaluate(self, states: Mapping[str, tuple]) -> tuple[dict, dict]:
+        """Outputs and inputs of every model for given states (as many passes as models,
+        enough to resolve direct feedthrough along any loop-free chain)."""
+        outputs = {name: {p.name: 0.0 for p in m.outputs} for name, m in self.models.items()}
+        inputs: dict[str, tuple] = {}
+        for _ in range(len(self.models)):
+            for name, m in self.models.items():
+                inputs[name] = self._inputs(name, outputs)
+                outputs[name] = dict(zip((p.name for p in m.outputs),
+                                         m.output(states[name], inputs[name])))
+        return outputs, inputs
+
+    def initialize(self) -> np.ndarray:
+        """Steady state of the whole system, found as the co-simulation master finds it."""
+        outputs = {name: {p.name: p.start for p in m.outputs} for name, m in self.models.items()}
+        for name, m in self.models.items():  # outputs of each model at its own default inputs
+            u = m.default_inputs()
+            outputs[name] = dict(zip((p.name for p in m.outputs), m.output(m.initialize(u), u)))
+        states = {}
+        for _ in range(_INIT_PASSES):
+            previous = {k: dict(v) for k, v in outputs.items()}
+            for name, m in self.models.items():
+                u = self._inputs(name, previous)
+                states[name] = m.initialize(u)
+                outputs[name] = dict(zip((p.name for p in m.outputs),
+                                         m.output(states[name], u)))
+            if outputs == previous:
+                break
+        else:
+            raise RuntimeError(f"initialisation did not settle in {_INIT_PASSES} passes")
+        return np.concatenate([np.asarray(states[n], dtype=float) for n in self.models])
+
+    def split(self, x: np.ndarray) -> dict[str, tuple]:
+        return {name: tuple(x[s]) for name, s in self._slices.items()}
+
+    def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        states = self.split(x)
+        _, inputs = self._evaluate(states)
+        dx = np.empty(self.n_states)
+        for name, m in self.models.items():
+            dx[self._slices[name]] = m.derivatives(states[name], inputs[name])
+        return dx
+
+    def limit(self, x: np.ndarray) -> np.ndarray:
+        states = self.split(x)
+        return np.concatenate([np.asarray(m.limit(states[n]), dtype=float)
+                               for n, m in self.models.items()])
+
+    def output_row(self, x: np.ndarray) -> list[float]:
+        outputs, _ = self._evaluate(self.split(x))
+        return [outputs[name][p.name] for name, m in self.models.items() for p in m.outputs]
+
+
+def models_of(scenario: Scenario) -> dict[str, Model]:
+    """The pure models of a scenario's components, with the scenario's parameters."""
+    models = {}
+    for name, key in scenario.components.items():
+        model = REGISTRY[key].model
+        models[name] = model(model.Parameters(**scenario.parameters.get(name, {})))
+    return models
+
+
+def simulate_reference(scenario: Scenario, *, rtol: float = 1e-10, atol: float = 1e-12,
+                       method: str = "DOP853") -> Result:
+    """Solve the scenario monolithically; sampled at the scenario's communication points.
+
+    Outputs at an event time are those just before the event, as a co-simulation master
+    records them (it applies the change at that point, for the step that follows).
+    """
+    system = ConnectedModels(models_of(scenario))
+    x = system.initialize()
+    n_steps = int(round(scenario.stop_time / scenario.step))
+    times = np.arange(n_steps + 1) * scenario.step
+    rows = np.empty((n_steps + 1, 1 + len(system.output_names)))
+    rows[0] = [0.0, *system.output_row(x)]
+    breaks = sorted({e.time for e in scenario.events if 0.0 < e.time < scenario.stop_time})
+    edges = [0.0, *breaks, scenario.stop_time]
+    filled = 1
+    for start, end in zip(edges[:-1], edges[1:]):
+        for event in scenario.events:
+            if event.time == start or (start == 0.0 and event.time <= 0.0):
+                system.external[(event.component, event.input)] = event.value
+        samples = times[(times > start) & (times <= end + 1e-12)]
+        t_eval = np.unique(np.append(samples, end))
+        solution = solve_ivp(system.derivatives, (start, end), x, method=method, rtol=rtol,
+                             atol=atol, t_eval=t_eval)
+        if not solution.success:
+            raise RuntimeError(f"reference solution failed at t = {start} s: "
+                               f"{solution.message}")
+        for t, column in zip(solution.t, solution.y.T):
+            if samples.size and np.min(np.abs(samples - t)) <= 1e-12:
+                rows[filled] = [t, *system.output_row(column)]
+                filled += 1
+        x = system.limit(solution.y[:, -1])
+    if filled != n_steps + 1:
+        raise RuntimeError(f"reference has {filled} rows, expected {n_steps + 1}")
+    return Result(["time", *system.output_names], rows)

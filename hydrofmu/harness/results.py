@@ -1,0 +1,57 @@
+"""Simulation results: named columns, written whole or not at all."""
+from __future__ import annotations
+
+import os
+import tempfile
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+
+
+@contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` that replaces it only if the block succeeds."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
+    os.close(handle)
+    try:
+        yield Path(temp)
+        os.replace(temp, path)
+    finally:
+        if os.path.exists(temp):
+            os.unlink(temp)
+
+
+@dataclass
+class Result:
+    """Columns ``names`` (the first is ``time``) of the rows of ``data``."""
+
+    names: list[str]
+    data: np.ndarray
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.data[:, 0]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.data[:, self.names.index(name)]
+        except ValueError:
+            raise KeyError(f"no column {name!r}; columns: {', '.join(self.names)}") from None
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write CSV (full float precision) atomically: no truncated file is ever left."""
+        with atomic_path(path) as temp:
+            np.savetxt(temp, self.data, delimiter=",", header=",".join(self.names),
+                       comments="", fmt="%.17g")
+        return Path(path)
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> "Result":
+        with open(path) as stream:
+            names = stream.readline().strip().split(",")
+        return cls(names, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2))

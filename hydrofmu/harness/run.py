@@ -1,0 +1,43 @@
+"""Run a scenario: co-simulate its FMUs, write CSV and PNG."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..registry import REGISTRY
+from .cosim import CoSimulation
+from .plot import plot_result
+from .results import Result
+from .scenario import Scenario
+
+
+@dataclass(frozen=True)
+class ScenarioOutput:
+    result: Result
+    csv: Path
+    png: Path | None
+
+
+def scenario_fmus(scenario: Scenario, fmu_dir: str | Path) -> dict[str, Path]:
+    """The FMU file of each component, as ``hydrofmu build`` names them."""
+    return {name: Path(fmu_dir) / f"{REGISTRY[key].identifier}.fmu"
+            for name, key in scenario.components.items()}
+
+
+def co_simulate(scenario: Scenario, fmu_dir: str | Path = "fmus") -> Result:
+    """Co-simulate a scenario with the FMUs in ``fmu_dir``."""
+    with CoSimulation(scenario_fmus(scenario, fmu_dir), scenario.parameters) as simulation:
+        return simulation.run(scenario.stop_time, scenario.step, scenario.events)
+
+
+def run_scenario(scenario: Scenario, fmu_dir: str | Path = "fmus",
+                 out_dir: str | Path = "out", plot: bool = True) -> ScenarioOutput:
+    """Co-simulate and write ``<out_dir>/<name>.csv`` (and ``.png``)."""
+    result = co_simulate(scenario, fmu_dir)
+    out_dir = Path(out_dir)
+    csv = result.to_csv(out_dir / f"{scenario.name}.csv")
+    png = None
+    if plot:
+        png = plot_result(result, scenario.plot_signals, out_dir / f"{scenario.name}.png",
+                          title=scenario.description)
+    return ScenarioOutput(result, csv, png)

@@ -1,0 +1,23 @@
+"""Shared fixtures: the FMUs are built once per test session, into a temporary folder."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hydrofmu.fmi.build import build
+from hydrofmu.registry import REGISTRY
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(tmp_path_factory) -> Path:
+    """A folder with every registered model's FMU, freshly built."""
+    folder = tmp_path_factory.mktemp("fmus")
+    build(dest=folder)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def fmu_paths(fmu_dir) -> dict[str, Path]:
+    """Registry key -> built FMU."""
+    return {key: fmu_dir / f"{e.identifier}.fmu" for key, e in REGISTRY.items()}
