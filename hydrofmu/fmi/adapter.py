@@ -213,7 +213,7 @@ class ModelSlave(Fmi2Slave):
 
     def get_integer(self, vrs):
         if all(vr == STATUS_VR for vr in vrs):
-            return [self._status] * len(vrs)
+            return [ERROR if self._failed else self._status] * len(vrs)
         self._begin()
         self._error(f"fmi2GetInteger: value references {list(vrs)}: only {STATUS_VR} "
                     "(fmu_status) is an Integer")

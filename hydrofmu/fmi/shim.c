@@ -141,6 +141,12 @@ static int all_in(const fmi2ValueReference vr[], size_t n, long first, long last
     return 1;
 }
 
+/* Gets stay allowed in error state (for diagnostics) and report only their own problems. */
+static fmi2Status settle_get(Shim *s, fmi2Status status) {
+    if (s->failed) return status;
+    return settle(s, status);
+}
+
 #define SHIM(c) Shim *s = (Shim *)(c); if (!s) return fmi2Error
 #define REFUSE_IF_FAILED(fn)                                                               \
     if (s->failed) {                                                                       \
@@ -253,27 +259,27 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     SHIM(c);
     status = inner.fmi2GetReal(s->inner, vr, n, value);
     if (s->mode == STEPPING && all_in(vr, n, 1, HYDROFMU_LAST_REAL_VR)) return status;
-    return settle(s, status);
+    return settle_get(s, status);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           fmi2Integer value[]) {
     SHIM(c);
-    return settle(s, inner.fmi2GetInteger(s->inner, vr, n, value));
+    return settle_get(s, inner.fmi2GetInteger(s->inner, vr, n, value));
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           fmi2Boolean value[]) {
     SHIM(c);
     if (n == 0) return fmi2OK;
-    return settle(s, inner.fmi2GetBoolean(s->inner, vr, n, value));
+    return settle_get(s, inner.fmi2GetBoolean(s->inner, vr, n, value));
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                          fmi2String value[]) {
     SHIM(c);
     if (n == 0) return fmi2OK;
-    return settle(s, inner.fmi2GetString(s->inner, vr, n, value));
+    return settle_get(s, inner.fmi2GetString(s->inner, vr, n, value));
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,

@@ -46,7 +46,8 @@ class Variable:
 def variable_table(model: type[Model], params: Parameters) -> list[Variable]:
     """All variables of ``model``'s FMU with start values from ``params``, in vr order."""
     table = [Variable("fmu_status", STATUS_VR, "status", "1",
-                      "FMI status of the last call: 0 OK, 1 warning, 2 discard, 3 error",
+                      "FMI status: 3 (error) once the instance has failed, else that of the last "
+                      "call: 0 OK, 1 warning, 2 discard",
                       start=0)]
 
     def add(name, kind, unit, description, **extra):

@@ -56,12 +56,13 @@ class CoSimulation:
     """Load FMUs, wire them by port name and co-simulate them.
 
     ``fmus`` maps component names to FMU files; ``parameters`` gives parameter start values per
-    component. Use as a context manager, or call :meth:`close`.
+    component; ``connections`` replaces the wiring by port name (for systems where a port name
+    occurs more than once). Use as a context manager, or call :meth:`close`.
     """
 
     def __init__(self, fmus: Mapping[str, str | Path],
                  parameters: Mapping[str, Mapping[str, float]] | None = None,
-                 debug_logging: bool = False):
+                 debug_logging: bool = False, connections: Sequence[Connection] | None = None):
         self.messages: list[str] = []
         self._callbacks = self._make_callbacks()
         self._components: dict[str, _Component] = {}
@@ -69,8 +70,14 @@ class CoSimulation:
         try:
             for name, path in fmus.items():
                 self._components[name] = self._load(name, Path(path), debug_logging)
-            self.connections: list[Connection] = connect_by_name(
-                {c.name: (list(c.inputs), list(c.outputs)) for c in self._components.values()})
+            self.connections: list[Connection] = list(connections) if connections is not None \
+                else connect_by_name({c.name: (list(c.inputs), list(c.outputs))
+                                      for c in self._components.values()})
+            for link in self.connections:
+                if link.port not in self._component(link.source).outputs or \
+                        link.port not in self._component(link.target).inputs:
+                    raise SimulationError(f"connection {link.source}.{link.port} -> "
+                                          f"{link.target}.{link.port}: no such output or input")
             for name, values in self._parameters.items():
                 component = self._component(name)
                 for key in values:
