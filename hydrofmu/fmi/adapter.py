@@ -50,6 +50,7 @@ class ModelSlave(Fmi2Slave):
         self._real_vrs = frozenset(v.vr for v in self._table if v.kind != "status")
         self._vr = {kind: [v.vr for v in self._table if v.kind == kind]
                     for kind in ("parameter", "input", "output", "state", "setpoint")}
+        self._input_vrs = self._vr["input"]
         self._reset_instance()
 
     # ---------------------------------------------------------------- bookkeeping
@@ -82,24 +83,22 @@ class ModelSlave(Fmi2Slave):
 
     def _inputs(self) -> tuple[float, ...]:
         values = self._values
-        return tuple(values[vr] for vr in self._vr["input"])
+        return tuple([values[vr] for vr in self._input_vrs])
 
     def _build_model(self) -> Model:
         values = {self._name[vr]: self._values[vr] for vr in self._vr["parameter"]}
         return self.model_class(self.model_class.Parameters(**values))
 
-    def _publish(self, x: tuple[float, ...], u: tuple[float, ...]) -> bool:
-        """Write outputs, states and setpoints; refuse (error) if any is not finite."""
+    def _publish(self, x: tuple[float, ...], u: tuple[float, ...],
+                 setpoints: bool = False) -> bool:
+        """Write outputs and states (and setpoints, which change only at initialisation);
+        refuse with an error, keeping the previous values, if any is not finite."""
         y = self._model.output(x, u)
-        s = self._model.setpoint_values()
-        for kind, numbers in (("output", y), ("state", x), ("setpoint", s)):
-            for vr, value in zip(self._vr[kind], numbers):
-                if not math.isfinite(value):
-                    self._error(f"{kind} {self._name[vr]} became {value!r} at t = "
-                                f"{self._time:.9g} s; the inputs were "
-                                + ", ".join(f"{self._name[i]} = {self._values[i]!r}"
-                                            for i in self._vr["input"]))
-                    return False
+        s = self._model.setpoint_values() if setpoints else ()
+        if not (all(map(math.isfinite, y)) and all(map(math.isfinite, x))
+                and all(map(math.isfinite, s))):
+            self._report_non_finite(y, x, s)
+            return False
         values = self._values
         for vr, value in zip(self._vr["output"], y):
             values[vr] = value
@@ -110,6 +109,16 @@ class ModelSlave(Fmi2Slave):
         self._x = x
         return True
 
+    def _report_non_finite(self, y, x, s) -> None:
+        for kind, numbers in (("output", y), ("state", x), ("setpoint", s)):
+            for vr, value in zip(self._vr[kind], numbers):
+                if not math.isfinite(value):
+                    self._error(f"{kind} {self._name[vr]} became {value!r} at t = "
+                                f"{self._time:.9g} s; the inputs were "
+                                + ", ".join(f"{self._name[i]} = {self._values[i]!r}"
+                                            for i in self._vr["input"]))
+                    return
+
     def _steady_state(self) -> bool:
         """Initialise the model from the current parameters and inputs (init mode)."""
         try:
@@ -118,7 +127,7 @@ class ModelSlave(Fmi2Slave):
             self._error(str(error))
             return False
         u = self._inputs()
-        return self._publish(self._model.initialize(u), u)
+        return self._publish(self._model.initialize(u), u, setpoints=True)
 
     # ---------------------------------------------------------------- FMI calls
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -146,28 +155,32 @@ class ModelSlave(Fmi2Slave):
             self._internal_error("initialisation", exc)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
-        if not self._begin():
+        if (self._failed or self._mode != "step" or not step_size > 0.0
+                or abs(current_time - self._time) > _TIME_TOLERANCE * max(1.0, abs(self._time))):
+            self._refuse_step(current_time, step_size)
             return False
+        self._status = OK
         try:
-            if self._mode != "step":
-                self._error(f"fmi2DoStep called in mode {self._mode!r}; "
-                            "call fmi2ExitInitializationMode first")
-                return False
-            if not step_size > 0.0:
-                self._error(f"fmi2DoStep: communication step size {step_size!r} s must be > 0")
-                return False
-            expected = self._time
-            if abs(current_time - expected) > _TIME_TOLERANCE * max(1.0, abs(expected)):
-                self._error(f"fmi2DoStep: current time {current_time!r} s does not match the "
-                            f"end of the previous step, {expected!r} s")
-                return False
             u = self._inputs()
             x = self._model.advance(self._x, u, step_size)
             self._time = current_time + step_size
             return self._publish(x, u)
-        except Exception as exc:
+        except Exception as exc:  # never let an exception reach pythonfmu (fmi2Fatal)
             self._internal_error("fmi2DoStep", exc)
             return False
+
+    def _refuse_step(self, current_time: float, step_size: float) -> None:
+        """Say why a step cannot be taken (the checks of do_step, one by one)."""
+        if not self._begin():
+            return
+        if self._mode != "step":
+            self._error(f"fmi2DoStep called in mode {self._mode!r}; "
+                        "call fmi2ExitInitializationMode first")
+        elif not step_size > 0.0:
+            self._error(f"fmi2DoStep: communication step size {step_size!r} s must be > 0")
+        else:
+            self._error(f"fmi2DoStep: current time {current_time!r} s does not match the end "
+                        f"of the previous step, {self._time!r} s")
 
     def terminate(self):
         if self._begin():

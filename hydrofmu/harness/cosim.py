@@ -15,7 +15,9 @@ that names the FMU, the call, the time and the messages the FMU logged.
 from __future__ import annotations
 
 import ctypes
+import itertools
 import shutil
+import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +36,41 @@ from .wiring import Connection, connect_by_name
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
 _INIT_PASSES = 50
+
+# FMU log messages. fmpy formats the variadic arguments of the FMI logger in a native proxy
+# that forwards to ONE process-wide Python callback, the last one registered. So the callback
+# is module-level (it must outlive every FMU that might log, or the proxy calls freed memory)
+# and dispatches on the component environment to the simulation the message belongs to.
+_LOG_SINKS: dict[int, list[str]] = {}
+_LOG_KEYS = itertools.count(1)
+
+
+def _log(environment, instance, status, category, message) -> None:
+    text = (f"[{_STATUS[status] if 0 <= status < 6 else status}] "
+            f"{(instance or b'').decode(errors='replace')}: "
+            f"{(message or b'').decode(errors='replace')}")
+    sink = _LOG_SINKS.get(environment or 0)
+    if sink is None:
+        print(text, file=sys.stderr)
+    else:
+        sink.append(text)
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_log)
+_LIBC = ctypes.CDLL(None)
+_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(_LIBC.calloc)
+_FREE = fmi2CallbackFreeMemoryTYPE(_LIBC.free)
+
+
+def _callbacks(key: int) -> fmi2CallbackFunctions:
+    """FMI callbacks whose messages reach the simulation registered under ``key``."""
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _LOGGER
+    callbacks.allocateMemory = _ALLOCATE
+    callbacks.freeMemory = _FREE
+    addLoggerProxy(ctypes.byref(callbacks))  # (re)points fmpy's proxy at _log
+    callbacks.componentEnvironment = key
+    return callbacks
 
 
 class SimulationError(RuntimeError):
@@ -64,7 +101,9 @@ class CoSimulation:
                  parameters: Mapping[str, Mapping[str, float]] | None = None,
                  debug_logging: bool = False, connections: Sequence[Connection] | None = None):
         self.messages: list[str] = []
-        self._callbacks = self._make_callbacks()
+        self._log_key = next(_LOG_KEYS)
+        _LOG_SINKS[self._log_key] = self.messages
+        self._callbacks = _callbacks(self._log_key)
         self._components: dict[str, _Component] = {}
         self._parameters = {k: dict(v) for k, v in (parameters or {}).items()}
         try:
@@ -91,20 +130,6 @@ class CoSimulation:
                              for port in c.outputs]
 
     # ------------------------------------------------------------------ loading
-    def _make_callbacks(self) -> fmi2CallbackFunctions:
-        def logger(_env, instance, status, category, message):
-            text = f"[{_STATUS[status] if 0 <= status < 6 else status}] " \
-                   f"{instance.decode(errors='replace')}: {message.decode(errors='replace')}"
-            self.messages.append(text)
-
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(ctypes.CDLL(None).calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(ctypes.CDLL(None).free)
-        addLoggerProxy(ctypes.byref(callbacks))
-        self._logger = logger  # keep the Python callback alive
-        return callbacks
-
     def _load(self, name: str, path: Path, debug_logging: bool) -> _Component:
         if not path.exists():
             raise SimulationError(f"{name}: FMU {path} not found (build it: hydrofmu build)")
@@ -259,6 +284,7 @@ class CoSimulation:
                 pass
             shutil.rmtree(c.unzip_dir, ignore_errors=True)
         self._components = {}
+        _LOG_SINKS.pop(self._log_key, None)
 
     def __enter__(self) -> "CoSimulation":
         return self

@@ -18,8 +18,11 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
     os.close(handle)
+    umask = os.umask(0)
+    os.umask(umask)
     try:
         yield Path(temp)
+        os.chmod(temp, 0o666 & ~umask)  # mkstemp's 0600 is not what a result file should have
         os.replace(temp, path)
     finally:
         if os.path.exists(temp):
@@ -43,11 +46,11 @@ class Result:
         except ValueError:
             raise KeyError(f"no column {name!r}; columns: {', '.join(self.names)}") from None
 
-    def to_csv(self, path: str | Path) -> Path:
-        """Write CSV (full float precision) atomically: no truncated file is ever left."""
+    def to_csv(self, path: str | Path, digits: int = 17) -> Path:
+        """Write CSV atomically (no truncated file is ever left), ``digits`` significant."""
         with atomic_path(path) as temp:
             np.savetxt(temp, self.data, delimiter=",", header=",".join(self.names),
-                       comments="", fmt="%.17g")
+                       comments="", fmt=f"%.{digits}g")
         return Path(path)
 
     @classmethod

@@ -61,6 +61,7 @@ class Model(ABC):
 
     def __init__(self, params: Parameters | None = None):
         self.p = params if params is not None else self.Parameters()
+        self._max_step: float | None = None  # max_step(), computed once (params are frozen)
         if not isinstance(self.p, self.Parameters):
             raise TypeError(f"{type(self).__name__} needs {self.Parameters.__name__}, "
                             f"not {type(self.p).__name__}")
@@ -92,16 +93,19 @@ class Model(ABC):
 
     def advance(self, x: Vector, u: Sequence[float], h: float) -> Vector:
         """State after ``h`` seconds with ``u`` held: RK4 in equal sub-steps."""
-        n = max(1, math.ceil(h / self.max_step() - 1e-9))
+        if self._max_step is None:
+            self._max_step = self.max_step()
+        n = max(1, math.ceil(h / self._max_step - 1e-9))
         dt = h / n
-        f = self.derivatives
+        half, sixth = 0.5 * dt, dt / 6.0
+        f, limit = self.derivatives, self.limit
         for _ in range(n):
             k1 = f(x, u)
-            k2 = f(tuple(xi + 0.5 * dt * ki for xi, ki in zip(x, k1)), u)
-            k3 = f(tuple(xi + 0.5 * dt * ki for xi, ki in zip(x, k2)), u)
-            k4 = f(tuple(xi + dt * ki for xi, ki in zip(x, k3)), u)
-            x = self.limit(tuple(xi + dt / 6.0 * (a + 2.0 * b + 2.0 * c + d)
-                                 for xi, a, b, c, d in zip(x, k1, k2, k3, k4)))
+            k2 = f([a + half * b for a, b in zip(x, k1)], u)
+            k3 = f([a + half * b for a, b in zip(x, k2)], u)
+            k4 = f([a + dt * b for a, b in zip(x, k3)], u)
+            x = limit(tuple([a + sixth * (b + 2.0 * (c + d) + e)
+                             for a, b, c, d, e in zip(x, k1, k2, k3, k4)]))
         return x
 
     def setpoint_values(self) -> Vector:

@@ -91,6 +91,12 @@ class MechanicalHydraulicGovernor(Model):
     )
     setpoints = (State("gate_ref", "pu", "load reference: gate opening at reference speed"),)
 
+    def __init__(self, params=None):
+        super().__init__(params)
+        p = self.p
+        # Unpacked once: derivatives() runs four times per RK4 sub-step.
+        self._coefficients = (p.Rp, p.Rt, p.TR, p.Tp, p.Tg, p.MXGTOR, p.MXGTCR, p.GMAX, p.GMIN)
+
     def initialize(self, u):
         speed, speed_ref, load_ref_change = u
         p = self.p
@@ -102,17 +108,18 @@ class MechanicalHydraulicGovernor(Model):
     def derivatives(self, x, u):
         v, gate, z = x
         speed, speed_ref, load_ref_change = u
-        p = self.p
-        error = (speed_ref - speed) - p.Rp * (gate - self.gate_ref - load_ref_change) \
-            - p.Rt * (gate - z)
-        rate = min(max(v, p.MXGTCR), p.MXGTOR)
-        if (gate >= p.GMAX and rate > 0.0) or (gate <= p.GMIN and rate < 0.0):
+        Rp, Rt, TR, Tp, Tg, MXGTOR, MXGTCR, GMAX, GMIN = self._coefficients
+        error = (speed_ref - speed) - Rp * (gate - self.gate_ref - load_ref_change) \
+            - Rt * (gate - z)
+        rate = MXGTOR if v > MXGTOR else MXGTCR if v < MXGTCR else v
+        if (gate >= GMAX and rate > 0.0) or (gate <= GMIN and rate < 0.0):
             rate = 0.0
-        return ((error / p.Tg - v) / p.Tp, rate, (gate - z) / p.TR)
+        return ((error / Tg - v) / Tp, rate, (gate - z) / TR)
 
     def limit(self, x):
         v, gate, z = x
-        return (v, min(max(gate, self.p.GMIN), self.p.GMAX), z)
+        GMAX, GMIN = self._coefficients[7:]
+        return (v, GMAX if gate > GMAX else GMIN if gate < GMIN else gate, z)
 
     def output(self, x, u):
         return (x[1],)

@@ -61,8 +61,7 @@ class RotorIsolatedLoad(Model):
 
     def derivatives(self, x, u):
         (speed,), (mech_power, load_change) = x, u
-        pe = self._elec_power(speed, load_change)
-        return ((mech_power - pe) / (2.0 * self.p.H * speed),)
+        return ((mech_power - self._elec_power(speed, load_change)) / (2.0 * self.p.H * speed),)
 
     def output(self, x, u):
         speed = x[0]

@@ -1,0 +1,54 @@
+"""Structural rules the FMUs depend on, checked on the source."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+from hydrofmu.fmi.build import PACKAGE_DIR, _package_files, _runtime_modules
+
+SOURCES = sorted(PACKAGE_DIR.rglob("*.py"))
+
+
+def _imports(path: Path):
+    """(module, level) of every import statement in a file."""
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield alias.name, 0
+        elif isinstance(node, ast.ImportFrom):
+            yield node.module or "", node.level
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(PACKAGE_DIR)))
+def test_package_imports_itself_only_relatively(path):
+    """FMUs carry the package under another name: an absolute self-import would escape it."""
+    for module, level in _imports(path):
+        assert not (level == 0 and module.split(".")[0] == "hydrofmu"), (path, module)
+
+
+@pytest.mark.parametrize("folder", ["models"])
+def test_models_import_neither_pythonfmu_nor_fmpy(folder):
+    for path in sorted((PACKAGE_DIR / folder).glob("*.py")):
+        for module, level in _imports(path):
+            assert level > 0 or module.split(".")[0] not in ("pythonfmu", "fmpy"), (path, module)
+
+
+def test_fmu_runtime_is_self_contained():
+    """Every relative import of a module an FMU carries resolves to another carried module."""
+    carried = {"", *_runtime_modules()}
+    for path in _package_files():
+        if path.suffix != ".py":
+            continue
+        parts = list(path.relative_to(PACKAGE_DIR).with_suffix("").parts)
+        package = parts[:-1]
+        for module, level in _imports(path):
+            if level == 0:
+                assert module.split(".")[0] in ("pythonfmu", "math", "dataclasses", "typing",
+                                                "abc", "functools", "pathlib", "tomllib",
+                                                "__future__", "ctypes"), (path, module)
+                continue
+            base = package[:len(package) - (level - 1)] if level > 1 else package
+            target = ".".join(base + ([module] if module else []))
+            assert target in carried or target.rsplit(".", 1)[0] in carried, (path, target)
