@@ -11,6 +11,8 @@ from .registry import REGISTRY, entry
 def _build(args: argparse.Namespace) -> int:
     from .fmi.build import build
 
+    for key in args.models:
+        entry(key)  # an unknown key fails here, listing the known ones
     for path in build(args.models or None, args.dest):
         print(f"built {path}")
     return 0
@@ -53,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
 
     build = commands.add_parser("build", help="build FMUs (all registered models by default)")
-    build.add_argument("models", nargs="*", choices=list(REGISTRY) + [[]], metavar="MODEL",
+    build.add_argument("models", nargs="*", metavar="MODEL",
                        help=f"model keys: {', '.join(REGISTRY)}")
     build.add_argument("--dest", default="fmus", help="folder to write the FMUs to")
     build.set_defaults(run=_build)

@@ -95,15 +95,16 @@ def test_fmus_run_from_the_code_they_carry_in_a_fresh_process(fmu_paths, tmp_pat
 
 def _instance(path: Path, name: str = "x"):
     md = read_model_description(str(path))
-    messages = []
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), instanceName=name,
                     modelIdentifier=md.coSimulation.modelIdentifier)
-    vrs = {v.name: v.valueReference for v in md.modelVariables}
-    return fmu, vrs, messages
+    return fmu, {v.name: v.valueReference for v in md.modelVariables}
 
 
-def _capture(simulation: CoSimulation) -> str:
-    return "\n".join(simulation.messages)
+def _initialise(fmu) -> None:
+    """The calls that take an instantiated FMU to stepping mode."""
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
 
 
 def test_bad_parameter_gives_fmi2error_with_message_not_fatal(fmu_paths):
@@ -116,7 +117,7 @@ def test_bad_parameter_gives_fmi2error_with_message_not_fatal(fmu_paths):
     assert "(initialisation) failed" in text and "status 3 (error)" in text
     assert "Tg = -0.5 s is out of range: expected > 0" in text
     # Without reads in initialisation mode, fmi2ExitInitializationMode reports it.
-    fmu, vrs, _ = _instance(fmu_paths["governor_mechanical"])
+    fmu, vrs = _instance(fmu_paths["governor_mechanical"])
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.setReal([vrs["Tg"]], [-0.5])
@@ -138,11 +139,9 @@ def test_gmin_above_gmax_in_the_fmu(fmu_paths):
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 def test_non_finite_input_gives_fmi2error_and_the_instance_stays_failed(fmu_paths, bad):
-    fmu, vrs, _ = _instance(fmu_paths["turbine_inelastic"])
+    fmu, vrs = _instance(fmu_paths["turbine_inelastic"])
     fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
+    _initialise(fmu)
     fmu.doStep(0.0, 0.01)
     with pytest.raises(FMICallException, match="status 3"):
         fmu.setReal([vrs["gate"]], [bad])
@@ -150,9 +149,7 @@ def test_non_finite_input_gives_fmi2error_and_the_instance_stays_failed(fmu_path
         fmu.doStep(0.01, 0.01)  # does not pretend to be healthy
     assert fmu.getInteger([vrs["fmu_status"]]) == [3]
     fmu.reset()  # fmi2Reset brings it back
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
+    _initialise(fmu)
     fmu.doStep(0.0, 0.01)
     fmu.freeInstance()
 
@@ -165,27 +162,21 @@ def test_error_messages_name_the_variable_and_value(fmu_paths):
 
 
 def test_step_checks_give_fmi2error(fmu_paths):
-    fmu, vrs, _ = _instance(fmu_paths["rotor_isolated"])
+    fmu, vrs = _instance(fmu_paths["rotor_isolated"])
     fmu.instantiate()
     with pytest.raises(FMICallException, match="status 3"):
         fmu.doStep(0.0, 0.01)  # before initialisation
     fmu.reset()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
+    _initialise(fmu)
     with pytest.raises(FMICallException, match="status 3"):
         fmu.doStep(0.0, 0.0)  # step size must be > 0
     fmu.reset()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
+    _initialise(fmu)
     fmu.doStep(0.0, 0.01)
     with pytest.raises(FMICallException, match="status 3"):
         fmu.doStep(0.5, 0.01)  # current time does not match
     fmu.reset()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
+    _initialise(fmu)
     with pytest.raises(FMICallException, match="status 3"):
         fmu.setReal([vrs["H"]], [5.0])  # a fixed parameter after initialisation
     fmu.freeInstance()
@@ -204,3 +195,37 @@ def test_all_fmus_load_together_with_many_instances(fmu_paths):
         result = simulation.run(10.0, 0.01, (Event(1.0, "rotor1", "load_change", 0.1),))
     assert result["rotor2.speed"] == pytest.approx(np.ones_like(result.time), abs=1e-12)
     assert result["rotor1.speed"].min() < 0.99
+
+
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_fmu_state_restores_and_serialises_bit_for_bit(fmu_paths, key):
+    """Run to t1, save, run to t2, restore, run to t2 again: identical; likewise from the
+    serialised state in a fresh instance."""
+    model = REGISTRY[key].model
+    outputs = [p.name for p in model.outputs] + [s.name for s in model.states]
+
+    def start(name):
+        fmu, vrs = _instance(fmu_paths[key], name)
+        fmu.instantiate()
+        _initialise(fmu)
+        return fmu, vrs
+
+    def run(fmu, vrs, first, last):
+        for n in range(first, last):
+            fmu.doStep(n * 0.01, 0.01)
+        return fmu.getReal([vrs[o] for o in outputs])
+
+    fmu, vrs = start("a")
+    first_input = model.inputs[0]
+    fmu.setReal([vrs[first_input.name]], [first_input.start * 0.98])
+    run(fmu, vrs, 0, 100)
+    state = fmu.getFMUstate()
+    reference = run(fmu, vrs, 100, 250)
+    fmu.setFMUstate(state)
+    assert run(fmu, vrs, 100, 250) == reference
+    other, other_vrs = start("b")
+    other.setFMUstate(other.deSerializeFMUstate(fmu.serializeFMUstate(state)))
+    assert run(other, other_vrs, 100, 250) == reference
+    fmu.freeFMUstate(state)
+    fmu.freeInstance()
+    other.freeInstance()

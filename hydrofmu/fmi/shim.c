@@ -414,32 +414,16 @@ static fmi2Status no_status(Shim *s, const char *fn) {
     return fmi2Discard;
 }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *value) {
-    SHIM(c);
-    (void)k; (void)value;
-    return no_status(s, "fmi2GetStatus");
-}
-
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *value) {
-    SHIM(c);
-    (void)k; (void)value;
-    return no_status(s, "fmi2GetRealStatus");
-}
-
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *value) {
-    SHIM(c);
-    (void)k; (void)value;
-    return no_status(s, "fmi2GetIntegerStatus");
-}
-
-fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *value) {
-    SHIM(c);
-    (void)k; (void)value;
-    return no_status(s, "fmi2GetBooleanStatus");
-}
-
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *value) {
-    SHIM(c);
-    (void)k; (void)value;
-    return no_status(s, "fmi2GetStringStatus");
-}
+/* No asynchronous steps, hence no status to ask for (fmi2Discard, as the standard says). */
+#define NO_STATUS(fn, type)                                                                \
+    fmi2Status fn(fmi2Component c, const fmi2StatusKind k, type *value) {                  \
+        SHIM(c);                                                                           \
+        (void)k;                                                                           \
+        (void)value;                                                                       \
+        return no_status(s, #fn);                                                          \
+    }
+NO_STATUS(fmi2GetStatus, fmi2Status)
+NO_STATUS(fmi2GetRealStatus, fmi2Real)
+NO_STATUS(fmi2GetIntegerStatus, fmi2Integer)
+NO_STATUS(fmi2GetBooleanStatus, fmi2Boolean)
+NO_STATUS(fmi2GetStringStatus, fmi2String)
