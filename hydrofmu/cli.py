@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.run(args)
     except (ParameterError, KeyError) as error:
-        print(f"hydrofmu: error: {error}", file=sys.stderr)
+        print(f"hydrofmu: error: {error.args[0] if error.args else error}", file=sys.stderr)
         return 2
     except RuntimeError as error:  # SimulationError, BuildError
         print(f"hydrofmu: error: {error}", file=sys.stderr)
