@@ -51,6 +51,7 @@ class ModelSlave(Fmi2Slave):
         self._vr = {kind: [v.vr for v in self._table if v.kind == kind]
                     for kind in ("parameter", "input", "output", "state", "setpoint")}
         self._input_vrs = self._vr["input"]
+        self._n_states = len(self._vr["state"])
         self._reset_instance()
 
     # ---------------------------------------------------------------- bookkeeping
@@ -95,7 +96,8 @@ class ModelSlave(Fmi2Slave):
         refuse with an error, keeping the previous values, if any is not finite."""
         y = self._model.output(x, u)
         s = self._model.setpoint_values() if setpoints else ()
-        if not (all(map(math.isfinite, y)) and all(map(math.isfinite, x))
+        named = x[:self._n_states]
+        if not (all(map(math.isfinite, y)) and all(map(math.isfinite, named))
                 and all(map(math.isfinite, s))):
             self._report_non_finite(y, x, s)
             return False
@@ -257,7 +259,8 @@ class ModelSlave(Fmi2Slave):
     # ---------------------------------------------------------------- FMU state
     def _get_fmu_state(self) -> dict[str, Any]:
         self._status = OK if not self._failed else ERROR
-        return {"values": [v for v in self._values], "x": list(self._x), "mode": self._mode,
+        x = self._model.state_to_list(self._x) if self._model else []
+        return {"values": list(self._values), "x": x, "mode": self._mode,
                 "time": self._time, "failed": self._failed,
                 "setpoints": list(self._model.setpoint_values()) if self._model else []}
 
@@ -265,10 +268,11 @@ class ModelSlave(Fmi2Slave):
         try:
             self._status = OK
             self._values = list(state["values"])
-            self._x = tuple(state["x"])
             self._mode, self._time, self._failed = state["mode"], state["time"], state["failed"]
-            self._model = self._build_model() if self._x else None
+            self._model = self._build_model() if state["x"] else None
+            self._x = ()
             if self._model is not None:
+                self._x = self._model.state_from_list(state["x"])
                 self._model.restore_setpoints(state["setpoints"])
         except Exception as exc:
             self._internal_error("fmi2SetFMUstate", exc)

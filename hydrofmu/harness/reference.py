@@ -27,6 +27,10 @@ class ConnectedModels:
 
     def __init__(self, models: Mapping[str, Model]):
         self.models = dict(models)
+        for name, model in self.models.items():
+            if not model.has_ode:
+                raise ValueError(f"{name}: {type(model).__name__} keeps a delay history or "
+                                 "lattice; it has no ODE form for a monolithic reference")
         self.connections = connect_by_name(
             {name: ([p.name for p in m.inputs], [p.name for p in m.outputs])
              for name, m in self.models.items()})
@@ -94,7 +98,8 @@ class ConnectedModels:
 
     def limit(self, x: np.ndarray) -> np.ndarray:
         states = self.split(x)
-        return np.concatenate([np.asarray(m.limit(states[n]), dtype=float)
+        _, inputs = self._evaluate(states)
+        return np.concatenate([np.asarray(m.limit(states[n], inputs[n]), dtype=float)
                                for n, m in self.models.items()])
 
     def output_row(self, x: np.ndarray) -> list[float]:

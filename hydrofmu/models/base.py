@@ -11,8 +11,13 @@ A model is a class with
 * ``derivatives(x, u)``, ``output(x, u)``: the equations;
 * ``advance(x, u, h)``: the state after ``h`` seconds with the inputs held (zero-order hold, as
   in co-simulation). The default integrates ``derivatives`` with classical Runge-Kutta (RK4) in
-  equal sub-steps no longer than ``max_step()``, projecting onto the limits after each; a model
+  equal sub-steps no longer than ``max_step(u)``, projecting onto the limits after each; a model
   with an exact solution overrides it.
+
+The state ``x`` starts with the named ``states`` (published by the FMU). A model with memory
+beyond them (the delay history of a travelling wave, a characteristics lattice) keeps it after
+the named states, says ``has_ode = False`` (it has no ``derivatives`` for a monolithic ODE
+solver) and converts it for the FMU state with ``state_to_list`` / ``state_from_list``.
 
 Values are plain Python floats in tuples: the systems are small and called every communication
 step, where numpy's per-call overhead would dominate.
@@ -58,10 +63,11 @@ class Model(ABC):
     setpoints: ClassVar[tuple[State, ...]] = ()
     figure: ClassVar[str] = ""
     """Where the model is in the paper (figure and equations)."""
+    has_ode: ClassVar[bool] = True
+    """Whether ``derivatives`` describes the whole state (the monolithic reference needs it)."""
 
     def __init__(self, params: Parameters | None = None):
         self.p = params if params is not None else self.Parameters()
-        self._max_step: float | None = None  # max_step(), computed once (params are frozen)
         if not isinstance(self.p, self.Parameters):
             raise TypeError(f"{type(self).__name__} needs {self.Parameters.__name__}, "
                             f"not {type(self.p).__name__}")
@@ -83,19 +89,25 @@ class Model(ABC):
     def output(self, x: Sequence[float], u: Sequence[float]) -> Vector:
         """Output values, in the order of ``outputs``."""
 
-    def limit(self, x: Vector) -> Vector:
+    def limit(self, x: Vector, u: Sequence[float]) -> Vector:
         """Project a state onto its admissible set (position limits); identity by default."""
         return x
 
-    def max_step(self) -> float:
-        """Longest internal integration step [s] that keeps RK4 accurate for this model."""
+    def max_step(self, u: Sequence[float]) -> float:
+        """Longest internal integration step [s] that keeps RK4 accurate with inputs ``u``."""
         return math.inf
+
+    def state_to_list(self, x) -> list[float]:
+        """The state as plain floats (for saving the FMU state)."""
+        return list(x)
+
+    def state_from_list(self, values: Sequence[float]):
+        """Inverse of :meth:`state_to_list`."""
+        return tuple(values)
 
     def advance(self, x: Vector, u: Sequence[float], h: float) -> Vector:
         """State after ``h`` seconds with ``u`` held: RK4 in equal sub-steps."""
-        if self._max_step is None:
-            self._max_step = self.max_step()
-        n = max(1, math.ceil(h / self._max_step - 1e-9))
+        n = max(1, math.ceil(h / self.max_step(u) - 1e-9))
         dt = h / n
         half, sixth = 0.5 * dt, dt / 6.0
         f, limit = self.derivatives, self.limit
@@ -105,7 +117,7 @@ class Model(ABC):
             k3 = f([a + half * b for a, b in zip(x, k2)], u)
             k4 = f([a + dt * b for a, b in zip(x, k3)], u)
             x = limit(tuple([a + sixth * (b + 2.0 * (c + d) + e)
-                             for a, b, c, d, e in zip(x, k1, k2, k3, k4)]))
+                             for a, b, c, d, e in zip(x, k1, k2, k3, k4)]), u)
         return x
 
     def setpoint_values(self) -> Vector:

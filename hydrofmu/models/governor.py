@@ -96,6 +96,9 @@ class MechanicalHydraulicGovernor(Model):
         p = self.p
         # Unpacked once: derivatives() runs four times per RK4 sub-step.
         self._coefficients = (p.Rp, p.Rt, p.TR, p.Tp, p.Tg, p.MXGTOR, p.MXGTCR, p.GMAX, p.GMIN)
+        # RK4 resolves the pilot mode (-1/Tp) and the servo loop (-(Rp + Rt)/Tg) at half their
+        # time constants.
+        self._max_step = 0.5 * min(p.Tp, p.TR, p.Tg / max(p.Rp + p.Rt, 1e-12))
 
     def initialize(self, u):
         speed, speed_ref, load_ref_change = u
@@ -116,7 +119,7 @@ class MechanicalHydraulicGovernor(Model):
             rate = 0.0
         return ((error / Tg - v) / Tp, rate, (gate - z) / TR)
 
-    def limit(self, x):
+    def limit(self, x, u):
         v, gate, z = x
         GMAX, GMIN = self._coefficients[7:]
         return (v, GMAX if gate > GMAX else GMIN if gate < GMIN else gate, z)
@@ -124,6 +127,5 @@ class MechanicalHydraulicGovernor(Model):
     def output(self, x, u):
         return (x[1],)
 
-    def max_step(self):
-        p = self.p
-        return 0.5 * min(p.Tp, p.TR, p.Tg / max(p.Rp + p.Rt, 1e-12))
+    def max_step(self, u):
+        return self._max_step

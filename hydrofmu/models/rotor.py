@@ -67,5 +67,5 @@ class RotorIsolatedLoad(Model):
         speed = x[0]
         return (speed, self._elec_power(speed, u[1]))
 
-    def max_step(self):
+    def max_step(self, u):
         return 0.2 * 2.0 * self.p.H / (1.0 + self.p.D_load)
