@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 from .models.base import Model
 from .models.governor import MechanicalHydraulicGovernor
+from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.rotor import RotorIsolatedLoad
 from .models.turbine import InelasticTurbine
 
@@ -22,6 +23,10 @@ class Entry:
 REGISTRY: dict[str, Entry] = {e.key: e for e in (
     Entry("turbine_inelastic", InelasticTurbine, "HydroTurbineInelastic",
           "Nonlinear turbine, inelastic water column (Fig. 2)"),
+    Entry("turbine_linear", LinearTurbine, "HydroTurbineLinear",
+          "Turbine linearised about its initial operating point (Fig. 3, eq. 7)"),
+    Entry("turbine_linear_classical", ClassicalLinearTurbine, "HydroTurbineLinearClassical",
+          "Classical linear turbine, ideal and lossless (eq. 8)"),
     Entry("governor_mechanical", MechanicalHydraulicGovernor, "HydroGovernorMechanical",
           "Mechanical-hydraulic governor with transient droop (Fig. 13)"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",

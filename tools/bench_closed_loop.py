@@ -88,7 +88,7 @@ def main() -> int:
         loop_times, floor_times = [], []
         for _ in range(args.repeats):
             floor_times.append(time_run(trivial, scenario, args.steps, {}))
-            loop_times.append(time_run(loop, scenario, args.steps, scenario.parameters))
+            loop_times.append(time_run(loop, scenario, args.steps, scenario.start_values()))
     per_step = statistics.median(loop_times) / args.steps
     floor = statistics.median(floor_times) / args.steps
     ratios = [a / b for a, b in zip(loop_times, floor_times)]

@@ -123,13 +123,14 @@ class ModelSlave(Fmi2Slave):
 
     def _steady_state(self) -> bool:
         """Initialise the model from the current parameters and inputs (init mode)."""
+        u = self._inputs()
         try:
             self._model = self._build_model()
-        except ParameterError as error:
+            x = self._model.initialize(u)
+        except ParameterError as error:  # bad parameters, or no steady state at these inputs
             self._error(str(error))
             return False
-        u = self._inputs()
-        return self._publish(self._model.initialize(u), u, setpoints=True)
+        return self._publish(x, u, setpoints=True)
 
     # ---------------------------------------------------------------- FMI calls
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):

@@ -68,8 +68,8 @@ class ConnectedModels:
     def initialize(self) -> np.ndarray:
         """Steady state of the whole system, found as the co-simulation master finds it."""
         outputs = {name: {p.name: p.start for p in m.outputs} for name, m in self.models.items()}
-        for name, m in self.models.items():  # outputs of each model at its own default inputs
-            u = m.default_inputs()
+        for name, m in self.models.items():  # outputs at the external or default inputs
+            u = tuple(self.external.get((name, p.name), p.start) for p in m.inputs)
             outputs[name] = dict(zip((p.name for p in m.outputs), m.output(m.initialize(u), u)))
         states = {}
         for _ in range(_INIT_PASSES):
@@ -124,6 +124,9 @@ def simulate_reference(scenario: Scenario, *, rtol: float = 1e-10, atol: float =
     records them (it applies the change at that point, for the step that follows).
     """
     system = ConnectedModels(models_of(scenario))
+    for name, values in scenario.inputs.items():
+        for port, value in values.items():
+            system.external[(name, port)] = value
     x = system.initialize()
     n_steps = int(round(scenario.stop_time / scenario.step))
     times = np.arange(n_steps + 1) * scenario.step

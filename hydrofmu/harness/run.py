@@ -26,7 +26,7 @@ def scenario_fmus(scenario: Scenario, fmu_dir: str | Path) -> dict[str, Path]:
 
 def co_simulate(scenario: Scenario, fmu_dir: str | Path = "fmus") -> Result:
     """Co-simulate a scenario with the FMUs in ``fmu_dir``."""
-    with CoSimulation(scenario_fmus(scenario, fmu_dir), scenario.parameters) as simulation:
+    with CoSimulation(scenario_fmus(scenario, fmu_dir), scenario.start_values()) as simulation:
         return simulation.run(scenario.stop_time, scenario.step, scenario.events)
 
 

@@ -15,6 +15,9 @@ A scenario is TOML::
     [parameters.rotor]        # parameter start values, per component
     D_load = 0.0
 
+    [inputs.turbine]          # initial values of inputs that nothing drives
+    gate = 0.762
+
     [[events]]                # scheduled input changes (applied from `time` on)
     time = 1.0
     input = "rotor.load_change"
@@ -54,9 +57,16 @@ class Scenario:
     stop_time: float
     step: float
     parameters: dict[str, dict[str, float]] = field(default_factory=dict)
+    inputs: dict[str, dict[str, float]] = field(default_factory=dict)
+    """initial values of undriven inputs, per component"""
     events: tuple[Event, ...] = ()
     plot_signals: tuple[str, ...] = ()
     source: str = "<scenario>"
+
+    def start_values(self) -> dict[str, dict[str, float]]:
+        """Parameters and initial input values per component, as a master sets them."""
+        names = set(self.parameters) | set(self.inputs)
+        return {n: {**self.parameters.get(n, {}), **self.inputs.get(n, {})} for n in names}
 
     def with_step(self, step: float) -> "Scenario":
         """The same scenario at another communication step."""
@@ -85,8 +95,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         table = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as error:
         raise ParameterError(f"{path}: not valid TOML: {error}") from None
-    known = {"name", "description", "stop_time", "step", "components", "parameters", "events",
-             "plot"}
+    known = {"name", "description", "stop_time", "step", "components", "parameters", "inputs",
+             "events", "plot"}
     unknown = set(table) - known
     if unknown:
         raise ParameterError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}; expected "
@@ -119,6 +129,19 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         except (ParameterError, TypeError) as error:
             raise ParameterError(f"{path}: [parameters.{name}]: {error}") from None
         parameters[name] = dict(values)
+    inputs = {}
+    for name, values in table.get("inputs", {}).items():
+        if name not in components:
+            raise ParameterError(f"{path}: [inputs.{name}]: no component {name!r}")
+        ports = [p.name for p in REGISTRY[components[name]].model.inputs]
+        for key, value in values.items():
+            if key not in ports:
+                raise ParameterError(f"{path}: [inputs.{name}] {key}: not an input; inputs: "
+                                     f"{', '.join(ports)}")
+            if not isinstance(value, (int, float)) or value != value:
+                raise ParameterError(f"{path}: [inputs.{name}] {key} = {value!r}: expected a "
+                                     "number")
+        inputs[name] = {k: float(v) for k, v in values.items()}
     events = []
     for i, event in enumerate(table.get("events", [])):
         where = f"{path}: events[{i}]"
@@ -129,14 +152,15 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         if component not in components:
             raise ParameterError(f"{where}: input {event['input']!r}: no component "
                                  f"{component!r}")
-        inputs = [p.name for p in REGISTRY[components[component]].model.inputs]
-        if port not in inputs:
+        ports = [p.name for p in REGISTRY[components[component]].model.inputs]
+        if port not in ports:
             raise ParameterError(f"{where}: {component} has no input {port!r}; inputs: "
-                                 f"{', '.join(inputs)}")
+                                 f"{', '.join(ports)}")
         events.append(Event(float(event["time"]), component, port, float(event["value"])))
     return Scenario(name=str(table.get("name", path.stem)),
                     description=str(table.get("description", "")), components=components,
                     stop_time=float(stop), step=float(step), parameters=parameters,
+                    inputs=inputs,
                     events=tuple(sorted(events, key=lambda e: e.time)),
                     plot_signals=tuple(table.get("plot", {}).get("signals", ())),
                     source=str(path))

@@ -128,3 +128,7 @@ class Model(ABC):
         """Restore setpoints saved by :meth:`setpoint_values`."""
         for s, value in zip(self.setpoints, values):
             setattr(self, s.name, float(value))
+        self.setpoints_changed()
+
+    def setpoints_changed(self) -> None:
+        """Recompute what derives from the setpoints (after initialisation or a restore)."""

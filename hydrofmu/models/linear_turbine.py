@@ -1,0 +1,125 @@
+"""Linearised turbine with an inelastic water column (the paper's Fig. 3, eqs. 7 and 8).
+
+Small-signal models about the operating point the model is initialised at (the gate and speed
+it is given then). The paper recommends them for control tuning and frequency analysis, not for
+time simulation (sec. 2.2): Figs. 20-21 show how they fail for large gate steps.
+
+``LinearTurbine`` (eq. 7) linearises Fig. 2 itself. With friction f_p, at the steady state
+(G0, q0, h0) of Fig. 2, ``dq = sqrt(h0) dG + G0/(2 sqrt(h0)) dh`` and
+``dh = -(Tw s + 2 f_p q0) dq``, so the flow is a first-order lag of the gate,
+``dq = K dG / (1 + T s)``, and ``dPm = At (h0 dq + (q0 - q_nl) dh) - D G0 dw``. Without
+friction (h0 = 1, q0 = G0) this is exactly eq. 7:
+``dPm = At (1 - T1 s)/(1 + T2 s) dG - D G0 dw`` with ``T1 = (q0 - q_nl) Tw``, ``T2 = G0 Tw / 2``.
+
+``ClassicalLinearTurbine`` is eq. 8, the ideal lossless turbine (no friction, no no-load flow,
+no damping): ``dPm / dG = At (1 - G0 Tw s)/(1 + G0 Tw s / 2)``.
+
+The flow lag is advanced exactly over a step with the gate held.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..params import ParameterError, Parameters, parameter
+from ..plant import appendix_per_unit
+from .base import State
+from .turbine import InelasticTurbine, InelasticTurbineParameters
+
+_PU = appendix_per_unit()
+
+MIN_OPERATING_GATE = 1e-3
+"""A linear model needs an open gate to linearise about [pu]."""
+
+
+@dataclass(frozen=True)
+class LinearTurbineParameters(InelasticTurbineParameters):
+    """Eq. 7: the parameters of Fig. 2, whose steady state is the operating point."""
+
+    label = "linearised turbine"
+
+
+class LinearTurbine(InelasticTurbine):
+    """Eq. 7 (Fig. 3): Fig. 2 linearised about the operating point at initialisation."""
+
+    Parameters = LinearTurbineParameters
+    figure = "Fig. 3, eq. 7"
+    states = (State("dq_penstock", "pu", "penstock flow deviation from the operating point"),)
+    setpoints = (
+        State("gate_0", "pu", "gate opening at the operating point"),
+        State("flow_0", "pu", "turbine flow at the operating point"),
+        State("head_0", "pu", "head at the operating point"),
+        State("power_0", "pu", "mechanical power at the operating point (rated speed)"),
+    )
+
+    def initialize(self, u):
+        gate, _ = u
+        if not gate >= MIN_OPERATING_GATE:
+            raise ParameterError(f"{self.p.label}: cannot linearise at gate = {gate!r} pu; "
+                                 f"the operating gate must be >= {MIN_OPERATING_GATE} pu")
+        (q0,) = InelasticTurbine.initialize(self, u)
+        self.gate_0, self.flow_0 = gate, q0
+        self.head_0 = (q0 / gate) ** 2
+        self.power_0 = self.p.At * self.head_0 * (q0 - self.p.q_nl)
+        self.setpoints_changed()
+        return (0.0,)
+
+    def setpoints_changed(self):
+        p, q0, h0 = self.p, self.flow_0, self.head_0
+        a, b = math.sqrt(h0), self.gate_0 / (2.0 * math.sqrt(h0))
+        c = 1.0 + 2.0 * b * p.f_p * q0
+        self._gain, self._lag = a / c, b * p.Tw / c  # dq = K dG / (1 + T s)
+
+    def derivatives(self, x, u):
+        return ((self._gain * (u[0] - self.gate_0) - x[0]) / self._lag,)
+
+    def advance(self, x, u, h):
+        target = self._gain * (u[0] - self.gate_0)
+        return (target + (x[0] - target) * math.exp(-h / self._lag),)
+
+    def output(self, x, u):
+        (dq,), (gate, speed) = x, u
+        p = self.p
+        dq_dt = (self._gain * (gate - self.gate_0) - dq) / self._lag
+        dh = -(p.Tw * dq_dt + 2.0 * p.f_p * self.flow_0 * dq)
+        dp = p.At * (self.head_0 * dq + (self.flow_0 - p.q_nl) * dh) \
+            - p.D * self.gate_0 * (speed - 1.0)
+        return (self.power_0 + dp, self.flow_0 + dq, self.head_0 + dh)
+
+
+@dataclass(frozen=True)
+class ClassicalLinearTurbineParameters(Parameters):
+    """Eq. 8: the ideal turbine needs only the water starting time and the turbine gain."""
+
+    label = "classical linear turbine"
+    Tw: float = parameter(_PU.penstock.Tw, unit="s", gt=0,
+                          description="water starting time of the penstock (eq. 3)")
+    At: float = parameter(_PU.At, unit="pu", gt=0,
+                          description="turbine gain from flow and head to power (eq. 6)")
+
+
+class ClassicalLinearTurbine(LinearTurbine):
+    """Eq. 8: ``dPm/dG = At (1 - G0 Tw s)/(1 + G0 Tw s/2)``, lossless, at the operating gate."""
+
+    Parameters = ClassicalLinearTurbineParameters
+    figure = "eq. 8"
+
+    def initialize(self, u):
+        gate, _ = u
+        if not gate >= MIN_OPERATING_GATE:
+            raise ParameterError(f"{self.p.label}: cannot linearise at gate = {gate!r} pu; "
+                                 f"the operating gate must be >= {MIN_OPERATING_GATE} pu")
+        # The ideal turbine at h0 = 1: q0 = G0, Pm0 = At G0.
+        self.gate_0, self.flow_0, self.head_0 = gate, gate, 1.0
+        self.power_0 = self.p.At * gate
+        self.setpoints_changed()
+        return (0.0,)
+
+    def setpoints_changed(self):
+        self._gain, self._lag = 1.0, self.gate_0 * self.p.Tw / 2.0
+
+    def output(self, x, u):
+        (dq,), (gate, _) = x, u
+        dh = -self.p.Tw * (gate - self.gate_0 - dq) / self._lag
+        return (self.power_0 + self.p.At * (dq + self.gate_0 * dh), self.gate_0 + dq,
+                1.0 + dh)
