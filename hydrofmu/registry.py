@@ -7,6 +7,7 @@ from .models.base import Model
 from .models.governor import MechanicalHydraulicGovernor
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.rotor import RotorIsolatedLoad
+from .models.travelling_wave import TravellingWaveTurbine
 from .models.turbine import InelasticTurbine
 
 
@@ -27,6 +28,8 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "Turbine linearised about its initial operating point (Fig. 3, eq. 7)"),
     Entry("turbine_linear_classical", ClassicalLinearTurbine, "HydroTurbineLinearClassical",
           "Classical linear turbine, ideal and lossless (eq. 8)"),
+    Entry("turbine_travelling_wave", TravellingWaveTurbine, "HydroTurbineTravellingWave",
+          "Nonlinear turbine on an elastic penstock, travelling waves (Fig. 4)"),
     Entry("governor_mechanical", MechanicalHydraulicGovernor, "HydroGovernorMechanical",
           "Mechanical-hydraulic governor with transient droop (Fig. 13)"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",

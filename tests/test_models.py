@@ -29,8 +29,13 @@ def test_initial_state_is_steady(key):
     model = REGISTRY[key].model()
     u = model.default_inputs()
     x = model.initialize(u)
-    assert np.max(np.abs(model.derivatives(x, u))) < 1e-15
-    assert model.advance(x, u, 10.0) == pytest.approx(x, abs=1e-14)
+    n = len(model.states)
+    if model.has_ode:
+        assert np.max(np.abs(model.derivatives(x, u))) < 1e-15
+    start = x[:n]
+    for _ in range(100):
+        x = model.advance(x, u, 0.1)
+    assert x[:n] == pytest.approx(start, abs=1e-14)
 
 
 @pytest.mark.parametrize("gate", [0.05, 0.3, 0.762, 0.9, 1.0])

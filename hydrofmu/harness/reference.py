@@ -14,6 +14,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..models.base import Model
+from ..models.travelling_wave import TravellingWaveTurbine, turbine_flow
+from ..models.turbine import GATE_CLOSED
 from ..registry import REGISTRY
 from .results import Result
 from .scenario import Scenario
@@ -154,3 +156,50 @@ def simulate_reference(scenario: Scenario, *, rtol: float = 1e-10, atol: float =
     if filled != n_steps + 1:
         raise RuntimeError(f"reference has {filled} rows, expected {n_steps + 1}")
     return Result(["time", *system.output_names], rows)
+
+
+def travelling_wave_reference(scenario: Scenario) -> Result:
+    """Exact solution of the Fig. 4 model alone for piecewise-constant inputs.
+
+    With a constant reservoir head the delay relation links each instant only to the one 2 Te
+    before, so ``q(t)`` follows by recursion back to the steady state, in closed form at every
+    level (``turbine_flow``). No history is sampled, so the fronts are exactly sharp; this is
+    the independent reference of the sampled history in the model. Outputs at an event time
+    are taken just before the event, as a master records them.
+    """
+    (name, key), = scenario.components.items()
+    model = REGISTRY[key].model(REGISTRY[key].model.Parameters(**scenario.parameters.get(
+        name, {})))
+    if not isinstance(model, TravellingWaveTurbine):
+        raise ValueError(f"{name}: not a travelling-wave turbine")
+    p, zo = model.p, model.p.Zo
+    start = {port.name: scenario.inputs.get(name, {}).get(port.name, port.start)
+             for port in model.inputs}
+    changes = [(e.time, e.input, e.value) for e in scenario.events if e.component == name]
+
+    def inputs(t: float) -> dict[str, float]:
+        values = dict(start)
+        for time, port, value in changes:
+            if time < t:
+                values[port] = value
+        return values
+
+    q0, _, _, _ = model.initialize((start["gate"], start["speed"]))
+    first_change = min((c[0] for c in changes if c[1] == "gate"), default=np.inf)
+
+    def hydraulics(t: float) -> tuple[float, float]:
+        """(q, h_wave) at time t."""
+        if t <= first_change:
+            return q0, 1.0
+        q_back, h_back = hydraulics(t - 2.0 * p.Te)
+        known = 2.0 - h_back + zo * q_back
+        q = turbine_flow(known, zo, p.f_p, max(inputs(t)["gate"], GATE_CLOSED))
+        return q, known - zo * q
+
+    n_steps = int(round(scenario.stop_time / scenario.step))
+    rows = []
+    for t in np.arange(n_steps + 1) * scenario.step:
+        q, h_wave = hydraulics(t)
+        u = inputs(t)
+        rows.append([t, *model.output((q, h_wave), (u["gate"], u["speed"]))])
+    return Result(["time", *[f"{name}.{port.name}" for port in model.outputs]], np.array(rows))

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .reference import simulate_reference
+from ..registry import REGISTRY
+from ..models.travelling_wave import TravellingWaveTurbine
+from .reference import simulate_reference, travelling_wave_reference
 from .results import Result
 from .scenario import Scenario, load_scenario
 
@@ -25,5 +27,14 @@ def thin(result: Result, scenario: Scenario) -> Result:
     return Result(result.names, result.data[::every])
 
 
+def compute_reference(scenario: Scenario) -> Result:
+    """The independent reference of a case: the exact delay solution for a travelling-wave
+    turbine alone, the monolithic ODE solution otherwise."""
+    models = [REGISTRY[key].model for key in scenario.components.values()]
+    if models == [TravellingWaveTurbine]:
+        return travelling_wave_reference(scenario)
+    return simulate_reference(scenario)
+
+
 def write_reference(scenario: Scenario, path: str | Path) -> Path:
-    return thin(simulate_reference(scenario), scenario).to_csv(path, digits=10)
+    return thin(compute_reference(scenario), scenario).to_csv(path, digits=10)
