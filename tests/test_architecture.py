@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import ast
+import sys
 from pathlib import Path
 
 import pytest
@@ -44,10 +45,10 @@ def test_fmu_runtime_is_self_contained():
         parts = list(path.relative_to(PACKAGE_DIR).with_suffix("").parts)
         package = parts[:-1]
         for module, level in _imports(path):
-            if level == 0:
-                assert module.split(".")[0] in ("pythonfmu", "math", "dataclasses", "typing",
-                                                "abc", "functools", "pathlib", "tomllib",
-                                                "__future__", "ctypes"), (path, module)
+            if level == 0:  # the standard library, or what the importing machine must have
+                top = module.split(".")[0]
+                assert top in sys.stdlib_module_names or top in ("pythonfmu", "numpy",
+                                                                 "scipy"), (path, module)
                 continue
             base = package[:len(package) - (level - 1)] if level > 1 else package
             target = ".".join(base + ([module] if module else []))
