@@ -7,6 +7,7 @@ from .models.base import Model
 from .models.governor import MechanicalHydraulicGovernor
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.rotor import RotorIsolatedLoad
+from .models.surge_tank import SurgeTankTurbine
 from .models.travelling_wave import TravellingWaveTurbine
 from .models.turbine import InelasticTurbine
 
@@ -30,6 +31,8 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "Classical linear turbine, ideal and lossless (eq. 8)"),
     Entry("turbine_travelling_wave", TravellingWaveTurbine, "HydroTurbineTravellingWave",
           "Nonlinear turbine on an elastic penstock, travelling waves (Fig. 4)"),
+    Entry("turbine_surge_tank", SurgeTankTurbine, "HydroTurbineSurgeTank",
+          "Turbine, penstock, surge tank and tunnel, inelastic (Fig. 5)"),
     Entry("governor_mechanical", MechanicalHydraulicGovernor, "HydroGovernorMechanical",
           "Mechanical-hydraulic governor with transient droop (Fig. 13)"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",

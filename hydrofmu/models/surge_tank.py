@@ -1,0 +1,148 @@
+"""Turbine, penstock, surge tank and tunnel, inelastic water columns (the paper's Fig. 5, sec. 2.4).
+
+A tunnel brings water from the reservoir (head 1 pu) to a surge tank with an orifice; a
+penstock takes it on to the turbine (shared/MODELS.md, section 3)::
+
+    tunnel    Tw_t dq_t/dt = 1 - h_j - f_t q_t |q_t|
+    orifice   h_j = h_s + f_o q_s |q_s|,   q_s = q_t - q_p   (flow into the tank, may reverse)
+    tank      Cs dh_s/dt = q_s                              (Cs = As h_base / q_base, eq. 14)
+    penstock  Tw_p dq_p/dt = h_j - h - f_p q_p |q_p|,  h = (q_p / G)^2
+    power     Pm = At h (q_p - q_nl) - D G dw
+
+The tank level oscillates with the period ``2 pi sqrt(Cs Tw_t)`` (eq. 25), about 3 minutes for
+the Appendix plant: it matters for studies of minutes, and when a large load increase could
+empty the tank (sec. 4.3). Losses keep the sign of the flow, so the tunnel and the orifice may
+reverse. Turbine: upstream conduits only (impulse turbine; short draft tube for a reaction one).
+
+Near closure the inelastic penstock equation becomes stiff and stops describing the physics;
+as the paper does (sec. 4.4), below ``G_quasi_steady`` the penstock flow is solved as steady
+state, ``q_p = G sqrt(h_j / (1 + f_p G^2))``, while tunnel and tank keep their dynamics.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..params import Parameters, parameter
+from ..plant import PerUnitPlant, appendix_per_unit
+from .base import Model, Port, State
+from .turbine import GATE_CLOSED, InelasticTurbine
+
+_PU = appendix_per_unit()
+
+
+@dataclass(frozen=True)
+class SurgeTankTurbineParameters(Parameters):
+    """Fig. 5; defaults: the Appendix plant's tunnel, surge chamber, penstock and turbine."""
+
+    label = "surge tank turbine"
+    Tw_t: float = parameter(_PU.tunnel.Tw, unit="s", gt=0,
+                            description="water starting time of the tunnel")
+    f_t: float = parameter(_PU.tunnel.f, unit="pu", ge=0,
+                           description="tunnel head loss coefficient, loss = f_t q|q|")
+    Cs: float = parameter(_PU.Cs, unit="s", gt=0,
+                          description="surge tank storage constant As h_base / q_base (eq. 14)")
+    f_o: float = parameter(_PU.f_orifice, unit="pu", ge=0,
+                           description="surge tank orifice loss coefficient, loss = f_o q|q|")
+    Tw_p: float = parameter(_PU.penstock.Tw, unit="s", gt=0,
+                            description="water starting time of the penstock")
+    f_p: float = parameter(_PU.penstock.f, unit="pu", ge=0,
+                           description="penstock head loss coefficient, loss = f_p q|q|")
+    q_nl: float = parameter(_PU.q_nl, unit="pu", ge=0, lt=1,
+                            description="no-load flow, accounting for fixed turbine losses")
+    At: float = parameter(_PU.At, unit="pu", gt=0,
+                          description="turbine gain from flow and head to power (eq. 6)")
+    D: float = parameter(_PU.D, unit="pu", ge=0,
+                         description="speed deviation damping, proportional to gate (eq. 5)")
+    G_quasi_steady: float = parameter(0.02, unit="pu", ge=0, lt=1,
+                                      description="gate below which the penstock flow is "
+                                                  "solved as steady state (sec. 4.4)")
+
+    @classmethod
+    def from_plant(cls, plant: PerUnitPlant) -> "SurgeTankTurbineParameters":
+        return cls(Tw_t=plant.tunnel.Tw, f_t=plant.tunnel.f, Cs=plant.Cs, f_o=plant.f_orifice,
+                   Tw_p=plant.penstock.Tw, f_p=plant.penstock.f, q_nl=plant.q_nl, At=plant.At,
+                   D=plant.D)
+
+    @property
+    def surge_period(self) -> float:
+        """Natural period of the tank-tunnel oscillation, 2 pi sqrt(Cs Tw_t) (eq. 25) [s]."""
+        return 2.0 * math.pi * math.sqrt(self.Cs * self.Tw_t)
+
+
+class SurgeTankTurbine(Model):
+    """Fig. 5: tunnel, orifice, surge tank, penstock and turbine, all inelastic."""
+
+    Parameters = SurgeTankTurbineParameters
+    figure = "Fig. 5, eqs. 14, 25"
+    inputs = InelasticTurbine.inputs
+    outputs = InelasticTurbine.outputs + (
+        Port("tank_level", "pu", "surge tank level (head above tailwater)"),
+        Port("tunnel_flow", "pu", "tunnel flow"),
+        Port("tank_inflow", "pu", "flow into the surge tank through the orifice"),
+    )
+    states = (
+        State("q_tunnel", "pu", "tunnel flow"),
+        State("h_surge", "pu", "surge tank level"),
+        State("q_penstock", "pu", "penstock flow"),
+    )
+
+    def initialize(self, u):
+        p = self.p
+        g = max(u[0], GATE_CLOSED)
+        q0 = 1.0 / math.sqrt(1.0 / (g * g) + p.f_t + p.f_p)
+        return (q0, 1.0 - p.f_t * q0 * q0, q0)
+
+    def _quasi_steady(self, q_t: float, h_s: float, gate: float) -> float:
+        """Penstock flow at steady state for the current junction head.
+
+        A fixed point: the orifice couples the two weakly at such small gates (contraction
+        factor about G f_o |q_s| / sqrt(h_j), below 1e-2), so a few iterations converge.
+        """
+        p, g = self.p, max(gate, GATE_CLOSED)
+        scale = g / math.sqrt(1.0 + p.f_p * g * g)
+        q_p = scale * math.sqrt(max(h_s, 0.0))
+        for _ in range(20):
+            q_s = q_t - q_p
+            previous, q_p = q_p, scale * math.sqrt(max(h_s + p.f_o * q_s * abs(q_s), 0.0))
+            if abs(q_p - previous) <= 1e-15 * q_p:
+                break
+        return q_p
+
+    def derivatives(self, x, u):
+        q_t, h_s, q_p = x
+        gate = u[0]
+        p = self.p
+        q_s = q_t - q_p
+        h_j = h_s + p.f_o * q_s * abs(q_s)
+        dq_t = (1.0 - h_j - p.f_t * q_t * abs(q_t)) / p.Tw_t
+        if gate < p.G_quasi_steady:
+            dq_p = 0.0  # algebraic: set by limit()
+        else:
+            h = (q_p / gate) ** 2
+            dq_p = (h_j - h - p.f_p * q_p * abs(q_p)) / p.Tw_p
+        return (dq_t, q_s / p.Cs, dq_p)
+
+    def limit(self, x, u):
+        if u[0] < self.p.G_quasi_steady:
+            return (x[0], x[1], self._quasi_steady(x[0], x[1], u[0]))
+        return x
+
+    def max_step(self, u):
+        # The penstock mode, about -2 sqrt(h) / (G Tw_p), resolved at a quarter of its time
+        # constant; the tunnel and tank are far slower.
+        g = max(u[0], self.p.G_quasi_steady, GATE_CLOSED)
+        return min(0.1, 0.25 * g * self.p.Tw_p)
+
+    def output(self, x, u):
+        q_t, h_s, q_p = x
+        gate, speed = u
+        p = self.p
+        g = max(gate, GATE_CLOSED)
+        if gate < p.G_quasi_steady:
+            q_s = q_t - q_p
+            h = (h_s + p.f_o * q_s * abs(q_s)) / (1.0 + p.f_p * g * g)
+        else:
+            h = (q_p / g) ** 2
+        power = p.At * h * (q_p - p.q_nl) - p.D * gate * (speed - 1.0)
+        return (power, q_p, h, h_s, q_t, q_t - q_p)
