@@ -8,6 +8,7 @@ from .models.governor import MechanicalHydraulicGovernor
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.rotor import RotorIsolatedLoad
 from .models.surge_tank import SurgeTankTurbine
+from .models.surge_tank_elastic import SurgeTankElasticTurbine
 from .models.travelling_wave import TravellingWaveTurbine
 from .models.turbine import InelasticTurbine
 
@@ -33,6 +34,9 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "Nonlinear turbine on an elastic penstock, travelling waves (Fig. 4)"),
     Entry("turbine_surge_tank", SurgeTankTurbine, "HydroTurbineSurgeTank",
           "Turbine, penstock, surge tank and tunnel, inelastic (Fig. 5)"),
+    Entry("turbine_surge_tank_elastic", SurgeTankElasticTurbine,
+          "HydroTurbineSurgeTankElastic",
+          "Surge tank and tunnel inelastic, penstock elastic (Fig. 6)"),
     Entry("governor_mechanical", MechanicalHydraulicGovernor, "HydroGovernorMechanical",
           "Mechanical-hydraulic governor with transient droop (Fig. 13)"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",

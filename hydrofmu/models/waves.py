@@ -23,6 +23,7 @@ front it sends stays sharp.
 """
 from __future__ import annotations
 
+import math
 from bisect import bisect_right
 
 
@@ -99,3 +100,12 @@ class WaveLine:
 
     def copy(self) -> "WaveLine":
         return WaveLine.from_list(self.Te, self.Zo, self.to_list())
+
+
+def orifice_flow(drive: float, ratio: float) -> float:
+    """Flow ``q`` with ``q + ratio q|q| = drive`` (an orifice loss against an elastic line).
+
+    The root with the sign of ``drive``, written without cancellation; ``ratio >= 0``.
+    """
+    magnitude = 2.0 * abs(drive) / (1.0 + math.sqrt(1.0 + 4.0 * ratio * abs(drive)))
+    return math.copysign(magnitude, drive)

@@ -1,0 +1,136 @@
+"""Surge tank with an elastic penstock (the paper's Fig. 6, sec. 2.5).
+
+As Fig. 5, but the penstock carries travelling waves (Fig. 4) whose upstream head is the surge
+tank junction head ``h_j`` instead of the reservoir's 1 pu. The tunnel and the tank stay
+inelastic: their dynamics are slow, while the lower penstock, subject to abrupt gate changes,
+gives the high frequencies (sec. 2.5). At each instant, with the histories of
+:class:`~hydrofmu.models.waves.WaveLine`::
+
+    turbine    h_wave = K_d - Zo q,  h = h_wave - f_p q^2,  q = G sqrt(h)     (closed form)
+    penstock   inflow Q_u = K_u + h_j / Zo
+    junction   q_s = q_t - Q_u,  h_j = h_s + f_o q_s |q_s|                    (closed form)
+    tunnel     Tw_t dq_t/dt = 1 - h_j - f_t q_t |q_t|
+    tank       Cs dh_s/dt = q_s
+
+Tunnel and tank are integrated with RK4 in sub-steps of at most Te/10, each stage solving the
+junction against the penstock's history. Turbine: upstream conduits only, as in Fig. 4.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..params import parameter
+from ..plant import PerUnitPlant, appendix_per_unit
+from .base import Model, State
+from .surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
+from .travelling_wave import turbine_flow
+from .turbine import GATE_CLOSED, InelasticTurbine
+from .waves import WaveLine, orifice_flow
+
+_PU = appendix_per_unit()
+
+
+@dataclass(frozen=True)
+class SurgeTankElasticTurbineParameters(SurgeTankTurbineParameters):
+    """Fig. 6: Fig. 5's parameters and the penstock's wave travel time."""
+
+    label = "surge tank turbine with elastic penstock"
+    Te_p: float = parameter(_PU.penstock.Te, unit="s", gt=0,
+                            description="wave travel time of the penstock, L/a (eq. 11)")
+
+    @classmethod
+    def from_plant(cls, plant: PerUnitPlant) -> "SurgeTankElasticTurbineParameters":
+        base = SurgeTankTurbineParameters.from_plant(plant).as_dict()
+        return cls(**base, Te_p=plant.penstock.Te)
+
+
+class SurgeTankElasticTurbine(Model):
+    """Fig. 6: tunnel and surge tank inelastic, penstock elastic (travelling waves)."""
+
+    Parameters = SurgeTankElasticTurbineParameters
+    figure = "Fig. 6, sec. 2.5"
+    has_ode = False
+    inputs = InelasticTurbine.inputs
+    outputs = SurgeTankTurbine.outputs
+    states = (
+        State("q_tunnel", "pu", "tunnel flow"),
+        State("h_surge", "pu", "surge tank level"),
+        State("q_turbine", "pu", "flow through the turbine"),
+        State("h_wave", "pu", "head at the penstock's lower end before friction"),
+        State("q_tank", "pu", "flow into the surge tank"),
+    )
+
+    def __init__(self, params=None):
+        super().__init__(params)
+        self._zo = self.p.Tw_p / self.p.Te_p
+        self._max_step = self.p.Te_p / 10.0
+
+    def initialize(self, u):
+        p = self.p
+        g = max(u[0], GATE_CLOSED)
+        q0 = 1.0 / math.sqrt(1.0 / (g * g) + p.f_t + p.f_p)
+        h_s = 1.0 - p.f_t * q0 * q0
+        line = WaveLine(p.Te_p, self._zo)
+        line.fill_steady(h_s, h_s, q0)  # frictionless line at rest: the junction head along it
+        return (q0, h_s, q0, h_s, 0.0, line, u[0])
+
+    def derivatives(self, x, u):
+        raise NotImplementedError("the elastic penstock is a delay-algebraic system; "
+                                  "use advance()")
+
+    def _junction(self, line: WaveLine, t: float, q_t: float, h_s: float):
+        """(q_s, h_j): tank inflow and junction head at time t."""
+        p = self.p
+        drive = q_t - line.upstream_known(t) - h_s / self._zo
+        q_s = orifice_flow(drive, p.f_o / self._zo)
+        return q_s, h_s + p.f_o * q_s * abs(q_s)
+
+    def _tunnel_tank(self, line, t, y):
+        q_t, h_s = y
+        q_s, h_j = self._junction(line, t, q_t, h_s)
+        return ((1.0 - h_j - self.p.f_t * q_t * abs(q_t)) / self.p.Tw_t, q_s / self.p.Cs)
+
+    def _turbine(self, line: WaveLine, t: float, gate: float):
+        known = line.downstream_known(t)
+        q = turbine_flow(known, self._zo, self.p.f_p, max(gate, GATE_CLOSED))
+        return q, known - self._zo * q
+
+    def advance(self, x, u, h):
+        q_t, h_s, q, h_wave, q_s, line, last_gate = x
+        gate = u[0]
+        t = line.now
+        if gate != last_gate:  # sharp front: the right limit at the jump
+            q, h_wave = self._turbine(line, t, gate)
+            line.record(t, line.head_up[-1], h_wave, q)
+        n = max(1, math.ceil(h / self._max_step - 1e-9))
+        dt = h / n
+        f = self._tunnel_tank
+        for k in range(n):
+            t0 = t + k * dt
+            y = (q_t, h_s)
+            k1 = f(line, t0, y)
+            k2 = f(line, t0 + 0.5 * dt, (q_t + 0.5 * dt * k1[0], h_s + 0.5 * dt * k1[1]))
+            k3 = f(line, t0 + 0.5 * dt, (q_t + 0.5 * dt * k2[0], h_s + 0.5 * dt * k2[1]))
+            k4 = f(line, t0 + dt, (q_t + dt * k3[0], h_s + dt * k3[1]))
+            q_t += dt / 6.0 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0])
+            h_s += dt / 6.0 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1])
+            t1 = t + (k + 1) * dt
+            q, h_wave = self._turbine(line, t1, gate)
+            q_s, h_j = self._junction(line, t1, q_t, h_s)
+            line.record(t1, h_j, h_wave, q)
+        return (q_t, h_s, q, h_wave, q_s, line, gate)
+
+    def output(self, x, u):
+        q_t, h_s, q, h_wave, q_s = x[:5]
+        gate, speed = u
+        p = self.p
+        head = h_wave - p.f_p * q * q
+        return (p.At * head * (q - p.q_nl) - p.D * gate * (speed - 1.0), q, head, h_s, q_t, q_s)
+
+    def state_to_list(self, x):
+        return [*x[:5], x[6], *x[5].to_list()]
+
+    def state_from_list(self, values):
+        line = WaveLine.from_list(self.p.Te_p, self._zo, values[6:])
+        return (*values[:5], line, values[5])
