@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from .models.base import Model
 from .models.governor import MechanicalHydraulicGovernor
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
+from .models.penstocks import penstock_family
 from .models.rotor import RotorIsolatedLoad
 from .models.surge_tank import SurgeTankTurbine
 from .models.surge_tank_elastic import SurgeTankElasticTurbine
@@ -37,6 +38,13 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
     Entry("turbine_surge_tank_elastic", SurgeTankElasticTurbine,
           "HydroTurbineSurgeTankElastic",
           "Surge tank and tunnel inelastic, penstock elastic (Fig. 6)"),
+    *(Entry(f"penstocks_inelastic_{n}", penstock_family(n, False),
+            f"HydroPenstocksInelastic{n}",
+            f"{n} inelastic penstocks and turbines from one tunnel (Fig. 8)")
+      for n in range(1, 5)),
+    *(Entry(f"penstocks_elastic_{n}", penstock_family(n, True), f"HydroPenstocksElastic{n}",
+            f"{n} elastic penstocks and turbines from one elastic tunnel (Fig. 9)")
+      for n in range(1, 5)),
     Entry("governor_mechanical", MechanicalHydraulicGovernor, "HydroGovernorMechanical",
           "Mechanical-hydraulic governor with transient droop (Fig. 13)"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",

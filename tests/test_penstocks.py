@@ -1,0 +1,122 @@
+"""Several penstocks from one tunnel (Figs. 8 and 9): continuity at the manifold, starting
+times, symmetry with a single unit, the series limit, Joukowsky, hydraulic coupling."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hydrofmu.models.penstocks import penstock_family
+from hydrofmu.models.turbine import InelasticTurbine, InelasticTurbineParameters
+
+
+def _run(model, u, seconds, step=0.01, x=None):
+    x = model.initialize(model.default_inputs()) if x is None else x
+    outputs = []
+    for _ in range(int(round(seconds / step))):
+        x = model.advance(x, u, step)
+        outputs.append(model.output(x, u))
+    return x, np.array(outputs)
+
+
+def _gates(n, gates, speeds=None):
+    speeds = speeds or [1.0] * n
+    return tuple(v for pair in zip(gates, speeds) for v in pair)
+
+
+def test_starting_times_are_the_inverse_of_m():
+    model = penstock_family(3, False)(penstock_family(3, False).Parameters(
+        Tw_1=1.5, Tw_2=2.0, Tw_3=2.5, Tw_t=3.0))
+    m = np.full((3, 3), 3.0) + np.diag([1.5, 2.0, 2.5])
+    assert np.array(model.starting_times()) == pytest.approx(np.linalg.inv(m), rel=1e-13)
+
+
+def test_one_inelastic_unit_is_tunnel_and_penstock_in_series():
+    """N = 1: tunnel and penstock in series are one water column, Tw_t + Tw_1 and f_t + f_1:
+    the Fig. 2 model with those (its exact solution against RK4 here: 1e-8)."""
+    plant = penstock_family(1, False)()
+    p = plant.p
+    single = InelasticTurbine(InelasticTurbineParameters(Tw=p.Tw_t + p.Tw_1, f_p=p.f_t + p.f_1))
+    _, a = _run(plant, (0.6, 1.0), 10.0)
+    x = single.initialize((0.9, 1.0))
+    b = []
+    for _ in range(1000):
+        x = single.advance(x, (0.6, 1.0), 0.01)
+        b.append(single.output(x, (0.6, 1.0)))
+    assert a[:, :3] == pytest.approx(np.array(b), abs=1e-8)
+
+
+@pytest.mark.parametrize("elastic", [False, True])
+def test_identical_units_moving_together_behave_like_one(elastic):
+    """With the tunnel scaled to N, N equal units with equal gates each see one unit's plant."""
+    one = penstock_family(1, elastic)()
+    four = penstock_family(4, elastic)()
+    _, a = _run(one, (0.7, 1.0), 8.0)
+    _, b = _run(four, _gates(4, [0.7] * 4), 8.0)
+    for i in range(4):
+        assert b[:, 3 * i:3 * i + 3] == pytest.approx(a[:, :3], abs=1e-9)
+    assert b[:, -1] == pytest.approx(4 * a[:, -1], abs=1e-9)
+
+
+def test_inelastic_continuity_at_the_manifold():
+    model = penstock_family(3, False)()
+    _, out = _run(model, _gates(3, [0.5, 0.9, 0.7]), 20.0)
+    flows = out[:, [1, 4, 7]]
+    assert out[:, -1] == pytest.approx(flows.sum(axis=1), abs=1e-15)
+
+
+def test_elastic_continuity_at_the_manifold():
+    """Tunnel outflow equals the sum of the penstocks' inflows at every instant (solver
+    precision: the closed-form manifold solution)."""
+    model = penstock_family(3, True)()
+    x = model.initialize(model.default_inputs())
+    u = _gates(3, [0.5, 0.9, 0.7])
+    for _ in range(500):
+        x = model.advance(x, u, 0.01)
+        lines, h_m, q_t = x[9], x[6], x[7]
+        t = lines[0].now
+        inflows = [line.upstream_known(t) + h_m / line.Zo for line in lines]
+        # upstream_known(t) looks Te back: the samples just recorded do not change it
+        assert q_t == pytest.approx(sum(inflows), abs=1e-12)
+
+
+def test_elastic_joukowsky_at_one_turbine():
+    model = penstock_family(2, True)(penstock_family(2, True).Parameters(f_1=0.0, f_2=0.0,
+                                                                        f_t=0.0))
+    zo = model.p.Tw_1 / model.p.Te_1
+    _, out = _run(model, _gates(2, [0.6, 0.9]), 0.8)
+    x0 = model.initialize(model.default_inputs())
+    q0, h0 = model.output(x0, model.default_inputs())[1:3]
+    before = out[: int(2 * model.p.Te_1 / 0.01) - 1]
+    assert before[:, 2] - h0 == pytest.approx(zo * (q0 - before[:, 1]), rel=1e-12)
+
+
+@pytest.mark.parametrize("elastic", [False, True])
+def test_closing_one_unit_raises_the_head_at_the_other(elastic):
+    model = penstock_family(2, elastic)()
+    _, out = _run(model, _gates(2, [0.5, 0.9]), 3.0)
+    head_2 = out[:, 5]
+    assert head_2.max() > model.output(model.initialize(model.default_inputs()),
+                                       model.default_inputs())[5] + 0.01
+
+
+def _ramp_difference(duration: float) -> float:
+    """Largest power difference, elastic vs inelastic, for a 0.2 pu ramp on unit 1 of 2."""
+    results = []
+    for elastic in (False, True):
+        model = penstock_family(2, elastic)()
+        x = model.initialize(model.default_inputs())
+        out = []
+        for k in range(int((duration + 20.0) / 0.01)):
+            u = _gates(2, [0.9 - 0.2 * min(k * 0.01 / duration, 1.0), 0.9])
+            x = model.advance(x, u, 0.01)
+            out.append(model.output(x, u))
+        results.append(np.array(out))
+    return float(np.max(np.abs(results[0][:, [0, 3]] - results[1][:, [0, 3]])))
+
+
+def test_slow_movements_approach_the_inelastic_model():
+    """The difference falls with the gate speed (measured 4.0e-3 and 1.0e-3 pu for ramps of
+    40 and 160 s; the long tunnel, Te_t = 3.2 s, dominates)."""
+    fast, slow = _ramp_difference(40.0), _ramp_difference(160.0)
+    assert slow < fast / 3
+    assert slow < 1.5e-3
