@@ -4,6 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .models.base import Model
+from .models.characteristics import Characteristics
 from .models.governor import MechanicalHydraulicGovernor
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.penstocks import penstock_family
@@ -45,6 +46,9 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
     *(Entry(f"penstocks_elastic_{n}", penstock_family(n, True), f"HydroPenstocksElastic{n}",
             f"{n} elastic penstocks and turbines from one elastic tunnel (Fig. 9)")
       for n in range(1, 5)),
+    Entry("turbine_characteristics", Characteristics, "HydroTurbineCharacteristics",
+          "Tunnel, surge chamber, penstock and turbine by the method of characteristics, "
+          "with relief valve and jet deflector (Fig. 23)"),
     Entry("governor_mechanical", MechanicalHydraulicGovernor, "HydroGovernorMechanical",
           "Mechanical-hydraulic governor with transient droop (Fig. 13)"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",

@@ -36,6 +36,8 @@ CLOSED_LOOP_TOLERANCE = {"speed": 4e-4, "gate": 1e-3, "mech_power": 1e-3, "flow"
 VALIDATED_ELSEWHERE = {
     "HydroTurbineSurgeTankElastic": "tests/test_surge_tank_elastic.py (against Fig. 5 and "
                                     "Joukowsky); a method-of-characteristics reference follows",
+    "HydroTurbineCharacteristics": "tests/test_characteristics.py (convergence to the exact "
+                                   "travelling wave, inelastic limit, continuity)",
     **{f"HydroPenstocksElastic{n}": "tests/test_penstocks.py (symmetry with one unit, "
                                     "Joukowsky, continuity, inelastic limit)" for n in range(1, 5)},
 }

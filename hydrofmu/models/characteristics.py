@@ -1,0 +1,265 @@
+"""Method of characteristics: tunnel, surge chamber, penstock and turbine (sec. 4.4, Fig. 23).
+
+Each conduit is a space-time lattice of ``N`` segments (Streeter and Wylie, ref. 9). Along the
+characteristics ``dx/dt = +-a`` continuity and momentum become, per unit, with ``B = Zo`` (the
+surge impedance, ``a q_base / (g A h_base)``) and ``R = f / N`` (the conduit's loss spread over
+its segments)::
+
+    C+:  H_P = H_A - B (Q_P - Q_A) - R Q_A |Q_A|     (A: the node upstream, one step before)
+    C-:  H_P = H_B + B (Q_P - Q_B) + R Q_B |Q_B|     (B: the node downstream, one step before)
+
+so an interior node is ``Q_P = (C_P - C_M) / 2B``, ``H_P = (C_P + C_M) / 2``, all nodes at once
+(numpy, no loop over segments). Boundaries, each solved in closed form:
+
+* reservoir (tunnel inlet): ``H = 1``;
+* surge chamber between tunnel and penstock: the tank level ``Cs dh_s/dt = q_s`` (trapezoidal
+  over the step), orifice ``H_j = h_s + f_o q_s |q_s|``, ``q_s = Q_tunnel - Q_penstock``; the
+  chamber is a lumped boundary, as the Appendix gives its area and orifice only;
+* turbine: needle (gate G) and relief valve (RV) discharge the penstock flow,
+  ``Q = (G + RV) sqrt(H)``; the turbine gets ``Q G / (G + RV)`` (eq. 22), of which the jet
+  deflector lets ``min(1, DEF / G)`` reach the runner (eq. 23);
+  ``Pm = At H (q_runner - q_nl) - D G dw``.
+
+One time step serves all conduits, ``dt = Te / N`` of the conduit with the shortest travel time
+at the requested segments; every other conduit gets the nearest whole number of segments (at
+least as many), and its wave speed is adjusted to fit, keeping its water starting time (its
+inertia): the paper adjusts lengths for the same reason, the wave speed being the uncertain
+quantity. The lattice sizes and the adjusted travel times are reported as calculated
+parameters. Horizontal conduits are assumed (sec. 4.4).
+
+A communication step need not be a multiple of ``dt``: the lattice advances by whole steps up to
+the communication point, and the outputs there interpolate linearly between the last lattice
+state and the next one computed with the inputs held. Turbine: impulse (Pelton) type, or a
+reaction turbine with a short draft tube (no downstream conduit).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import Parameters, ParameterError, parameter
+from ..plant import appendix_per_unit
+from .base import Model, Port, State
+from .travelling_wave import turbine_flow
+from .turbine import GATE_CLOSED, InelasticTurbine
+from .waves import orifice_flow
+
+_PU = appendix_per_unit()
+
+STATIONS = (0.25, 0.5, 0.75)
+"""Positions along the penstock (fraction of its length from the surge chamber) whose heads
+are outputs."""
+
+
+@dataclass(frozen=True)
+class CharacteristicsParameters(Parameters):
+    """Fig. 23 plant; defaults: the Appendix plant (tunnel, surge chamber, penstock)."""
+
+    label = "method of characteristics"
+    Tw_t: float = parameter(_PU.tunnel.Tw, unit="s", gt=0,
+                            description="water starting time of the tunnel")
+    Te_t: float = parameter(_PU.tunnel.Te, unit="s", gt=0,
+                            description="wave travel time of the tunnel")
+    f_t: float = parameter(_PU.tunnel.f, unit="pu", ge=0,
+                           description="tunnel loss coefficient, loss = f_t Q|Q|")
+    Cs: float = parameter(_PU.Cs, unit="s", gt=0,
+                          description="surge chamber storage constant (eq. 14)")
+    f_o: float = parameter(_PU.f_orifice, unit="pu", ge=0,
+                           description="surge chamber orifice loss coefficient")
+    Tw_p: float = parameter(_PU.penstock.Tw, unit="s", gt=0,
+                            description="water starting time of the penstock")
+    Te_p: float = parameter(_PU.penstock.Te, unit="s", gt=0,
+                            description="wave travel time of the penstock")
+    f_p: float = parameter(_PU.penstock.f, unit="pu", ge=0,
+                           description="penstock loss coefficient, loss = f_p Q|Q|")
+    q_nl: float = parameter(_PU.q_nl, unit="pu", ge=0, lt=1,
+                            description="no-load flow, accounting for fixed turbine losses")
+    At: float = parameter(_PU.At, unit="pu", gt=0,
+                          description="turbine gain from flow and head to power (eq. 6)")
+    D: float = parameter(_PU.D, unit="pu", ge=0,
+                         description="speed deviation damping, proportional to gate (eq. 5)")
+    segments: float = parameter(10.0, unit="1", ge=10, le=10000,
+                                description="segments of the conduit with the shortest travel "
+                                            "time (sec. 4.4: at least ten)")
+
+    def check_consistency(self) -> None:
+        if self.segments != int(self.segments):
+            self.fail(f"segments = {self.segments} must be a whole number")
+
+
+@dataclass(frozen=True)
+class Lattice:
+    """The common time step and each conduit's segments and lattice travel time."""
+
+    dt: float
+    n_tunnel: int
+    n_penstock: int
+
+    @classmethod
+    def of(cls, p: CharacteristicsParameters) -> "Lattice":
+        n = int(p.segments)
+        dt = min(p.Te_t, p.Te_p) / n
+        return cls(dt=dt, n_tunnel=max(n, round(p.Te_t / dt)),
+                   n_penstock=max(n, round(p.Te_p / dt)))
+
+
+class Characteristics(Model):
+    """Fig. 23: tunnel and penstock lattices, surge chamber, turbine with relief valve and
+    jet deflector."""
+
+    Parameters = CharacteristicsParameters
+    figure = "sec. 4.4, Fig. 23, eqs. 22-23"
+    has_ode = False
+    inputs = InelasticTurbine.inputs + (
+        Port("relief_valve", "pu", "relief valve opening, in gate units (0 = closed)",
+             start=0.0),
+        Port("deflector", "pu", "jet deflector position in gate units; at or above the gate "
+                                "it deflects nothing", start=1.0),
+    )
+    outputs = InelasticTurbine.outputs + (
+        Port("tank_level", "pu", "surge chamber level"),
+        Port("tunnel_flow", "pu", "tunnel flow at the surge chamber"),
+        Port("tank_inflow", "pu", "flow into the surge chamber"),
+        Port("penstock_flow", "pu", "penstock flow at the turbine (gate and relief valve)"),
+        Port("relief_flow", "pu", "flow through the relief valve"),
+        *(Port(f"head_penstock_{round(100 * s)}", "pu",
+               f"head in the penstock at {round(100 * s)} % of its length") for s in STATIONS),
+    )
+    states = (State("h_surge", "pu", "surge chamber level"),
+              State("q_surge", "pu", "flow into the surge chamber"))
+    setpoints = (
+        State("time_step", "s", "lattice time step"),
+        State("tunnel_segments", "1", "segments of the tunnel lattice"),
+        State("penstock_segments", "1", "segments of the penstock lattice"),
+        State("tunnel_Te_lattice", "s", "tunnel travel time on the lattice (wave speed "
+                                        "adjusted)"),
+        State("penstock_Te_lattice", "s", "penstock travel time on the lattice (wave speed "
+                                          "adjusted)"),
+    )
+
+    def __init__(self, params=None):
+        super().__init__(params)
+        p = self.p
+        self.lattice = Lattice.of(p)
+        lat = self.lattice
+        self.time_step = lat.dt
+        self.tunnel_segments, self.penstock_segments = float(lat.n_tunnel), float(lat.n_penstock)
+        self.tunnel_Te_lattice = lat.n_tunnel * lat.dt
+        self.penstock_Te_lattice = lat.n_penstock * lat.dt
+        # B = Zo on the lattice (travel time adjusted, inertia Tw kept); R per segment.
+        self._b_t = p.Tw_t / self.tunnel_Te_lattice
+        self._b_p = p.Tw_p / self.penstock_Te_lattice
+        self._r_t, self._r_p = p.f_t / lat.n_tunnel, p.f_p / lat.n_penstock
+        self._stations = [round(s * lat.n_penstock) for s in STATIONS]
+
+    def restore_setpoints(self, values):
+        """The lattice follows from the parameters; nothing to restore."""
+
+    # ------------------------------------------------------------------ the lattice
+    def initialize(self, u):
+        p, lat = self.p, self.lattice
+        gate, _, relief, _ = u
+        open_area = max(gate + relief, GATE_CLOSED)
+        q0 = 1.0 / math.sqrt(1.0 / open_area ** 2 + p.f_t + p.f_p)
+        h_s = 1.0 - p.f_t * q0 * q0
+        h_t = 1.0 - p.f_t * q0 * q0 * np.arange(lat.n_tunnel + 1) / lat.n_tunnel
+        h_p = h_s - p.f_p * q0 * q0 * np.arange(lat.n_penstock + 1) / lat.n_penstock
+        q_t = np.full(lat.n_tunnel + 1, q0)
+        q_p = np.full(lat.n_penstock + 1, q0)
+        lattice = (h_t, q_t, h_p, q_p, h_s, 0.0)
+        return self._state(lattice, lattice, 0.0)
+
+    def _state(self, committed, view, lag):
+        """x: named states from the (interpolated) view, then the committed lattice and lag."""
+        return (view[4], view[5], committed, view, lag)
+
+    def _step(self, lattice, u):
+        """One lattice time step with the inputs ``u``."""
+        h_t, q_t, h_p, q_p, h_s, q_s = lattice
+        p, dt = self.p, self.lattice.dt
+        gate, _, relief, _ = u
+        b_t, b_p, r_t, r_p = self._b_t, self._b_p, self._r_t, self._r_p
+        # C+ from the node upstream, C- from the node downstream, one step before.
+        cp_t = h_t[:-1] + q_t[:-1] * (b_t - r_t * np.abs(q_t[:-1]))
+        cm_t = h_t[1:] - q_t[1:] * (b_t - r_t * np.abs(q_t[1:]))
+        cp_p = h_p[:-1] + q_p[:-1] * (b_p - r_p * np.abs(q_p[:-1]))
+        cm_p = h_p[1:] - q_p[1:] * (b_p - r_p * np.abs(q_p[1:]))
+        new_h_t, new_q_t = np.empty_like(h_t), np.empty_like(q_t)
+        new_h_p, new_q_p = np.empty_like(h_p), np.empty_like(q_p)
+        new_h_t[1:-1] = 0.5 * (cp_t[:-1] + cm_t[1:])
+        new_q_t[1:-1] = (cp_t[:-1] - cm_t[1:]) / (2.0 * b_t)
+        new_h_p[1:-1] = 0.5 * (cp_p[:-1] + cm_p[1:])
+        new_q_p[1:-1] = (cp_p[:-1] - cm_p[1:]) / (2.0 * b_p)
+        # Reservoir: H = 1 against C- of the tunnel's first segment.
+        new_h_t[0] = 1.0
+        new_q_t[0] = (1.0 - cm_t[0]) / b_t
+        # Surge chamber: C+ of the tunnel, C- of the penstock, orifice and tank (trapezoidal).
+        cp, cm = float(cp_t[-1]), float(cm_p[0])
+        y = 1.0 / b_t + 1.0 / b_p
+        k = dt / (2.0 * p.Cs)
+        drive = cp / b_t + cm / b_p - y * (h_s + k * q_s)
+        new_q_s = orifice_flow(drive / (1.0 + y * k), y * p.f_o / (1.0 + y * k))
+        new_h_s = h_s + k * (q_s + new_q_s)
+        h_j = new_h_s + p.f_o * new_q_s * abs(new_q_s)
+        new_h_t[-1], new_q_t[-1] = h_j, (cp - h_j) / b_t
+        new_h_p[0], new_q_p[0] = h_j, (h_j - cm) / b_p
+        # Turbine: needle and relief valve discharge Q = (G + RV) sqrt(H) against C+.
+        cp = float(cp_p[-1])
+        q = turbine_flow(cp, b_p, 0.0, max(gate + relief, GATE_CLOSED))
+        new_h_p[-1], new_q_p[-1] = cp - b_p * q, q
+        return (new_h_t, new_q_t, new_h_p, new_q_p, new_h_s, new_q_s)
+
+    def advance(self, x, u, h):
+        committed, lag = x[2], x[4] + h
+        dt = self.lattice.dt
+        while lag >= dt * (1.0 - 1e-9):
+            committed = self._step(committed, u)
+            lag -= dt
+        if lag <= dt * 1e-9:
+            return self._state(committed, committed, 0.0)
+        ahead = self._step(committed, u)
+        w = lag / dt
+        view = tuple(a + w * (b - a) for a, b in zip(committed, ahead))
+        return self._state(committed, view, lag)
+
+    def derivatives(self, x, u):
+        raise NotImplementedError("the method of characteristics advances a lattice; "
+                                  "use advance()")
+
+    def output(self, x, u):
+        h_t, q_t, h_p, q_p, h_s, q_s = x[3]
+        gate, speed, relief, deflector = u
+        p = self.p
+        head, q_pen = float(h_p[-1]), float(q_p[-1])
+        open_area = gate + relief
+        share = gate / open_area if open_area > GATE_CLOSED else 1.0
+        q_turbine = q_pen * share
+        deflected = min(1.0, deflector / gate) if gate > GATE_CLOSED else 1.0
+        power = p.At * head * (q_turbine * deflected - p.q_nl) - p.D * gate * (speed - 1.0)
+        return (power, q_turbine, head, h_s, float(q_t[-1]), q_s, q_pen, q_pen - q_turbine,
+                *(float(h_p[i]) for i in self._stations))
+
+    # ------------------------------------------------------------------ FMU state
+    def state_to_list(self, x):
+        values = [x[4]]
+        for lattice in (x[2], x[3]):
+            h_t, q_t, h_p, q_p, h_s, q_s = lattice
+            values += [*h_t.tolist(), *q_t.tolist(), *h_p.tolist(), *q_p.tolist(), h_s, q_s]
+        return values
+
+    def state_from_list(self, values):
+        lat = self.lattice
+        nt, np_ = lat.n_tunnel + 1, lat.n_penstock + 1
+        size = 2 * nt + 2 * np_ + 2
+        if len(values) != 1 + 2 * size:
+            raise ParameterError(f"{self.p.label}: saved state has {len(values)} values, "
+                                 f"expected {1 + 2 * size} for this lattice")
+        lattices = []
+        for start in (1, 1 + size):
+            v = np.asarray(values[start:start + size], dtype=float)
+            lattices.append((v[:nt].copy(), v[nt:2 * nt].copy(), v[2 * nt:2 * nt + np_].copy(),
+                             v[2 * nt + np_:2 * nt + 2 * np_].copy(), float(v[-2]),
+                             float(v[-1])))
+        return self._state(lattices[0], lattices[1], values[0])
