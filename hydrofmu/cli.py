@@ -50,6 +50,18 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _figures(args: argparse.Namespace) -> int:
+    from .harness.figures import FIGURES, run_figure
+
+    for name in args.names or FIGURES:
+        if name not in FIGURES:
+            raise KeyError(f"unknown figure {name!r}; figures: {', '.join(FIGURES)}")
+    for name in args.names or FIGURES:
+        csv, png = run_figure(name, args.fmu_dir, args.out)
+        print(f"wrote {csv} and {png}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hydrofmu", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -74,6 +86,12 @@ def main(argv: list[str] | None = None) -> int:
     simulate.add_argument("--step", type=float, help="override the communication step [s]")
     simulate.add_argument("--no-plot", action="store_true", help="write the CSV only")
     simulate.set_defaults(run=_simulate)
+
+    figures = commands.add_parser("figures", help="the paper's time-domain figures: CSV, PNG")
+    figures.add_argument("names", nargs="*", metavar="FIGURE", help="fig20, fig21, ...")
+    figures.add_argument("--fmu-dir", default="fmus", help="where the built FMUs are")
+    figures.add_argument("--out", default="out/figures", help="folder for the CSV and PNG")
+    figures.set_defaults(run=_figures)
 
     args = parser.parse_args(argv)
     try:

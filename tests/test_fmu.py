@@ -229,3 +229,26 @@ def test_fmu_state_restores_and_serialises_bit_for_bit(fmu_paths, key):
     fmu.freeFMUstate(state)
     fmu.freeInstance()
     other.freeInstance()
+
+
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_every_fmu_alone_starts_and_stays_in_steady_state(fmu_paths, key):
+    with CoSimulation({"m": fmu_paths[key]}) as simulation:
+        result = simulation.run(60.0, 0.01)
+    for name in result.names[1:]:
+        assert np.max(np.abs(result[name] - result[name][0])) < 1e-9, name
+
+
+TURBINES = [k for k, e in REGISTRY.items()
+            if {"gate", "speed"} <= {p.name for p in e.model.inputs}]
+
+
+@pytest.mark.parametrize("key", TURBINES)
+def test_every_turbine_in_the_default_loop_stays_in_steady_state(fmu_paths, key):
+    """Governor, this turbine and the rotor wired by port name with default parameters."""
+    loop = {"governor": fmu_paths["governor_mechanical"], "turbine": fmu_paths[key],
+            "rotor": fmu_paths["rotor_isolated"]}
+    with CoSimulation(loop) as simulation:
+        result = simulation.run(120.0, 0.01)
+    for name in result.names[1:]:
+        assert np.max(np.abs(result[name] - result[name][0])) < 1e-9, name

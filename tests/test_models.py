@@ -135,8 +135,8 @@ def test_governor_matches_high_accuracy_solution_when_unlimited():
 
 def test_rotor_load_step_slope_and_frequency_sensitive_equilibrium():
     rotor = RotorIsolatedLoad(RotorIsolatedLoadParameters(H=4.0, D_load=1.5))
-    x0 = rotor.initialize((0.8, 0.0))
-    u = (0.8, 0.1)  # load up 0.1 pu, mechanical power held
+    x0 = rotor.initialize((0.8, 0.0, 1.0))
+    u = (0.8, 0.1, 1.0)  # load up 0.1 pu, mechanical power held
     assert rotor.derivatives(x0, u)[0] == pytest.approx(-0.1 / (2 * 4.0), rel=1e-14)
     final = _run(rotor, x0, u, 200.0, 0.05)[-1, 0]
     # (load_0 + 0.1)(1 + D (w - 1)) = Pm
@@ -147,6 +147,7 @@ def test_rotor_load_step_slope_and_frequency_sensitive_equilibrium():
 
 def test_rotor_total_load_rejection_accelerates_at_pm_over_2h():
     rotor = RotorIsolatedLoad()
-    x0 = rotor.initialize((0.9, 0.0))
-    assert rotor.derivatives(x0, (0.9, -0.9))[0] == pytest.approx(0.9 / (2 * rotor.p.H))
-    assert rotor.output(x0, (0.9, -0.9))[1] == 0.0
+    x0 = rotor.initialize((0.9, 0.0, 1.0))
+    for rejection in ((0.9, -0.9, 1.0), (0.9, 0.0, 0.0)):  # by load change, or breaker
+        assert rotor.derivatives(x0, rejection)[0] == pytest.approx(0.9 / (2 * rotor.p.H))
+        assert rotor.output(x0, rejection)[1] == 0.0

@@ -4,12 +4,12 @@ Not in the report's scope, but every study of it needs one (shared/MODELS.md sec
 swing equation in torque form and a load with frequency sensitivity::
 
     2 H d(speed)/dt = (Pm - Pe) / speed
-    Pe = (load_0 + load_change) (1 + D_load (speed - 1))
+    Pe = breaker (load_0 + load_change) (1 + D_load (speed - 1))
 
 ``load_0`` is set at initialisation so that the load balances the mechanical power input:
 the unit starts in steady state at rated speed whatever its operating point. ``load_change``
-is added to it, so any master can apply load steps, and ``load_change = -load_0`` is a total
-load rejection (breaker opening).
+is added to it, so any master can apply load steps; ``breaker`` (1 closed, 0 open) rejects the
+whole load, as the generator breaker opening does in a total load rejection.
 """
 from __future__ import annotations
 
@@ -43,6 +43,8 @@ class RotorIsolatedLoad(Model):
              start=appendix_operating_point().mech_power),
         Port("load_change", "pu", "change of the electrical load from its initial value",
              start=0.0),
+        Port("breaker", "pu", "generator breaker: 1 closed, 0 open (total load rejection)",
+             start=1.0),
     )
     outputs = (
         Port("speed", "pu", "rotor speed (1 = rated)"),
@@ -52,20 +54,24 @@ class RotorIsolatedLoad(Model):
     setpoints = (State("load_0", "pu", "electrical load at initialisation and rated speed"),)
 
     def initialize(self, u):
-        mech_power, load_change = u
-        self.load_0 = mech_power - load_change
+        mech_power, load_change, breaker = u
+        if breaker > 0.0:
+            self.load_0 = mech_power / breaker - load_change
+        else:  # starting with the breaker open: no load to balance
+            self.load_0 = -load_change
         return (1.0,)
 
-    def _elec_power(self, speed, load_change):
-        return (self.load_0 + load_change) * (1.0 + self.p.D_load * (speed - 1.0))
+    def _elec_power(self, speed, load_change, breaker):
+        return breaker * (self.load_0 + load_change) * (1.0 + self.p.D_load * (speed - 1.0))
 
     def derivatives(self, x, u):
-        (speed,), (mech_power, load_change) = x, u
-        return ((mech_power - self._elec_power(speed, load_change)) / (2.0 * self.p.H * speed),)
+        (speed,), (mech_power, load_change, breaker) = x, u
+        return ((mech_power - self._elec_power(speed, load_change, breaker))
+                / (2.0 * self.p.H * speed),)
 
     def output(self, x, u):
         speed = x[0]
-        return (speed, self._elec_power(speed, u[1]))
+        return (speed, self._elec_power(speed, u[1], u[2]))
 
     def max_step(self, u):
         return 0.2 * 2.0 * self.p.H / (1.0 + self.p.D_load)
