@@ -67,3 +67,26 @@ def test_from_mapping_checks_keys_and_units():
         GovernorParams.from_mapping({"TR": {"value": 8, "unit": "min"}}, "f [governor]")
     with pytest.raises(ParameterError, match=r"TR = 8: expected \{ value = <number>"):
         GovernorParams.from_mapping({"TR": 8}, "f [governor]")
+
+
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_defaults_are_the_appendix_data_sheet_through_from_plant(key):
+    """One mapping from a data sheet to each model's parameters: the defaults are it, applied
+    to the Appendix plant."""
+    cls = REGISTRY[key].model.Parameters
+    assert cls.from_plant(appendix_plant()) == cls()
+
+
+def test_a_different_data_sheet_gives_different_parameters(tmp_path):
+    """Doubling the penstock length doubles its water starting time and travel time."""
+    from hydrofmu.plant import APPENDIX_PLANT_FILE, load_plant
+
+    path = tmp_path / "long.toml"
+    path.write_text(APPENDIX_PLANT_FILE.read_text().replace(
+        'length = { value = 465.0', 'length = { value = 930.0'))
+    sheet = load_plant(path)
+    for key in ("turbine_inelastic", "turbine_travelling_wave"):
+        cls = REGISTRY[key].model.Parameters
+        assert cls.from_plant(sheet).Tw == pytest.approx(2 * cls().Tw, rel=1e-12)
+    assert REGISTRY["turbine_travelling_wave"].model.Parameters.from_plant(sheet).Te == \
+        pytest.approx(2 * REGISTRY["turbine_travelling_wave"].model.Parameters().Te)

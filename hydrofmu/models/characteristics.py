@@ -40,13 +40,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import Parameters, ParameterError, parameter
-from ..plant import appendix_per_unit
+from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .travelling_wave import turbine_flow
 from .turbine import GATE_CLOSED, InelasticTurbine
 from .waves import orifice_flow
 
-_PU = appendix_per_unit()
+
+
+def _plant_values(pu: PerUnitPlant) -> dict[str, float]:
+    """The Fig. 23 parameters of a plant: tunnel, surge chamber, penstock and turbine."""
+    return {"Tw_t": pu.tunnel.Tw, "Te_t": pu.tunnel.Te, "f_t": pu.tunnel.f, "Cs": pu.Cs,
+            "f_o": pu.f_orifice, "Tw_p": pu.penstock.Tw, "Te_p": pu.penstock.Te,
+            "f_p": pu.penstock.f, "q_nl": pu.q_nl, "At": pu.At, "D": pu.D}
+
+
+_APPENDIX = _plant_values(appendix_per_unit())
 
 STATIONS = (0.25, 0.5, 0.75)
 """Positions along the penstock (fraction of its length from the surge chamber) whose heads
@@ -58,31 +67,37 @@ class CharacteristicsParameters(Parameters):
     """Fig. 23 plant; defaults: the Appendix plant (tunnel, surge chamber, penstock)."""
 
     label = "method of characteristics"
-    Tw_t: float = parameter(_PU.tunnel.Tw, unit="s", gt=0,
+    Tw_t: float = parameter(_APPENDIX["Tw_t"], unit="s", gt=0,
                             description="water starting time of the tunnel")
-    Te_t: float = parameter(_PU.tunnel.Te, unit="s", gt=0,
+    Te_t: float = parameter(_APPENDIX["Te_t"], unit="s", gt=0,
                             description="wave travel time of the tunnel")
-    f_t: float = parameter(_PU.tunnel.f, unit="pu", ge=0,
+    f_t: float = parameter(_APPENDIX["f_t"], unit="pu", ge=0,
                            description="tunnel loss coefficient, loss = f_t Q|Q|")
-    Cs: float = parameter(_PU.Cs, unit="s", gt=0,
+    Cs: float = parameter(_APPENDIX["Cs"], unit="s", gt=0,
                           description="surge chamber storage constant (eq. 14)")
-    f_o: float = parameter(_PU.f_orifice, unit="pu", ge=0,
+    f_o: float = parameter(_APPENDIX["f_o"], unit="pu", ge=0,
                            description="surge chamber orifice loss coefficient")
-    Tw_p: float = parameter(_PU.penstock.Tw, unit="s", gt=0,
+    Tw_p: float = parameter(_APPENDIX["Tw_p"], unit="s", gt=0,
                             description="water starting time of the penstock")
-    Te_p: float = parameter(_PU.penstock.Te, unit="s", gt=0,
+    Te_p: float = parameter(_APPENDIX["Te_p"], unit="s", gt=0,
                             description="wave travel time of the penstock")
-    f_p: float = parameter(_PU.penstock.f, unit="pu", ge=0,
+    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
                            description="penstock loss coefficient, loss = f_p Q|Q|")
-    q_nl: float = parameter(_PU.q_nl, unit="pu", ge=0, lt=1,
+    q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
                             description="no-load flow, accounting for fixed turbine losses")
-    At: float = parameter(_PU.At, unit="pu", gt=0,
+    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
                           description="turbine gain from flow and head to power (eq. 6)")
-    D: float = parameter(_PU.D, unit="pu", ge=0,
+    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
                          description="speed deviation damping, proportional to gate (eq. 5)")
     segments: float = parameter(10.0, unit="1", ge=10, le=10000,
                                 description="segments of the conduit with the shortest travel "
                                             "time (sec. 4.4: at least ten)")
+
+    @classmethod
+    def from_plant(cls, sheet: PlantDataSheet, segments: int = 10
+                   ) -> "CharacteristicsParameters":
+        """The Fig. 23 parameters of a plant (it needs a tunnel and a surge chamber)."""
+        return cls(**_plant_values(per_unit(sheet)), segments=float(segments))
 
     def check_consistency(self) -> None:
         if self.segments != int(self.segments):

@@ -14,7 +14,8 @@ friction (h0 = 1, q0 = G0) this is exactly eq. 7:
 ``ClassicalLinearTurbine`` is eq. 8, the ideal lossless turbine (no friction, no no-load flow,
 no damping): ``dPm / dG = At (1 - G0 Tw s)/(1 + G0 Tw s / 2)``.
 
-The flow lag is advanced exactly over a step with the gate held.
+The flow lag is advanced exactly over a step with the gate held. Like Fig. 2, both model the
+upstream conduit only (impulse turbine; reaction turbine with a short draft tube).
 """
 from __future__ import annotations
 
@@ -22,11 +23,11 @@ import math
 from dataclasses import dataclass
 
 from ..params import ParameterError, Parameters, parameter
-from ..plant import appendix_per_unit
+from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import State
 from .turbine import InelasticTurbine, InelasticTurbineParameters
 
-_PU = appendix_per_unit()
+_APPENDIX = appendix_per_unit()
 
 MIN_OPERATING_GATE = 1e-3
 """A linear model needs an open gate to linearise about [pu]."""
@@ -92,10 +93,16 @@ class ClassicalLinearTurbineParameters(Parameters):
     """Eq. 8: the ideal turbine needs only the water starting time and the turbine gain."""
 
     label = "classical linear turbine"
-    Tw: float = parameter(_PU.penstock.Tw, unit="s", gt=0,
+    Tw: float = parameter(_APPENDIX.penstock.Tw, unit="s", gt=0,
                           description="water starting time of the penstock (eq. 3)")
-    At: float = parameter(_PU.At, unit="pu", gt=0,
+    At: float = parameter(_APPENDIX.At, unit="pu", gt=0,
                           description="turbine gain from flow and head to power (eq. 6)")
+
+    @classmethod
+    def from_plant(cls, sheet: PlantDataSheet) -> "ClassicalLinearTurbineParameters":
+        """Eq. 8 needs the penstock's water starting time and the turbine gain."""
+        pu = per_unit(sheet)
+        return cls(Tw=pu.penstock.Tw, At=pu.At)
 
 
 class ClassicalLinearTurbine(LinearTurbine):

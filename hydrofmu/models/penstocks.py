@@ -34,13 +34,13 @@ from dataclasses import make_dataclass
 from functools import lru_cache
 
 from ..params import Parameters, parameter
-from ..plant import appendix_per_unit
+from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .travelling_wave import turbine_flow
 from .turbine import GATE_CLOSED
 from .waves import WaveLine, orifice_flow
 
-_PU = appendix_per_unit()
+_APPENDIX = appendix_per_unit()
 MAX_UNITS = 8
 """The largest N with a model class (created at import, so FMU scripts import them by name)."""
 
@@ -48,7 +48,7 @@ MAX_UNITS = 8
 def _unit_ports(n: int) -> tuple[tuple[Port, ...], tuple[Port, ...]]:
     inputs, outputs = [], []
     for i in range(1, n + 1):
-        inputs += [Port(f"gate_{i}", "pu", f"gate opening of unit {i}", start=_PU.gate_rated),
+        inputs += [Port(f"gate_{i}", "pu", f"gate opening of unit {i}", start=_APPENDIX.gate_rated),
                    Port(f"speed_{i}", "pu", f"rotor speed of unit {i}", start=1.0)]
         outputs += [Port(f"mech_power_{i}", "pu", f"mechanical power of unit {i}"),
                     Port(f"flow_{i}", "pu", f"turbine flow of unit {i}"),
@@ -58,42 +58,53 @@ def _unit_ports(n: int) -> tuple[tuple[Port, ...], tuple[Port, ...]]:
     return tuple(inputs), tuple(outputs)
 
 
+def _plant_values(pu: PerUnitPlant, n: int, elastic: bool) -> dict[str, float]:
+    """N units of a plant's penstock and turbine on its tunnel scaled to N (area x N)."""
+    values = {"Tw_t": pu.tunnel.Tw / n, "f_t": pu.tunnel.f / n ** 2}
+    if elastic:
+        values["Te_t"] = pu.tunnel.Te
+    for i in range(1, n + 1):
+        values[f"Tw_{i}"], values[f"f_{i}"] = pu.penstock.Tw, pu.penstock.f
+        if elastic:
+            values[f"Te_{i}"] = pu.penstock.Te
+    values.update(At=pu.At, q_nl=pu.q_nl, D=pu.D)
+    return values
+
+
+_DESCRIPTIONS = {
+    "Tw_t": ("s", "water starting time of the tunnel, in one unit's flow base"),
+    "f_t": ("pu", "tunnel loss coefficient, loss = f_t Q|Q|"),
+    "Te_t": ("s", "wave travel time of the tunnel"),
+    "Tw": ("s", "water starting time of penstock {i}"),
+    "f": ("pu", "loss coefficient of penstock {i}"),
+    "Te": ("s", "wave travel time of penstock {i}"),
+    "At": ("pu", "turbine gain of every unit (eq. 6)"),
+    "q_nl": ("pu", "no-load flow of every unit"),
+    "D": ("pu", "speed damping of every unit (eq. 5)"),
+}
+
+
 def _parameters_class(n: int, elastic: bool) -> type[Parameters]:
     """The parameter dataclass for N units (fields generated, metadata as everywhere)."""
-    tunnel, penstock = _PU.tunnel, _PU.penstock
-    fields = [("Tw_t", float, parameter(tunnel.Tw / n, unit="s", gt=0,
-                                        description="water starting time of the tunnel, in "
-                                                    "one unit's flow base")),
-              ("f_t", float, parameter(tunnel.f / n ** 2, unit="pu", ge=0,
-                                       description="tunnel loss coefficient, loss = f_t Q|Q|"))]
-    if elastic:
-        fields.append(("Te_t", float, parameter(tunnel.Te, unit="s", gt=0,
-                                                description="wave travel time of the tunnel")))
-    for i in range(1, n + 1):
-        fields += [(f"Tw_{i}", float, parameter(penstock.Tw, unit="s", gt=0,
-                                                description=f"water starting time of penstock "
-                                                            f"{i}")),
-                   (f"f_{i}", float, parameter(penstock.f, unit="pu", ge=0,
-                                               description=f"loss coefficient of penstock {i}"))]
-        if elastic:
-            fields.append((f"Te_{i}", float, parameter(penstock.Te, unit="s", gt=0,
-                                                       description=f"wave travel time of "
-                                                                   f"penstock {i}")))
-    fields += [("At", float, parameter(_PU.At, unit="pu", gt=0,
-                                       description="turbine gain of every unit (eq. 6)")),
-               ("q_nl", float, parameter(_PU.q_nl, unit="pu", ge=0, lt=1,
-                                         description="no-load flow of every unit")),
-               ("D", float, parameter(_PU.D, unit="pu", ge=0,
-                                      description="speed damping of every unit (eq. 5)")),
-               ("G_quasi_steady", float, parameter(0.02, unit="pu", ge=0, lt=1,
-                                                   description="gate below which a penstock "
-                                                               "flow is solved as steady "
-                                                               "state"))]
+    fields = []
+    for name, default in _plant_values(_APPENDIX, n, elastic).items():
+        stem, _, unit_index = name.partition("_")
+        key = stem if unit_index.isdigit() else name
+        unit, text = _DESCRIPTIONS[key]
+        bounds = {"lt": 1} if name == "q_nl" else {}
+        low = {"gt": 0} if unit == "s" or name == "At" else {"ge": 0}
+        fields.append((name, float, parameter(default, unit=unit, **low, **bounds,
+                                              description=text.format(i=unit_index))))
+    fields.append(("G_quasi_steady", float, parameter(
+        0.02, unit="pu", ge=0, lt=1,
+        description="gate below which a penstock flow is solved as steady state")))
     kind = "Elastic" if elastic else "Inelastic"
     cls = make_dataclass(f"{kind}Penstocks{n}Parameters", fields, bases=(Parameters,),
                          frozen=True)
     cls.label = f"{kind.lower()} penstocks ({n} units)"
     cls.__module__ = __name__
+    cls.from_plant = classmethod(
+        lambda c, sheet: c(**_plant_values(per_unit(sheet), n, elastic)))
     return cls
 
 

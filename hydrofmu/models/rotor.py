@@ -16,11 +16,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..params import Parameters, parameter
-from ..plant import appendix_per_unit
+from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .operating_point import appendix_operating_point
 
-_PU = appendix_per_unit()
 
 
 @dataclass(frozen=True)
@@ -28,9 +27,16 @@ class RotorIsolatedLoadParameters(Parameters):
     """Rotor and isolated load; H defaults to the paper's examples (4 s)."""
 
     label = "rotor with isolated load"
-    H: float = parameter(_PU.H, unit="s", gt=0, description="inertia constant of the unit")
+    H: float = parameter(appendix_per_unit().H, unit="s", gt=0,
+                         description="inertia constant of the unit")
     D_load: float = parameter(0.0, unit="pu", ge=0,
                               description="load frequency sensitivity dPe/dspeed per unit load")
+
+
+    @classmethod
+    def from_plant(cls, sheet: PlantDataSheet) -> "RotorIsolatedLoadParameters":
+        """The inertia of the plant's generator; no load sensitivity (a modelling choice)."""
+        return cls(H=per_unit(sheet).H)
 
 
 class RotorIsolatedLoad(Model):

@@ -24,11 +24,20 @@ import math
 from dataclasses import dataclass
 
 from ..params import Parameters, parameter
-from ..plant import PerUnitPlant, appendix_per_unit
+from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .turbine import GATE_CLOSED, InelasticTurbine
 
-_PU = appendix_per_unit()
+
+
+def _plant_values(pu: PerUnitPlant) -> dict[str, float]:
+    """The Fig. 5 parameters of a plant: tunnel, surge chamber, penstock and turbine."""
+    return {"Tw_t": pu.tunnel.Tw, "f_t": pu.tunnel.f, "Cs": pu.Cs, "f_o": pu.f_orifice,
+            "Tw_p": pu.penstock.Tw, "f_p": pu.penstock.f, "q_nl": pu.q_nl, "At": pu.At,
+            "D": pu.D}
+
+
+_APPENDIX = _plant_values(appendix_per_unit())
 
 
 @dataclass(frozen=True)
@@ -36,33 +45,32 @@ class SurgeTankTurbineParameters(Parameters):
     """Fig. 5; defaults: the Appendix plant's tunnel, surge chamber, penstock and turbine."""
 
     label = "surge tank turbine"
-    Tw_t: float = parameter(_PU.tunnel.Tw, unit="s", gt=0,
+    Tw_t: float = parameter(_APPENDIX["Tw_t"], unit="s", gt=0,
                             description="water starting time of the tunnel")
-    f_t: float = parameter(_PU.tunnel.f, unit="pu", ge=0,
+    f_t: float = parameter(_APPENDIX["f_t"], unit="pu", ge=0,
                            description="tunnel head loss coefficient, loss = f_t q|q|")
-    Cs: float = parameter(_PU.Cs, unit="s", gt=0,
+    Cs: float = parameter(_APPENDIX["Cs"], unit="s", gt=0,
                           description="surge tank storage constant As h_base / q_base (eq. 14)")
-    f_o: float = parameter(_PU.f_orifice, unit="pu", ge=0,
+    f_o: float = parameter(_APPENDIX["f_o"], unit="pu", ge=0,
                            description="surge tank orifice loss coefficient, loss = f_o q|q|")
-    Tw_p: float = parameter(_PU.penstock.Tw, unit="s", gt=0,
+    Tw_p: float = parameter(_APPENDIX["Tw_p"], unit="s", gt=0,
                             description="water starting time of the penstock")
-    f_p: float = parameter(_PU.penstock.f, unit="pu", ge=0,
+    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
                            description="penstock head loss coefficient, loss = f_p q|q|")
-    q_nl: float = parameter(_PU.q_nl, unit="pu", ge=0, lt=1,
+    q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
                             description="no-load flow, accounting for fixed turbine losses")
-    At: float = parameter(_PU.At, unit="pu", gt=0,
+    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
                           description="turbine gain from flow and head to power (eq. 6)")
-    D: float = parameter(_PU.D, unit="pu", ge=0,
+    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
                          description="speed deviation damping, proportional to gate (eq. 5)")
     G_quasi_steady: float = parameter(0.02, unit="pu", ge=0, lt=1,
                                       description="gate below which the penstock flow is "
                                                   "solved as steady state (sec. 4.4)")
 
     @classmethod
-    def from_plant(cls, plant: PerUnitPlant) -> "SurgeTankTurbineParameters":
-        return cls(Tw_t=plant.tunnel.Tw, f_t=plant.tunnel.f, Cs=plant.Cs, f_o=plant.f_orifice,
-                   Tw_p=plant.penstock.Tw, f_p=plant.penstock.f, q_nl=plant.q_nl, At=plant.At,
-                   D=plant.D)
+    def from_plant(cls, sheet: PlantDataSheet) -> "SurgeTankTurbineParameters":
+        """The Fig. 5 parameters of a plant (it needs a tunnel and a surge chamber)."""
+        return cls(**_plant_values(per_unit(sheet)))
 
     @property
     def surge_period(self) -> float:

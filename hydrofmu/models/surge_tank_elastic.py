@@ -21,14 +21,13 @@ import math
 from dataclasses import dataclass
 
 from ..params import parameter
-from ..plant import PerUnitPlant, appendix_per_unit
+from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, State
 from .surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
 from .travelling_wave import turbine_flow
 from .turbine import GATE_CLOSED, InelasticTurbine
 from .waves import WaveLine, orifice_flow
 
-_PU = appendix_per_unit()
 
 
 @dataclass(frozen=True)
@@ -36,13 +35,14 @@ class SurgeTankElasticTurbineParameters(SurgeTankTurbineParameters):
     """Fig. 6: Fig. 5's parameters and the penstock's wave travel time."""
 
     label = "surge tank turbine with elastic penstock"
-    Te_p: float = parameter(_PU.penstock.Te, unit="s", gt=0,
+    Te_p: float = parameter(appendix_per_unit().penstock.Te, unit="s", gt=0,
                             description="wave travel time of the penstock, L/a (eq. 11)")
 
     @classmethod
-    def from_plant(cls, plant: PerUnitPlant) -> "SurgeTankElasticTurbineParameters":
-        base = SurgeTankTurbineParameters.from_plant(plant).as_dict()
-        return cls(**base, Te_p=plant.penstock.Te)
+    def from_plant(cls, sheet: PlantDataSheet) -> "SurgeTankElasticTurbineParameters":
+        """Fig. 5's parameters of a plant and its penstock's travel time."""
+        base = SurgeTankTurbineParameters.from_plant(sheet).as_dict()
+        return cls(**base, Te_p=per_unit(sheet).penstock.Te)
 
 
 class SurgeTankElasticTurbine(Model):

@@ -21,12 +21,20 @@ import math
 from dataclasses import dataclass
 
 from ..params import Parameters, parameter
-from ..plant import PerUnitPlant, appendix_per_unit
+from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .turbine import GATE_CLOSED, InelasticTurbine
 from .waves import WaveLine
 
-_PU = appendix_per_unit()
+
+
+def _plant_values(pu: PerUnitPlant) -> dict[str, float]:
+    """The Fig. 4 parameters of a plant: its penstock and turbine."""
+    return {"Tw": pu.penstock.Tw, "Te": pu.penstock.Te, "f_p": pu.penstock.f, "q_nl": pu.q_nl,
+            "At": pu.At, "D": pu.D}
+
+
+_APPENDIX = _plant_values(appendix_per_unit())
 
 
 @dataclass(frozen=True)
@@ -34,17 +42,17 @@ class TravellingWaveTurbineParameters(Parameters):
     """Fig. 4 turbine-penstock; defaults: the Appendix plant's penstock and turbine."""
 
     label = "travelling-wave turbine"
-    Tw: float = parameter(_PU.penstock.Tw, unit="s", gt=0,
+    Tw: float = parameter(_APPENDIX["Tw"], unit="s", gt=0,
                           description="water starting time of the penstock (eq. 3)")
-    Te: float = parameter(_PU.penstock.Te, unit="s", gt=0,
+    Te: float = parameter(_APPENDIX["Te"], unit="s", gt=0,
                           description="wave travel time of the penstock, L/a (eq. 11)")
-    f_p: float = parameter(_PU.penstock.f, unit="pu", ge=0,
+    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
                            description="penstock head loss coefficient, loss = f_p q^2")
-    q_nl: float = parameter(_PU.q_nl, unit="pu", ge=0, lt=1,
+    q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
                             description="no-load flow, accounting for fixed turbine losses")
-    At: float = parameter(_PU.At, unit="pu", gt=0,
+    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
                           description="turbine gain from flow and head to power (eq. 6)")
-    D: float = parameter(_PU.D, unit="pu", ge=0,
+    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
                          description="speed deviation damping, proportional to gate (eq. 5)")
 
     @property
@@ -53,10 +61,9 @@ class TravellingWaveTurbineParameters(Parameters):
         return self.Tw / self.Te
 
     @classmethod
-    def from_plant(cls, plant: PerUnitPlant) -> "TravellingWaveTurbineParameters":
-        penstock = plant.penstock
-        return cls(Tw=penstock.Tw, Te=penstock.Te, f_p=penstock.f, q_nl=plant.q_nl,
-                   At=plant.At, D=plant.D)
+    def from_plant(cls, sheet: PlantDataSheet) -> "TravellingWaveTurbineParameters":
+        """The Fig. 4 parameters of a plant's penstock and turbine."""
+        return cls(**_plant_values(per_unit(sheet)))
 
 
 def turbine_flow(known: float, zo: float, f: float, gate: float) -> float:

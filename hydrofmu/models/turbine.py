@@ -23,13 +23,21 @@ import math
 from dataclasses import dataclass
 
 from ..params import Parameters, parameter
-from ..plant import PerUnitPlant, appendix_per_unit
+from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
 
 GATE_CLOSED = 1e-6
 """Gate opening [pu] below which the gate counts as closed (guards h = (q/G)^2)."""
 
-_PU = appendix_per_unit()
+
+
+def _plant_values(pu: PerUnitPlant) -> dict[str, float]:
+    """The Fig. 2 parameters of a plant: its penstock and turbine."""
+    return {"Tw": pu.penstock.Tw, "f_p": pu.penstock.f, "q_nl": pu.q_nl, "At": pu.At,
+            "D": pu.D}
+
+
+_APPENDIX = _plant_values(appendix_per_unit())
 
 
 @dataclass(frozen=True)
@@ -37,22 +45,21 @@ class InelasticTurbineParameters(Parameters):
     """Fig. 2 turbine-penstock; defaults: the Appendix plant's penstock and turbine."""
 
     label = "inelastic turbine"
-    Tw: float = parameter(_PU.penstock.Tw, unit="s", gt=0,
+    Tw: float = parameter(_APPENDIX["Tw"], unit="s", gt=0,
                           description="water starting time of the penstock (eq. 3)")
-    f_p: float = parameter(_PU.penstock.f, unit="pu", ge=0,
+    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
                            description="penstock head loss coefficient, loss = f_p q^2")
-    q_nl: float = parameter(_PU.q_nl, unit="pu", ge=0, lt=1,
+    q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
                             description="no-load flow, accounting for fixed turbine losses")
-    At: float = parameter(_PU.At, unit="pu", gt=0,
+    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
                           description="turbine gain from flow and head to power (eq. 6)")
-    D: float = parameter(_PU.D, unit="pu", ge=0,
+    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
                          description="speed deviation damping, proportional to gate (eq. 5)")
 
     @classmethod
-    def from_plant(cls, plant: PerUnitPlant) -> "InelasticTurbineParameters":
+    def from_plant(cls, sheet: PlantDataSheet) -> "InelasticTurbineParameters":
         """The Fig. 2 parameters of a plant's penstock and turbine."""
-        return cls(Tw=plant.penstock.Tw, f_p=plant.penstock.f, q_nl=plant.q_nl, At=plant.At,
-                   D=plant.D)
+        return cls(**_plant_values(per_unit(sheet)))
 
 
 class InelasticTurbine(Model):
@@ -61,7 +68,7 @@ class InelasticTurbine(Model):
     Parameters = InelasticTurbineParameters
     figure = "Fig. 2, eqs. 2-6"
     inputs = (
-        Port("gate", "pu", "gate opening (1 = fully open)", start=_PU.gate_rated),
+        Port("gate", "pu", "gate opening (1 = fully open)", start=appendix_per_unit().gate_rated),
         Port("speed", "pu", "rotor speed (1 = rated)", start=1.0),
     )
     outputs = (
