@@ -30,6 +30,16 @@ def test_starting_times_are_the_inverse_of_m():
     assert np.array(model.starting_times()) == pytest.approx(np.linalg.inv(m), rel=1e-13)
 
 
+def test_starting_times_are_calculated_parameters_of_the_fmu(fmu_paths):
+    from fmpy import read_model_description
+
+    variables = {v.name: v for v in read_model_description(
+        str(fmu_paths["penstocks_inelastic_2"])).modelVariables}
+    for name in ("M_inverse_1_1", "M_inverse_1_2", "M_inverse_2_1", "M_inverse_2_2"):
+        assert variables[name].causality == "calculatedParameter"
+        assert variables[name].unit == "1/s"
+
+
 def test_one_inelastic_unit_is_tunnel_and_penstock_in_series():
     """N = 1: tunnel and penstock in series are one water column, Tw_t + Tw_1 and f_t + f_1:
     the Fig. 2 model with those (its exact solution against RK4 here: 1e-8)."""

@@ -144,6 +144,15 @@ class InelasticPenstocks(_Penstocks):
 
     figure = "Figs. 7-8, sec. 2.6"
 
+    def __init__(self, params=None):
+        super().__init__(params)
+        for i, row in enumerate(self.starting_times(), start=1):
+            for j, value in enumerate(row, start=1):
+                setattr(self, f"M_inverse_{i}_{j}", value)
+
+    def restore_setpoints(self, values):
+        """The starting times follow from the parameters; nothing to restore."""
+
     def initialize(self, u):
         flows, _ = self._steady_flows(u)
         return tuple(flows)
@@ -300,12 +309,18 @@ def penstock_family(n: int, elastic: bool) -> type[Model]:
                        + [State(f"h_{i}", "pu", f"head at turbine {i}") for i in range(1, n + 1)]
                        + [State("h_manifold", "pu", "manifold head"),
                           State("q_tunnel", "pu", "tunnel flow at the manifold")])
+        setpoints = ()
     else:
         states = tuple(State(f"q_penstock_{i}", "pu", f"flow in penstock {i}")
                        for i in range(1, n + 1))
+        setpoints = tuple(State(f"M_inverse_{i}_{j}", "1/s",
+                                f"{'self' if i == j else 'mutual'} starting time term "
+                                f"({i}, {j}) of Fig. 8: the inverse of M")
+                          for i in range(1, n + 1) for j in range(1, n + 1))
     name = f"{'Elastic' if elastic else 'Inelastic'}Penstocks{n}"
     cls = type(name, (base,), {"n_units": n, "Parameters": _parameters_class(n, elastic),
                                "inputs": inputs, "outputs": outputs, "states": states,
+                               "setpoints": setpoints,
                                "__module__": __name__,
                                "__doc__": f"{base.__doc__} N = {n}."})
     globals()[name] = cls  # importable by name: the generated FMU script imports it
