@@ -123,8 +123,8 @@ def test_jet_deflector_cuts_power_not_flow_eq23():
     before, after = rows[0], rows[-1]
     assert after[6] == pytest.approx(before[6], abs=1e-12)  # the needle sets the flow
     p = CharacteristicsParameters()
-    expected = p.At * after[2] * (after[1] * 0.3 / 0.9 - p.q_nl)
-    assert after[0] == pytest.approx(expected, rel=1e-12)
+    assert after[1] == pytest.approx(after[6] * 0.3 / 0.9, rel=1e-12)  # the runner's share
+    assert after[0] == pytest.approx(p.At * after[2] * (after[1] - p.q_nl), rel=1e-12)
 
 
 def test_heads_along_the_penstock_at_rest_fall_with_friction():

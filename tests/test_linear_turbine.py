@@ -15,13 +15,15 @@ from hydrofmu.params import ParameterError
 
 
 def _step_response(model, g0, dg, times):
-    x = model.initialize((g0, 1.0))
-    p0 = model.output(x, (g0, 1.0))[0]
+    rest = tuple(port.start for port in model.inputs[2:])  # relief valve, deflector at rest
+    before, after = (g0, 1.0, *rest), (g0 + dg, 1.0, *rest)
+    x = model.initialize(before)
+    p0 = model.output(x, before)[0]
     out, t_prev = [], 0.0
     for t in times:
-        x = model.advance(x, (g0 + dg, 1.0), t - t_prev) if t > t_prev else x
+        x = model.advance(x, after, t - t_prev) if t > t_prev else x
         t_prev = t
-        out.append(model.output(x, (g0 + dg, 1.0))[0] - p0)
+        out.append(model.output(x, after)[0] - p0)
     return np.array(out)
 
 

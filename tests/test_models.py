@@ -43,9 +43,9 @@ def test_turbine_steady_state_is_the_closed_form(gate):
     turbine = InelasticTurbine()
     p = turbine.p
     q0 = gate / math.sqrt(1 + p.f_p * gate ** 2)  # 1 - h - f q^2 = 0 with h = (q/G)^2
-    (q,) = turbine.initialize((gate, 1.0))
+    (q,) = turbine.initialize((gate, 1.0, 0.0, 1.0))
     assert q == pytest.approx(q0, rel=1e-14)
-    power, flow, head = turbine.output((q,), (gate, 1.02))
+    power, flow, head = turbine.output((q,), (gate, 1.02, 0.0, 1.0))
     assert head == pytest.approx(1 - p.f_p * q0 ** 2, rel=1e-13)
     assert power == pytest.approx(p.At * head * (q0 - p.q_nl) - p.D * gate * 0.02, rel=1e-13)
 
@@ -54,8 +54,8 @@ def test_turbine_steady_state_is_the_closed_form(gate):
 def test_turbine_exact_step_matches_high_accuracy_solution(g0, g1):
     """The Riccati closed form against solve_ivp of Tw dq/dt = 1 - (q/G)^2 - f q^2."""
     turbine = InelasticTurbine()
-    x0 = turbine.initialize((g0, 1.0))
-    u = (g1, 1.0)
+    x0 = turbine.initialize((g0, 1.0, 0.0, 1.0))
+    u = (g1, 1.0, 0.0, 1.0)
     times = np.linspace(0, 20, 41)
     exact = solve_ivp(lambda t, x: turbine.derivatives(tuple(x), u), (0, 20), x0,
                       method="Radau", rtol=1e-12, atol=1e-14, t_eval=times).y[0]
@@ -67,7 +67,7 @@ def test_turbine_exact_step_matches_high_accuracy_solution(g0, g1):
 
 def test_turbine_step_size_does_not_change_the_exact_solution():
     turbine = InelasticTurbine()
-    x0, u = turbine.initialize((0.9, 1.0)), (0.6, 1.0)
+    x0, u = turbine.initialize((0.9, 1.0, 0.0, 1.0)), (0.6, 1.0, 0.0, 1.0)
     one = turbine.advance(x0, u, 3.0)
     many = _run(turbine, x0, u, 3.0, 1e-3)[-1]
     assert one[0] == pytest.approx(many[0], rel=1e-12)
@@ -76,10 +76,10 @@ def test_turbine_step_size_does_not_change_the_exact_solution():
 def test_turbine_shows_the_inverse_response_of_the_water_column():
     """Opening the gate first lowers the power (the water must accelerate), Fig. 21."""
     turbine = InelasticTurbine()
-    x = turbine.initialize((0.7, 1.0))
-    p0 = turbine.output(x, (0.7, 1.0))[0]
-    x = turbine.advance(x, (0.8, 1.0), 0.01)
-    assert turbine.output(x, (0.8, 1.0))[0] < p0 - 0.05
+    x = turbine.initialize((0.7, 1.0, 0.0, 1.0))
+    p0 = turbine.output(x, (0.7, 1.0, 0.0, 1.0))[0]
+    x = turbine.advance(x, (0.8, 1.0, 0.0, 1.0), 0.01)
+    assert turbine.output(x, (0.8, 1.0, 0.0, 1.0))[0] < p0 - 0.05
 
 
 @pytest.mark.parametrize("gate_0", [0.0, 0.2, 0.762, 1.0])
@@ -151,3 +151,22 @@ def test_rotor_total_load_rejection_accelerates_at_pm_over_2h():
     for rejection in ((0.9, -0.9, 1.0), (0.9, 0.0, 0.0)):  # by load change, or breaker
         assert rotor.derivatives(x0, rejection)[0] == pytest.approx(0.9 / (2 * rotor.p.H))
         assert rotor.output(x0, rejection)[1] == 0.0
+
+
+def test_turbine_relief_valve_and_deflector_eqs_22_23():
+    """Gate 0.9 -> 0.5 with the relief valve opening 0.4: the penstock sees the same opening,
+    so flow and head stay; the runner gets G/(G + RV) of it. The deflector at 0.3 leaves the
+    flow and cuts the runner's share to DEF/G."""
+    turbine = InelasticTurbine()
+    p = turbine.p
+    x = turbine.initialize((0.9, 1.0, 0.0, 1.0))
+    power_0, flow_0, head_0 = turbine.output(x, (0.9, 1.0, 0.0, 1.0))
+    swapped = (0.5, 1.0, 0.4, 1.0)
+    x1 = turbine.advance(x, swapped, 5.0)
+    power, flow, head = turbine.output(x1, swapped)
+    assert x1[0] == pytest.approx(x[0], rel=1e-14) and head == pytest.approx(head_0, rel=1e-13)
+    assert flow == pytest.approx(x[0] * 0.5 / 0.9, rel=1e-14)
+    deflected = (0.9, 1.0, 0.0, 0.3)
+    power, flow, head = turbine.output(turbine.advance(x, deflected, 5.0), deflected)
+    assert flow == pytest.approx(x[0] * 0.3 / 0.9, rel=1e-14)
+    assert power == pytest.approx(p.At * head * (flow - p.q_nl), rel=1e-14)

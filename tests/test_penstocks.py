@@ -47,11 +47,11 @@ def test_one_inelastic_unit_is_tunnel_and_penstock_in_series():
     p = plant.p
     single = InelasticTurbine(InelasticTurbineParameters(Tw=p.Tw_t + p.Tw_1, f_p=p.f_t + p.f_1))
     _, a = _run(plant, (0.6, 1.0), 10.0)
-    x = single.initialize((0.9, 1.0))
+    x = single.initialize((0.9, 1.0, 0.0, 1.0))
     b = []
     for _ in range(1000):
-        x = single.advance(x, (0.6, 1.0), 0.01)
-        b.append(single.output(x, (0.6, 1.0)))
+        x = single.advance(x, (0.6, 1.0, 0.0, 1.0), 0.01)
+        b.append(single.output(x, (0.6, 1.0, 0.0, 1.0)))
     assert a[:, :3] == pytest.approx(np.array(b), abs=1e-8)
 
 

@@ -34,9 +34,10 @@ def _ramp_difference(duration: float) -> float:
     """Largest power difference, elastic vs inelastic, for a 0.2 pu closing ramp."""
     traces = []
     for model in (TravellingWaveTurbine(), InelasticTurbine()):
-        x, out = model.initialize((0.9, 1.0)), []
+        rest = tuple(port.start for port in model.inputs[2:])
+        x, out = model.initialize((0.9, 1.0, *rest)), []
         for k in range(int(duration / 0.01) + 300):
-            u = (0.9 - 0.2 * min(k * 0.01 / duration, 1.0), 1.0)
+            u = (0.9 - 0.2 * min(k * 0.01 / duration, 1.0), 1.0, *rest)
             x = model.advance(x, u, 0.01)
             out.append(model.output(x, u)[0])
         traces.append(np.array(out))
@@ -55,9 +56,9 @@ def test_steady_state_is_the_inelastic_one():
     """At rest there is no wave: the same flow and head as Fig. 2."""
     for gate in (0.2, 0.762, 1.0):
         wave, lumped = TravellingWaveTurbine(), InelasticTurbine()
-        u = (gate, 1.0)
+        u, u4 = (gate, 1.0), (gate, 1.0, 0.0, 1.0)
         assert wave.output(wave.initialize(u), u) == pytest.approx(
-            lumped.output(lumped.initialize(u), u), rel=1e-14)
+            lumped.output(lumped.initialize(u4), u4), rel=1e-14)
 
 
 def test_state_round_trip_keeps_the_history():

@@ -43,7 +43,8 @@ from ..params import Parameters, ParameterError, parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .travelling_wave import turbine_flow
-from .turbine import GATE_CLOSED, InelasticTurbine
+from .turbine import (DEVICE_INPUTS, GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS,
+                      runner_flow)
 from .waves import orifice_flow
 
 
@@ -127,13 +128,8 @@ class Characteristics(Model):
     Parameters = CharacteristicsParameters
     figure = "sec. 4.4, Fig. 23, eqs. 22-23"
     has_ode = False
-    inputs = InelasticTurbine.inputs + (
-        Port("relief_valve", "pu", "relief valve opening, in gate units (0 = closed)",
-             start=0.0),
-        Port("deflector", "pu", "jet deflector position in gate units; at or above the gate "
-                                "it deflects nothing", start=1.0),
-    )
-    outputs = InelasticTurbine.outputs + (
+    inputs = TURBINE_INPUTS + DEVICE_INPUTS
+    outputs = TURBINE_OUTPUTS + (
         Port("tank_level", "pu", "surge chamber level"),
         Port("tunnel_flow", "pu", "tunnel flow at the surge chamber"),
         Port("tank_inflow", "pu", "flow into the surge chamber"),
@@ -248,12 +244,10 @@ class Characteristics(Model):
         gate, speed, relief, deflector = u
         p = self.p
         head, q_pen = float(h_p[-1]), float(q_p[-1])
-        open_area = gate + relief
-        share = gate / open_area if open_area > GATE_CLOSED else 1.0
-        q_turbine = q_pen * share
-        deflected = min(1.0, deflector / gate) if gate > GATE_CLOSED else 1.0
-        power = p.At * head * (q_turbine * deflected - p.q_nl) - p.D * gate * (speed - 1.0)
-        return (power, q_turbine, head, h_s, float(q_t[-1]), q_s, q_pen, q_pen - q_turbine,
+        runner = runner_flow(q_pen, gate, relief, deflector)
+        through_gate = q_pen * gate / (gate + relief) if gate + relief > GATE_CLOSED else 0.0
+        power = p.At * head * (runner - p.q_nl) - p.D * gate * (speed - 1.0)
+        return (power, runner, head, h_s, float(q_t[-1]), q_s, q_pen, q_pen - through_gate,
                 *(float(h_p[i]) for i in self._stations))
 
     # ------------------------------------------------------------------ FMU state

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from ..params import ParameterError, Parameters, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import State
-from .turbine import InelasticTurbine, InelasticTurbineParameters
+from .turbine import TURBINE_INPUTS, InelasticTurbine, InelasticTurbineParameters
 
 _APPENDIX = appendix_per_unit()
 
@@ -45,6 +45,7 @@ class LinearTurbine(InelasticTurbine):
 
     Parameters = LinearTurbineParameters
     figure = "Fig. 3, eq. 7"
+    inputs = TURBINE_INPUTS
     states = (State("dq_penstock", "pu", "penstock flow deviation from the operating point"),)
     setpoints = (
         State("gate_0", "pu", "gate opening at the operating point"),
@@ -58,7 +59,7 @@ class LinearTurbine(InelasticTurbine):
         if not gate >= MIN_OPERATING_GATE:
             raise ParameterError(f"{self.p.label}: cannot linearise at gate = {gate!r} pu; "
                                  f"the operating gate must be >= {MIN_OPERATING_GATE} pu")
-        (q0,) = InelasticTurbine.initialize(self, u)
+        (q0,) = InelasticTurbine.initialize(self, (gate, 1.0, 0.0, 1.0))
         self.gate_0, self.flow_0 = gate, q0
         self.head_0 = (q0 / gate) ** 2
         self.power_0 = self.p.At * self.head_0 * (q0 - self.p.q_nl)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
-from .turbine import GATE_CLOSED, InelasticTurbine
+from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS
 
 
 
@@ -83,8 +83,8 @@ class SurgeTankTurbine(Model):
 
     Parameters = SurgeTankTurbineParameters
     figure = "Fig. 5, eqs. 14, 25"
-    inputs = InelasticTurbine.inputs
-    outputs = InelasticTurbine.outputs + (
+    inputs = TURBINE_INPUTS
+    outputs = TURBINE_OUTPUTS + (
         Port("tank_level", "pu", "surge tank level (head above tailwater)"),
         Port("tunnel_flow", "pu", "tunnel flow"),
         Port("tank_inflow", "pu", "flow into the surge tank through the orifice"),

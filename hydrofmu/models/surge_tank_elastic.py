@@ -25,7 +25,7 @@ from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, State
 from .surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
 from .travelling_wave import turbine_flow
-from .turbine import GATE_CLOSED, InelasticTurbine
+from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS
 from .waves import WaveLine, orifice_flow
 
 
@@ -51,7 +51,7 @@ class SurgeTankElasticTurbine(Model):
     Parameters = SurgeTankElasticTurbineParameters
     figure = "Fig. 6, sec. 2.5"
     has_ode = False
-    inputs = InelasticTurbine.inputs
+    inputs = TURBINE_INPUTS
     outputs = SurgeTankTurbine.outputs
     states = (
         State("q_tunnel", "pu", "tunnel flow"),

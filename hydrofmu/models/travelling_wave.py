@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
-from .turbine import GATE_CLOSED, InelasticTurbine
+from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS
 from .waves import WaveLine
 
 
@@ -85,8 +85,8 @@ class TravellingWaveTurbine(Model):
     Parameters = TravellingWaveTurbineParameters
     figure = "Fig. 4, eqs. 9-13"
     has_ode = False
-    inputs = InelasticTurbine.inputs
-    outputs = InelasticTurbine.outputs
+    inputs = TURBINE_INPUTS
+    outputs = TURBINE_OUTPUTS
     states = (State("q_turbine", "pu", "flow through the turbine"),
               State("h_wave", "pu", "head at the penstock's lower end before friction"))
 

@@ -7,6 +7,10 @@ surge tank), rigid conduit, incompressible water, unrestricted tailrace. Per uni
 * turbine law (eq. 4):                   ``q = G sqrt(h)``, so ``h = (q / G)^2``
 * mechanical power (eq. 5):              ``Pm = At h (q - q_nl) - D G dw``
 
+A relief valve (opening RV) and a jet deflector (position DEF) may be present (eqs. 22-23): the
+penstock then discharges through gate and valve, ``q = (G + RV) sqrt(h)``, and the runner gets
+``q G / (G + RV) min(1, DEF / G)``, the output ``flow``. By default RV = 0 and DEF = 1.
+
 with ``dw = speed - 1``. The downstream side is not modelled, which is exact for an impulse
 (Pelton) turbine and the usual assumption for a reaction turbine with a short draft tube.
 
@@ -39,6 +43,32 @@ def _plant_values(pu: PerUnitPlant) -> dict[str, float]:
 
 _APPENDIX = _plant_values(appendix_per_unit())
 
+TURBINE_INPUTS = (
+    Port("gate", "pu", "gate opening (1 = fully open)", start=appendix_per_unit().gate_rated),
+    Port("speed", "pu", "rotor speed (1 = rated)", start=1.0),
+)
+"""The inputs every turbine-conduit model has."""
+DEVICE_INPUTS = (
+    Port("relief_valve", "pu", "relief valve opening, in gate units (0 = closed)", start=0.0),
+    Port("deflector", "pu", "jet deflector position in gate units; at or above the gate it "
+                            "deflects nothing", start=1.0),
+)
+"""The inputs of the turbines that model a relief valve and a jet deflector (eqs. 22-23)."""
+TURBINE_OUTPUTS = (
+    Port("mech_power", "pu", "mechanical power on the generator MVA base"),
+    Port("flow", "pu", "turbine flow"),
+    Port("head", "pu", "head at the turbine admission"),
+)
+"""The outputs every turbine-conduit model has."""
+
+
+def runner_flow(penstock_flow: float, gate: float, relief: float, deflector: float) -> float:
+    """Flow that drives the runner: the gate's share of the penstock flow (eq. 22), reduced by
+    the jet deflector (eq. 23)."""
+    if gate <= GATE_CLOSED:
+        return 0.0
+    return penstock_flow * gate / (gate + relief) * min(1.0, deflector / gate)
+
 
 @dataclass(frozen=True)
 class InelasticTurbineParameters(Parameters):
@@ -67,37 +97,28 @@ class InelasticTurbine(Model):
 
     Parameters = InelasticTurbineParameters
     figure = "Fig. 2, eqs. 2-6"
-    inputs = (
-        Port("gate", "pu", "gate opening (1 = fully open)", start=appendix_per_unit().gate_rated),
-        Port("speed", "pu", "rotor speed (1 = rated)", start=1.0),
-    )
-    outputs = (
-        Port("mech_power", "pu", "mechanical power on the generator MVA base"),
-        Port("flow", "pu", "turbine flow"),
-        Port("head", "pu", "head at the turbine admission"),
-    )
+    inputs = TURBINE_INPUTS + DEVICE_INPUTS
+    outputs = TURBINE_OUTPUTS
     states = (State("q_penstock", "pu", "flow in the penstock"),)
 
     def initialize(self, u):
-        gate, _ = u
-        g = max(gate, GATE_CLOSED)
+        g = max(u[0] + u[2], GATE_CLOSED)  # the penstock discharges through gate and valve
         return (g / math.sqrt(1.0 + self.p.f_p * g * g),)
 
     def derivatives(self, x, u):
-        (q,), (gate, _) = x, u
-        g = max(gate, GATE_CLOSED)
+        (q,), g = x, max(u[0] + u[2], GATE_CLOSED)
         return ((1.0 - (q / g) ** 2 - self.p.f_p * q * q) / self.p.Tw,)
 
     def output(self, x, u):
-        (q,), (gate, speed) = x, u
-        h = (q / max(gate, GATE_CLOSED)) ** 2
+        (q,), (gate, speed, relief, deflector) = x, u
+        h = (q / max(gate + relief, GATE_CLOSED)) ** 2
         p = self.p
-        return (p.At * h * (q - p.q_nl) - p.D * gate * (speed - 1.0), q, h)
+        runner = runner_flow(q, gate, relief, deflector)
+        return (p.At * h * (runner - p.q_nl) - p.D * gate * (speed - 1.0), runner, h)
 
     def advance(self, x, u, h):
-        """Exact solution of the momentum equation over ``h`` with the gate held."""
-        (q,), (gate, _) = x, u
-        g = max(gate, GATE_CLOSED)
+        """Exact solution of the momentum equation over ``h`` with the openings held."""
+        (q,), g = x, max(u[0] + u[2], GATE_CLOSED)
         s = math.sqrt(1.0 / (g * g) + self.p.f_p)
         u0 = s * q
         t = math.tanh(s * h / self.p.Tw)
