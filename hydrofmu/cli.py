@@ -62,6 +62,13 @@ def _figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _rejections(args: argparse.Namespace) -> int:
+    from .harness.figures import run_rejections
+
+    print(f"wrote {run_rejections(args.fmu_dir, args.out)} (and fig25-28 CSV and PNG)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hydrofmu", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -92,6 +99,12 @@ def main(argv: list[str] | None = None) -> int:
     figures.add_argument("--fmu-dir", default="fmus", help="where the built FMUs are")
     figures.add_argument("--out", default="out/figures", help="folder for the CSV and PNG")
     figures.set_defaults(run=_figures)
+
+    rejections = commands.add_parser(
+        "rejections", help="total load rejections of Figs. 25-28: CSV, PNG and one table")
+    rejections.add_argument("--fmu-dir", default="fmus", help="where the built FMUs are")
+    rejections.add_argument("--out", default="out/rejections", help="output folder")
+    rejections.set_defaults(run=_rejections)
 
     args = parser.parse_args(argv)
     try:

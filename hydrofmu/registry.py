@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 from .models.base import Model
 from .models.characteristics import Characteristics
+from .models.enhanced_governor import EnhancedGovernor
 from .models.governor import MechanicalHydraulicGovernor
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.penstocks import penstock_family
@@ -51,6 +52,8 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "with relief valve and jet deflector (Fig. 23)"),
     Entry("governor_mechanical", MechanicalHydraulicGovernor, "HydroGovernorMechanical",
           "Mechanical-hydraulic governor with transient droop (Fig. 13)"),
+    Entry("governor_enhanced", EnhancedGovernor, "HydroGovernorEnhanced",
+          "Enhanced governor: gate buffering, relief valve, jet deflector (Fig. 18)"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
           "Rotor swing equation with an isolated, frequency-sensitive load"),
 )}

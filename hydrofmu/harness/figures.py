@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .plot import plot_result
-from .results import Result
+from .results import Result, atomic_path
 from .run import co_simulate
 from .scenario import load_scenario
 
@@ -44,7 +44,27 @@ FIGURES = {
                     (("travelling waves", "fig25_characteristics"),
                      ("inelastic", "fig25_inelastic")),
                     ("rotor.speed", "turbine.head", "turbine.flow", "governor.gate")),
+    "fig26": Figure("Fig. 26: total load rejection with gate buffering",
+                    (("buffered", "fig26_buffering"),
+                     ("no special devices", "fig25_characteristics")),
+                    ("rotor.speed", "turbine.head", "turbine.flow", "governor.gate")),
+    "fig27": Figure("Fig. 27: total load rejection with a relief valve",
+                    (("relief valve", "fig27_relief_valve"),
+                     ("no special devices", "fig25_characteristics")),
+                    ("rotor.speed", "turbine.head", "turbine.flow", "turbine.penstock_flow",
+                     "governor.gate")),
+    "fig28": Figure("Fig. 28: total load rejection with a jet deflector, gate 10x slower",
+                    (("jet deflector", "fig28_deflector"),
+                     ("no special devices", "fig25_characteristics")),
+                    ("rotor.speed", "turbine.head", "turbine.flow", "turbine.penstock_flow",
+                     "governor.gate")),
 }
+
+REJECTIONS = (("fig25", "no special devices", "fig25_characteristics"),
+              ("fig26", "gate buffering", "fig26_buffering"),
+              ("fig27", "relief valve", "fig27_relief_valve"),
+              ("fig28", "jet deflector, gate closing rate / 10", "fig28_deflector"))
+"""The total load rejection studies of Figs. 25-28 (method of characteristics)."""
 
 
 def _label(variant: str, signal: str) -> str:
@@ -71,3 +91,39 @@ def run_figure(name: str, fmu_dir: str | Path = "fmus", out_dir: str | Path = "o
     signals = [_label(label, s) for s in figure.signals for label in results]
     png = plot_result(merged, signals, out_dir / f"{name}.png", title=figure.title)
     return csv, png
+
+
+def rejection_figures(result: Result) -> dict[str, float]:
+    """Peak overspeed, peak and minimum head at the turbine, and when the peak head occurs."""
+    speed, head, t = result["rotor.speed"], result["turbine.head"], result.time
+    return {"peak_overspeed": float(speed.max() - 1.0), "time_of_peak_speed": float(
+        t[np.argmax(speed)]), "peak_head": float(head.max()),
+        "time_of_peak_head": float(t[np.argmax(head)]), "minimum_head": float(head.min())}
+
+
+def run_rejections(fmu_dir: str | Path = "fmus", out_dir: str | Path = "out/rejections"
+                   ) -> Path:
+    """Figs. 25-28: CSV and PNG each, and one table (Markdown and CSV) of their figures."""
+    out_dir = Path(out_dir)
+    rows = []
+    for figure, devices, scenario in REJECTIONS:
+        result = co_simulate(load_scenario(scenario), fmu_dir)
+        result.to_csv(out_dir / f"{figure}.csv")
+        plot_result(result, load_scenario(scenario).plot_signals, out_dir / f"{figure}.png",
+                    title=FIGURES[figure].title)
+        rows.append((figure, devices, rejection_figures(result)))
+    keys = list(rows[0][2])
+    lines = ["| figure | devices | peak overspeed [pu] | at [s] | peak head [pu] | at [s] | "
+             "minimum head [pu] |", "|---|---|---|---|---|---|---|"]
+    for figure, devices, values in rows:
+        lines.append(f"| {figure} | {devices} | {values['peak_overspeed']:.4f} | "
+                     f"{values['time_of_peak_speed']:.2f} | {values['peak_head']:.4f} | "
+                     f"{values['time_of_peak_head']:.2f} | {values['minimum_head']:.4f} |")
+    with atomic_path(out_dir / "rejections.md") as temp:
+        temp.write_text("# Total load rejection, Appendix plant (method of characteristics)\n\n"
+                        + "\n".join(lines) + "\n")
+    with atomic_path(out_dir / "rejections.csv") as temp:
+        temp.write_text("figure,devices," + ",".join(keys) + "\n" + "".join(
+            f"{figure},{devices}," + ",".join(f"{values[k]:.6g}" for k in keys) + "\n"
+            for figure, devices, values in rows))
+    return out_dir / "rejections.md"

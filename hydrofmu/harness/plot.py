@@ -8,7 +8,9 @@ from typing import Sequence
 from .results import Result, atomic_path
 
 _GROUPS = (("speed", "speed [pu]"), ("gate", "gate [pu]"), ("power", "power [pu]"),
-           ("head", "head [pu]"), ("level", "tank level [pu]"), ("flow", "flow [pu]"))
+           ("head", "head [pu]"), ("level", "tank level [pu]"),
+           ("relief_valve", "relief valve [pu]"), ("deflector", "deflector [pu]"),
+           ("flow", "flow [pu]"))
 
 
 def _group(signal: str) -> str:

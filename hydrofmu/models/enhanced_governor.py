@@ -1,0 +1,169 @@
+"""Enhanced governor for load rejection studies (the paper's Fig. 18, sec. 3.3).
+
+The Fig. 13 governor (pilot Tp, servo Tg, permanent droop Rp, transient droop Rt with dashpot
+TR) with the devices that decide overpressure and overspeed after a load rejection, each with
+the paper's parameter names:
+
+* gate rate limits MXGTOR / MXGTCR, and **buffered** rates MXBGOR / MXBGCR that apply once the
+  gate is inside the buffer region near closure (opening below GBUF): a slower final closure
+  lowers overpressure and pressure pulsation, at the expense of overspeed;
+* a **relief valve** that opens as fast as the gate closes, up to RVLMAX, and otherwise closes
+  slowly at RVLVCR: the penstock keeps discharging while the turbine's share falls (eq. 22);
+* a **jet deflector** (JDEF = 1) that the governor moves fast (MXJDOR / MXJDCR) into the jet
+  while the needle (the gate) moves slowly: it cuts the runner's flow at once (eq. 23) without
+  the water hammer of a fast needle closure. It rests at the edge of the jet (at the gate).
+
+Gate, relief valve and deflector are integrators of the pilot's velocity demand, each with its
+own rate and position limits, without wind-up::
+
+    e      = (speed_ref - speed) - Rp (F - G_ref) - Rt (F - z),  F = min(G, DEF) with a
+             deflector (the opening the runner sees), G without
+    pilot    Tp dv/dt = e / Tg - v
+    gate     dG/dt = clip(v, MXBGCR, MXBGOR) if G < GBUF else clip(v, MXGTCR, MXGTOR)
+    dashpot  TR dz/dt = F - z
+    valve    dRV/dt = -dG/dt while the gate closes, else RVLVCR (closing), 0 <= RV <= RVLMAX
+    deflector dDEF/dt = clip(v, MXJDCR, MXJDOR), GMIN <= DEF <= GMAX
+
+Outputs ``gate``, ``relief_valve`` and ``deflector`` feed the turbine boundary of the method of
+characteristics (or the Fig. 2 turbine) through the ports of the same names. Closing rates
+are negative, as the paper writes them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..params import Parameters, parameter
+from ..plant import PlantDataSheet
+from .base import Model, Port, State
+from .governor import MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters
+
+_FIG13 = MechanicalHydraulicGovernorParameters()
+
+
+@dataclass(frozen=True)
+class EnhancedGovernorParameters(Parameters):
+    """Fig. 18; defaults: the Appendix governor, no buffering, no relief valve, no deflector."""
+
+    label = "enhanced governor"
+    Rp: float = parameter(_FIG13.Rp, unit="pu", ge=0, description="permanent droop")
+    Rt: float = parameter(_FIG13.Rt, unit="pu", ge=0, description="transient droop")
+    TR: float = parameter(_FIG13.TR, unit="s", gt=0, description="dashpot time constant")
+    Tp: float = parameter(_FIG13.Tp, unit="s", gt=0, description="pilot valve time constant")
+    Tg: float = parameter(_FIG13.Tg, unit="s", gt=0, description="gate servo time constant")
+    MXGTOR: float = parameter(_FIG13.MXGTOR, unit="pu/s", gt=0,
+                              description="maximum gate opening rate")
+    MXGTCR: float = parameter(_FIG13.MXGTCR, unit="pu/s", lt=0,
+                              description="maximum gate closing rate (negative)")
+    MXBGOR: float = parameter(_FIG13.MXGTOR, unit="pu/s", gt=0,
+                              description="maximum buffered gate opening rate")
+    MXBGCR: float = parameter(_FIG13.MXGTCR, unit="pu/s", lt=0,
+                              description="maximum buffered gate closing rate (negative)")
+    GBUF: float = parameter(0.15, unit="pu", ge=0,
+                            description="gate opening below which the buffered rates apply")
+    GMAX: float = parameter(_FIG13.GMAX, unit="pu", gt=0, description="maximum gate limit")
+    GMIN: float = parameter(_FIG13.GMIN, unit="pu", ge=0, description="minimum gate limit")
+    RVLVCR: float = parameter(-0.01, unit="pu/s", le=0,
+                              description="relief valve closing rate (negative)")
+    RVLMAX: float = parameter(0.0, unit="pu", ge=0,
+                              description="maximum relief valve opening (0: no relief valve)")
+    MXJDOR: float = parameter(0.5, unit="pu/s", gt=0,
+                              description="maximum jet deflector opening rate")
+    MXJDCR: float = parameter(-0.5, unit="pu/s", lt=0,
+                              description="maximum jet deflector closing rate (negative)")
+    JDEF: float = parameter(0.0, unit="1", ge=0, le=1,
+                            description="1 with a jet deflector, 0 without")
+    gate_0: float = parameter(_FIG13.gate_0, unit="pu", ge=0,
+                              description="gate opening held at initialisation")
+
+    @classmethod
+    def from_plant(cls, sheet: PlantDataSheet) -> "EnhancedGovernorParameters":
+        """The plant's Fig. 13 governor data; the devices stay off (they are not in the data
+        sheet's governor section unless given there)."""
+        fig13 = MechanicalHydraulicGovernorParameters.from_plant(sheet).as_dict()
+        return cls(**fig13, MXBGOR=fig13["MXGTOR"], MXBGCR=fig13["MXGTCR"])
+
+    def check_consistency(self) -> None:
+        if not self.GMIN < self.GMAX:
+            self.fail(f"GMIN = {self.GMIN} pu must be below GMAX = {self.GMAX} pu")
+        if not self.GMIN <= self.gate_0 <= self.GMAX:
+            self.fail(f"gate_0 = {self.gate_0} pu must lie within [GMIN, GMAX] = "
+                      f"[{self.GMIN}, {self.GMAX}] pu")
+        if self.JDEF not in (0.0, 1.0):
+            self.fail(f"JDEF = {self.JDEF} must be 0 (no jet deflector) or 1")
+
+
+class EnhancedGovernor(Model):
+    """Fig. 18: Fig. 13 with gate buffering, relief valve and jet deflector."""
+
+    Parameters = EnhancedGovernorParameters
+    figure = "Fig. 18, sec. 3.3"
+    inputs = MechanicalHydraulicGovernor.inputs
+    outputs = (
+        Port("gate", "pu", "gate (needle) opening"),
+        Port("relief_valve", "pu", "relief valve opening, in gate units"),
+        Port("deflector", "pu", "jet deflector position in gate units (at or above the gate "
+                                "it deflects nothing)"),
+    )
+    states = MechanicalHydraulicGovernor.states + (
+        State("relief_opening", "pu", "relief valve opening"),
+        State("deflector_position", "pu", "jet deflector position"),
+    )
+    setpoints = MechanicalHydraulicGovernor.setpoints
+
+    def __init__(self, params=None):
+        super().__init__(params)
+        p = self.p
+        self._max_step = 0.5 * min(p.Tp, p.TR, p.Tg / max(p.Rp + p.Rt, 1e-12))
+
+    def initialize(self, u):
+        speed, speed_ref, load_ref_change = u
+        p = self.p
+        offset = (speed_ref - speed) / p.Rp if p.Rp > 0 else 0.0
+        self.gate_ref = p.gate_0 - offset - load_ref_change
+        return (0.0, p.gate_0, p.gate_0, 0.0, p.gate_0 if p.JDEF else p.GMAX)
+
+    def _feedback(self, gate: float, deflector: float) -> float:
+        return min(gate, deflector) if self.p.JDEF else gate
+
+    def _gate_rate(self, v: float, gate: float) -> float:
+        p = self.p
+        low, high = (p.MXBGCR, p.MXBGOR) if gate < p.GBUF else (p.MXGTCR, p.MXGTOR)
+        rate = high if v > high else low if v < low else v
+        if (gate >= p.GMAX and rate > 0.0) or (gate <= p.GMIN and rate < 0.0):
+            return 0.0
+        return rate
+
+    def derivatives(self, x, u):
+        v, gate, z, relief, deflector = x
+        speed, speed_ref, load_ref_change = u
+        p = self.p
+        opening = self._feedback(gate, deflector)
+        error = (speed_ref - speed) - p.Rp * (opening - self.gate_ref - load_ref_change) \
+            - p.Rt * (opening - z)
+        gate_rate = self._gate_rate(v, gate)
+        if p.RVLMAX > 0.0:
+            relief_rate = -gate_rate if gate_rate < 0.0 else p.RVLVCR
+            if (relief >= p.RVLMAX and relief_rate > 0.0) or (relief <= 0.0 and relief_rate < 0.0):
+                relief_rate = 0.0
+        else:
+            relief_rate = 0.0
+        deflector_rate = 0.0
+        if p.JDEF:
+            deflector_rate = p.MXJDOR if v > p.MXJDOR else p.MXJDCR if v < p.MXJDCR else v
+            if (deflector >= p.GMAX and deflector_rate > 0.0) or \
+                    (deflector <= p.GMIN and deflector_rate < 0.0):
+                deflector_rate = 0.0
+        return ((error / p.Tg - v) / p.Tp, gate_rate, (opening - z) / p.TR, relief_rate,
+                deflector_rate)
+
+    def limit(self, x, u):
+        v, gate, z, relief, deflector = x
+        p = self.p
+        return (v, min(max(gate, p.GMIN), p.GMAX), z, min(max(relief, 0.0), p.RVLMAX),
+                min(max(deflector, p.GMIN), p.GMAX))
+
+    def output(self, x, u):
+        return (x[1], x[3], x[4])
+
+    def max_step(self, u):
+        return self._max_step

@@ -1,0 +1,114 @@
+"""Governors (sec. 3): steady states, droop, limits on the traces, and the total load
+rejection studies of Figs. 25-28."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hydrofmu.cli import main
+from hydrofmu.harness.results import Result
+from hydrofmu.harness.scenario import load_scenario
+from hydrofmu.models.enhanced_governor import EnhancedGovernor, EnhancedGovernorParameters
+from hydrofmu.models.governor import MechanicalHydraulicGovernor
+
+
+def _trace(model, speeds, step=0.01):
+    """States of a governor driven by a speed sequence (reference and load held)."""
+    x = model.initialize((1.0, 1.0, 0.0))
+    rows = [x]
+    for speed in speeds:
+        x = model.advance(x, (speed, 1.0, 0.0), step)
+        rows.append(x)
+    return np.array(rows)
+
+
+def test_enhanced_without_devices_is_the_fig13_governor():
+    speeds = 1.0 + 0.05 * np.sin(np.linspace(0, 20, 3000)) + np.linspace(0, 0.02, 3000)
+    enhanced = _trace(EnhancedGovernor(), speeds)
+    fig13 = _trace(MechanicalHydraulicGovernor(), speeds)
+    assert enhanced[:, :3] == pytest.approx(fig13, abs=1e-14)
+    assert np.all(enhanced[:, 3] == 0.0)  # no relief valve
+    assert np.all(enhanced[:, 4] == EnhancedGovernorParameters().GMAX)  # no deflector
+
+
+@pytest.mark.parametrize("gate_0", [0.0, 0.1, 0.5, 1.0])
+@pytest.mark.parametrize("devices", [{}, {"JDEF": 1.0, "RVLMAX": 0.5, "MXBGCR": -0.02}])
+def test_enhanced_is_steady_at_any_gate_inside_its_limits(gate_0, devices):
+    model = EnhancedGovernor(EnhancedGovernorParameters(gate_0=gate_0, **devices))
+    trace = _trace(model, [1.0] * 5000)
+    assert np.max(np.abs(trace - trace[0])) < 1e-14
+
+
+def test_enhanced_speed_regulation_is_the_permanent_droop():
+    model = EnhancedGovernor(EnhancedGovernorParameters(JDEF=1.0, RVLMAX=0.5))
+    final = _trace(model, [1.002] * 20000, step=0.1)[-1]
+    assert final[1] == pytest.approx(model.p.gate_0 - 0.002 / model.p.Rp, abs=1e-6)
+
+
+@pytest.fixture(scope="module")
+def rejections(fmu_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("rejections")
+    assert main(["rejections", "--fmu-dir", str(fmu_dir), "--out", str(out)]) == 0
+    table = (out / "rejections.md").read_text()
+    assert table.count("| fig2") == 4
+    return {f: Result.from_csv(out / f"{f}.csv") for f in ("fig25", "fig26", "fig27", "fig28")}
+
+
+def _peaks(result):
+    head, t = result["turbine.head"], result.time
+    return result["rotor.speed"].max() - 1, head.max(), np.ptp(head[t > 12.0])
+
+
+def test_buffering_lowers_overpressure_and_pulsation_and_raises_overspeed(rejections):
+    """Fig. 26 against Fig. 25 (sec. 4.4)."""
+    speed_25, head_25, pulsation_25 = _peaks(rejections["fig25"])
+    speed_26, head_26, pulsation_26 = _peaks(rejections["fig26"])
+    assert head_26 < head_25 - 0.03 and pulsation_26 < 0.7 * pulsation_25
+    assert speed_26 > speed_25
+
+
+def test_relief_valve_lowers_overpressure_and_overspeed(rejections):
+    """Fig. 27 against Fig. 25."""
+    speed_25, head_25, _ = _peaks(rejections["fig25"])
+    speed_27, head_27, _ = _peaks(rejections["fig27"])
+    assert head_27 < head_25 - 0.2 and speed_27 < speed_25 - 0.05
+    r = rejections["fig27"]
+    assert r["turbine.relief_flow"].max() > 0.3  # the valve did take the flow
+
+
+def test_deflector_controls_speed_with_the_gate_ten_times_slower(rejections):
+    """Fig. 28: overspeed no worse than Fig. 25's although the gate closes at a tenth of the
+    rate, and no overpressure."""
+    speed_25, head_25, _ = _peaks(rejections["fig25"])
+    speed_28, head_28, _ = _peaks(rejections["fig28"])
+    r = rejections["fig28"]
+    assert speed_28 <= speed_25 and head_28 < head_25 - 0.2
+    assert r["governor.gate"][-1] > 0.6  # the needle is still far from closed
+    assert r["turbine.flow"][-1] < 0.01  # the jet is deflected from the runner
+
+
+@pytest.mark.parametrize("figure, scenario", [("fig25", "fig25_characteristics"),
+                                              ("fig26", "fig26_buffering"),
+                                              ("fig27", "fig27_relief_valve"),
+                                              ("fig28", "fig28_deflector")])
+def test_rate_and_position_limits_hold_on_the_traces(rejections, figure, scenario):
+    r = rejections[figure]
+    s = load_scenario(scenario)
+    p = (EnhancedGovernorParameters if s.components["governor"] == "governor_enhanced"
+         else MechanicalHydraulicGovernor.Parameters)(**s.parameters.get("governor", {}))
+    gate = r["governor.gate"]
+    rate = np.diff(gate) / np.diff(r.time)
+    slack = 1e-9
+    assert gate.min() >= p.GMIN - slack and gate.max() <= p.GMAX + slack
+    assert rate.max() <= p.MXGTOR + slack
+    buffered = gate[1:] < getattr(p, "GBUF", 0.0) - 0.01
+    assert rate[~buffered].min() >= p.MXGTCR - slack
+    if buffered.any():
+        assert rate[buffered].min() >= p.MXBGCR - slack
+    if "governor.relief_valve" in r.names:
+        relief = r["governor.relief_valve"]
+        assert relief.min() >= -slack and relief.max() <= p.RVLMAX + slack
+        deflector = r["governor.deflector"]
+        deflector_rate = np.diff(deflector) / np.diff(r.time)
+        assert deflector_rate.min() >= p.MXJDCR - slack
+        assert deflector_rate.max() <= p.MXJDOR + slack
