@@ -24,6 +24,10 @@ CASES = reference_cases(REFERENCE_DIR)
 # gate) plus the references' rounding (5e-10). 1e-7 pu leaves margin and still catches any
 # change of the equations.
 SINGLE_FMU_TOLERANCE = 1e-7
+# The relief valve's rate switches from following the gate to RVLVCR when the gate stops
+# closing; RK4 steps over that switch with a first-order error, the adaptive reference does
+# not: measured 1.05e-5 pu on the valve (gate and deflector 4.5e-8).
+SINGLE_FMU_TOLERANCE_OF = {"governor.relief_valve": 3e-5}
 
 # Closed loop at 10 ms: the coupling error of the zero-order hold (first order in h, see
 # test_cosim.py) measured 1.3e-4 / 1.9e-4 pu on speed and up to 9.7e-4 pu on head in the two
@@ -85,7 +89,7 @@ def test_fmus_reproduce_the_reference(fmu_dir, name):
     for column in committed.names[1:]:
         error = np.max(np.abs(result[column] - committed[column])[rows])
         if len(scenario.components) == 1:
-            bound = SINGLE_FMU_TOLERANCE
+            bound = SINGLE_FMU_TOLERANCE_OF.get(column, SINGLE_FMU_TOLERANCE)
         else:
             bound = CLOSED_LOOP_TOLERANCE[column.split(".", 1)[1]]
         assert error < bound, (column, error, bound)
