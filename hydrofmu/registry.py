@@ -9,6 +9,8 @@ from .models.enhanced_governor import EnhancedGovernor
 from .models.governor import MechanicalHydraulicGovernor
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.penstocks import penstock_family
+from .models.pid_governor import PIDGovernor
+from .models.proportional_governor import ProportionalGovernor
 from .models.rotor import RotorIsolatedLoad
 from .models.surge_tank import SurgeTankTurbine
 from .models.surge_tank_elastic import SurgeTankElasticTurbine
@@ -54,6 +56,10 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "Mechanical-hydraulic governor with transient droop (Fig. 13)"),
     Entry("governor_enhanced", EnhancedGovernor, "HydroGovernorEnhanced",
           "Enhanced governor: gate buffering, relief valve, jet deflector (Fig. 18)"),
+    Entry("governor_pid", PIDGovernor, "HydroGovernorPID",
+          "PI/PID governor with pilot and servo dynamics, droop on gate or power (Fig. 15)"),
+    Entry("governor_proportional", ProportionalGovernor, "HydroGovernorProportional",
+          "Proportional governor, for the analysis of Figs. 10-12 (sec. 3.0)"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
           "Rotor swing equation with an isolated, frequency-sensitive load"),
 )}

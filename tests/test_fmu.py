@@ -21,6 +21,7 @@ from hydrofmu.harness.run import co_simulate
 from hydrofmu.harness.scenario import Event, Scenario
 from hydrofmu.harness.wiring import Connection
 from hydrofmu.registry import REGISTRY
+from hydrofmu.units import UNITS
 
 HERE = Path(__file__).parent
 
@@ -42,7 +43,11 @@ def test_every_variable_has_unit_and_description(fmu_paths, key):
             assert real.get("unit") in units, scalar.get("name")
         if scalar.get("causality") == "output":
             assert scalar.get("initial") == "calculated"
-    assert root.find("UnitDefinitions/Unit[@name='s']/BaseUnit").get("s") == "1"
+    for unit in root.find("UnitDefinitions"):
+        base = unit.find("BaseUnit")
+        expected = {k: (repr(float(v)) if k == "factor" else str(int(v)))
+                    for k, v in UNITS[unit.get("name")].items()}
+        assert (base.attrib if base is not None else {}) == expected, unit.get("name")
     model = REGISTRY[key].model
     names = {s.get("name"): s for s in root.find("ModelVariables")}
     for port in model.inputs:

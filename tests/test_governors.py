@@ -112,3 +112,118 @@ def test_rate_and_position_limits_hold_on_the_traces(rejections, figure, scenari
         deflector_rate = np.diff(deflector) / np.diff(r.time)
         assert deflector_rate.min() >= p.MXJDCR - slack
         assert deflector_rate.max() <= p.MXJDOR + slack
+
+
+# ---------------------------------------------------------------- tuning rules (secs. 3.1-3.2)
+def test_tuning_rules_give_the_papers_pi_and_pid_gains():
+    """Table 1's controllers for Tw = 2 s, H = 4 s: PI KP 2, KI 0.25; PID KP 3.2, KI 0.48,
+    KD 2.13."""
+    from hydrofmu.tuning import pi_gains, pid_hagihara, transient_droop_hovey
+
+    pi = pi_gains(transient_droop_hovey(2.0, 4.0))
+    assert (pi.KP, pi.KI, pi.KD) == pytest.approx((2.0, 0.25, 0.0), rel=1e-12)
+    pid = pid_hagihara(2.0, 4.0)
+    assert (pid.KP, pid.KI) == pytest.approx((3.2, 0.48), rel=1e-12)
+    assert round(pid.KD, 2) == 2.13
+
+
+def test_tuning_rules_eq19_20_refs_11_12():
+    from hydrofmu.tuning import (crossover_estimate, max_transient_gain, transient_droop_ref7,
+                                 transient_droop_schleif_wilbor)
+
+    droop = transient_droop_ref7(2.0, 4.0)
+    assert (droop.Rt, droop.TR) == pytest.approx((0.5 * (1.15 - 0.075), 2.0 * 4.5), rel=1e-12)
+    assert transient_droop_schleif_wilbor(2.0, 4.0).TR == 10.0
+    assert max_transient_gain(2.0, 4.0) == 3.0  # 1/Rt <= 1.5 H/Tw
+    assert crossover_estimate(4.0, 0.5) == 0.25  # 1/(2 H Rt), near 1/(2 Tw)
+
+
+def test_tuning_rule_refuses_bad_input():
+    from hydrofmu.params import ParameterError
+    from hydrofmu.tuning import pid_hagihara
+
+    with pytest.raises(ParameterError, match=r"Tw = -2.0 s: expected a number > 0"):
+        pid_hagihara(-2.0, 4.0)
+
+
+# ---------------------------------------------------------------- PI/PID and proportional
+from hydrofmu.models.pid_governor import PIDGovernor, PIDGovernorParameters  # noqa: E402
+from hydrofmu.models.proportional_governor import (ProportionalGovernor,  # noqa: E402
+                                                   ProportionalGovernorParameters)
+
+
+def _pid_trace(model, speeds, step=0.01, elec_power=0.9):
+    x = model.initialize((1.0, 1.0, 0.0, elec_power))
+    rows = [x]
+    for speed in speeds:
+        x = model.advance(x, (speed, 1.0, 0.0, elec_power), step)
+        rows.append(x)
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("gate_0", [0.0, 0.3, 0.9, 1.0])
+@pytest.mark.parametrize("droop_on_power", [0.0, 1.0])
+def test_pid_is_steady_at_any_gate(gate_0, droop_on_power):
+    model = PIDGovernor(PIDGovernorParameters(gate_0=gate_0, droop_on_power=droop_on_power,
+                                              KD=2.0))
+    trace = _pid_trace(model, [1.0] * 3000)
+    assert np.max(np.abs(trace - trace[0])) < 1e-14
+
+
+def test_pid_speed_regulation_is_the_permanent_droop():
+    model = PIDGovernor(PIDGovernorParameters(KD=1.0))
+    # The droop loop settles with the time constant 1 / (KI Rp), about 63 s.
+    final = _pid_trace(model, [1.002] * 20000, step=0.1)[-1]
+    assert final[4] == pytest.approx(model.p.gate_0 - 0.002 / model.p.Rp, abs=1e-6)
+
+
+def test_pid_respects_rate_and_gate_limits():
+    model = PIDGovernor(PIDGovernorParameters(KD=2.0))
+    p = model.p
+    trace = _pid_trace(model, [0.8] * 2000 + [1.2] * 4000)
+    gate = trace[:, 4]
+    rates = np.diff(gate) / 0.01
+    assert rates.max() <= p.MXGTOR + 1e-12 and rates.min() >= p.MXGTCR - 1e-12
+    assert gate.min() >= p.GMIN and gate.max() <= p.GMAX
+    assert gate.max() == p.GMAX and gate[-1] == p.GMIN
+    # no wind-up: right after the speed reverses the gate leaves GMAX within a second
+    assert gate[2000 + 100] < p.GMAX
+
+
+def test_proportional_governor_is_a_limited_gain():
+    model = ProportionalGovernor(ProportionalGovernorParameters(K=3.0, gate_0=0.8))
+    model.initialize((1.0, 1.0, 0.0))
+    assert model.output((), (0.99, 1.0, 0.0))[0] == pytest.approx(0.8 + 3.0 * 0.01)
+    assert model.output((), (0.9, 1.0, 0.0))[0] == 1.0  # GMAX
+    assert model.output((), (1.5, 1.0, 0.0))[0] == 0.0  # GMIN
+
+
+GOVERNORS = ["governor_mechanical", "governor_enhanced", "governor_pid",
+             "governor_proportional"]
+
+
+@pytest.mark.parametrize("key", GOVERNORS)
+def test_every_governor_in_the_default_loop_stays_in_steady_state(fmu_paths, key):
+    from hydrofmu.harness.cosim import CoSimulation
+
+    loop = {"governor": fmu_paths[key], "turbine": fmu_paths["turbine_inelastic"],
+            "rotor": fmu_paths["rotor_isolated"]}
+    with CoSimulation(loop) as simulation:
+        result = simulation.run(120.0, 0.01)
+    for name in result.names[1:]:
+        assert np.max(np.abs(result[name] - result[name][0])) < 1e-9, name
+
+
+def test_pid_droop_on_power_regulates_speed_by_rp_times_power(fmu_paths):
+    """Droop from the electrical power: after a 0.1 pu load increase the speed settles
+    Rp x 0.1 below rated."""
+    from hydrofmu.harness.cosim import CoSimulation
+    from hydrofmu.harness.scenario import Event
+
+    loop = {"governor": fmu_paths["governor_pid"], "turbine": fmu_paths["turbine_inelastic"],
+            "rotor": fmu_paths["rotor_isolated"]}
+    with CoSimulation(loop, {"governor": {"droop_on_power": 1.0, "gate_0": 0.762}}) as sim:
+        result = sim.run(300.0, 0.01, (Event(1.0, "rotor", "load_change", 0.1),))
+    assert result["rotor.speed"][-1] == pytest.approx(1.0 - 0.05 * 0.1, abs=2e-5)
+    assert result["rotor.elec_power"][-1] - result["rotor.elec_power"][0] == pytest.approx(
+        0.1, abs=1e-3)

@@ -31,7 +31,7 @@ def test_initial_state_is_steady(key):
     x = model.initialize(u)
     n = len(model.states)
     if model.has_ode:
-        assert np.max(np.abs(model.derivatives(x, u))) < 1e-15
+        assert all(abs(d) < 1e-15 for d in model.derivatives(x, u))
     start = x[:n]
     for _ in range(100):
         x = model.advance(x, u, 0.1)

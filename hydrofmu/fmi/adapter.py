@@ -261,7 +261,8 @@ class ModelSlave(Fmi2Slave):
     def _get_fmu_state(self) -> dict[str, Any]:
         self._status = OK if not self._failed else ERROR
         x = self._model.state_to_list(self._x) if self._model else []
-        return {"values": list(self._values), "x": x, "mode": self._mode,
+        return {"values": list(self._values), "x": x, "initialised": self._model is not None,
+                "mode": self._mode,
                 "time": self._time, "failed": self._failed,
                 "setpoints": list(self._model.setpoint_values()) if self._model else []}
 
@@ -270,7 +271,7 @@ class ModelSlave(Fmi2Slave):
             self._status = OK
             self._values = list(state["values"])
             self._mode, self._time, self._failed = state["mode"], state["time"], state["failed"]
-            self._model = self._build_model() if state["x"] else None
+            self._model = self._build_model() if state["initialised"] else None
             self._x = ()
             if self._model is not None:
                 self._x = self._model.state_from_list(state["x"])

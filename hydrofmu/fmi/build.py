@@ -44,7 +44,7 @@ class BuildError(RuntimeError):
     """An FMU could not be built (the message says which and why)."""
 
 
-RUNTIME_FILES = ("__init__.py", "params.py", "units.py", "plant.py", "data/*.toml",
+RUNTIME_FILES = ("__init__.py", "params.py", "units.py", "plant.py", "tuning.py", "data/*.toml",
                  "models/*.py", "fmi/__init__.py", "fmi/adapter.py", "fmi/variables.py")
 """The part of the package an FMU runs: models and the adapter (no harness, no build code)."""
 

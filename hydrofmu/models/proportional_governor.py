@@ -1,0 +1,67 @@
+"""Proportional governor (the paper's Fig. 10, sec. 3.0): ``dG = -K dw``.
+
+The gate follows the speed error with a pure gain and no dynamics, within the gate limits:
+``G = G_ref + K (speed_ref - speed) + load_ref_change``. The paper uses it only to show (Figs.
+11-12) why a hydro governor needs transient droop: a gain high enough for acceptable
+regulation is unstable with the water column's inverse response.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..params import Parameters, parameter
+from ..plant import PlantDataSheet
+from .base import Model, State
+from .governor import MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters
+
+_FIG13 = MechanicalHydraulicGovernorParameters()
+
+
+@dataclass(frozen=True)
+class ProportionalGovernorParameters(Parameters):
+    """Fig. 10; K = 2 (the smallest of the paper's Figs. 11-12), Appendix gate limits."""
+
+    label = "proportional governor"
+    K: float = parameter(2.0, unit="pu", ge=0, description="gain from speed error to gate")
+    GMAX: float = parameter(_FIG13.GMAX, unit="pu", gt=0, description="maximum gate limit")
+    GMIN: float = parameter(_FIG13.GMIN, unit="pu", ge=0, description="minimum gate limit")
+    gate_0: float = parameter(_FIG13.gate_0, unit="pu", ge=0,
+                              description="gate opening held at initialisation")
+
+    @classmethod
+    def from_plant(cls, sheet: PlantDataSheet) -> "ProportionalGovernorParameters":
+        """The plant's gate limits and rated gate; the gain is a study choice."""
+        fig13 = MechanicalHydraulicGovernorParameters.from_plant(sheet)
+        return cls(GMAX=fig13.GMAX, GMIN=fig13.GMIN, gate_0=fig13.gate_0)
+
+    def check_consistency(self) -> None:
+        if not self.GMIN < self.GMAX:
+            self.fail(f"GMIN = {self.GMIN} pu must be below GMAX = {self.GMAX} pu")
+        if not self.GMIN <= self.gate_0 <= self.GMAX:
+            self.fail(f"gate_0 = {self.gate_0} pu must lie within [GMIN, GMAX] = "
+                      f"[{self.GMIN}, {self.GMAX}] pu")
+
+
+class ProportionalGovernor(Model):
+    """Fig. 10: gate = reference + K x speed error, limited."""
+
+    Parameters = ProportionalGovernorParameters
+    figure = "Fig. 10, sec. 3.0"
+    inputs = MechanicalHydraulicGovernor.inputs
+    outputs = MechanicalHydraulicGovernor.outputs
+    states = ()
+    setpoints = MechanicalHydraulicGovernor.setpoints
+
+    def initialize(self, u):
+        speed, speed_ref, load_ref_change = u
+        self.gate_ref = self.p.gate_0 - self.p.K * (speed_ref - speed) - load_ref_change
+        return ()
+
+    def derivatives(self, x, u):
+        return ()
+
+    def output(self, x, u):
+        speed, speed_ref, load_ref_change = u
+        p = self.p
+        gate = self.gate_ref + p.K * (speed_ref - speed) + load_ref_change
+        return (min(max(gate, p.GMIN), p.GMAX),)
