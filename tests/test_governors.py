@@ -227,3 +227,40 @@ def test_pid_droop_on_power_regulates_speed_by_rp_times_power(fmu_paths):
     assert result["rotor.speed"][-1] == pytest.approx(1.0 - 0.05 * 0.1, abs=2e-5)
     assert result["rotor.elec_power"][-1] - result["rotor.elec_power"][0] == pytest.approx(
         0.1, abs=1e-3)
+
+
+@pytest.mark.parametrize("key", GOVERNORS)
+@pytest.mark.parametrize("gate_0", [0.0, 0.45, 1.0])
+def test_every_governor_fmu_starts_steady_at_any_gate(fmu_paths, key, gate_0):
+    from hydrofmu.harness.cosim import CoSimulation
+
+    with CoSimulation({"g": fmu_paths[key]}, {"g": {"gate_0": gate_0}}) as simulation:
+        result = simulation.run(30.0, 0.01)
+    assert np.all(result["g.gate"] == gate_0)
+
+
+def _governed_scenarios():
+    from hydrofmu.harness.scenario import SCENARIO_DIR
+
+    for path in sorted(SCENARIO_DIR.glob("*.toml")):
+        scenario = load_scenario(path)
+        if "governor" in scenario.components:
+            yield scenario.name
+
+
+@pytest.mark.parametrize("name", list(_governed_scenarios()))
+def test_governor_limits_hold_in_every_shipped_scenario(fmu_dir, name):
+    from hydrofmu.harness.run import co_simulate
+    from hydrofmu.registry import REGISTRY
+
+    scenario = load_scenario(name)
+    model = REGISTRY[scenario.components["governor"]].model
+    p = model.Parameters(**scenario.parameters.get("governor", {}))
+    result = co_simulate(scenario, fmu_dir)
+    gate = result["governor.gate"]
+    rate = np.diff(gate) / scenario.step
+    slack = 1e-9
+    assert p.GMIN - slack <= gate.min() and gate.max() <= p.GMAX + slack
+    if hasattr(p, "MXGTOR"):
+        low = min(p.MXGTCR, getattr(p, "MXBGCR", p.MXGTCR))
+        assert low - slack <= rate.min() and rate.max() <= p.MXGTOR + slack
