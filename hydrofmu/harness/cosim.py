@@ -21,7 +21,7 @@ import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 from fmpy import extract, read_model_description
@@ -230,8 +230,13 @@ class CoSimulation:
             self._call(c, "fmi2GetReal", self._read_outputs, c)
 
     def run(self, stop_time: float, step: float, events: Sequence[Event] = (),
-            start_time: float = 0.0) -> Result:
-        """Co-simulate from ``start_time`` to ``stop_time`` with communication step ``step``."""
+            start_time: float = 0.0,
+            signals: Mapping[str, Callable[[float], float]] | None = None) -> Result:
+        """Co-simulate from ``start_time`` to ``stop_time`` with communication step ``step``.
+
+        ``signals`` drive inputs by functions of time, ``{"component.input": f}``: the master
+        sets ``f(t)`` at each communication point ``t`` (a sinusoidal injection, a ramp).
+        """
         if not step > 0:
             raise SimulationError(f"communication step {step!r} s must be > 0")
         n_steps = int(round((stop_time - start_time) / step))
@@ -242,6 +247,12 @@ class CoSimulation:
             if event.input not in self._component(event.component).inputs:
                 raise SimulationError(f"event at {event.time} s: {event.component} has no input "
                                       f"{event.input!r}")
+        driven = []
+        for name, function in (signals or {}).items():
+            component, _, port = name.partition(".")
+            if port not in self._component(component).inputs:
+                raise SimulationError(f"signal {name}: {component} has no input {port!r}")
+            driven.append((self._components[component], port, function))
         plan = self._plan_transfers()
         self._initialize(start_time, stop_time, plan)
         components = list(self._components.values())
@@ -257,12 +268,16 @@ class CoSimulation:
 
         record(0, start_time)
         pending = sorted(events, key=lambda e: e.time)
+        next_event = 0
         tolerance = 1e-9 * max(1.0, abs(stop_time))
         for n in range(n_steps):
             t = start_time + n * step
-            while pending and pending[0].time <= t + tolerance:
-                event = pending.pop(0)
+            while next_event < len(pending) and pending[next_event].time <= t + tolerance:
+                event = pending[next_event]
+                next_event += 1
                 self._set(self._components[event.component], event.input, event.value, time=t)
+            for component, port, function in driven:
+                self._set(component, port, function(t), time=t)
             self._transfer(plan, time=t)
             for c in components:
                 self._call(c, "fmi2DoStep", c.fmu.fmi2DoStep, c.fmu.component, t, step, 1,

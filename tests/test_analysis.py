@@ -1,0 +1,153 @@
+"""Small-signal analysis against the paper's numbers, eq. 24, the nonlinear models and the
+FMUs."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from hydrofmu.analysis.frequency import margins
+from hydrofmu.analysis.linearize import state_space
+from hydrofmu.analysis.transfer import (classical_turbine, governor_speed_to_gate, loop, pid,
+                                        rotor, travelling_wave_turbine, turbine_gate_to_power)
+from hydrofmu.harness.cosim import CoSimulation
+from hydrofmu.registry import REGISTRY
+
+TW, H, TE = 2.0, 4.0, 1.0  # the paper's examples (sec. 3.0, Table 1)
+
+
+@pytest.mark.parametrize("K, crossover, margin", [(2, 0.28, 45.8), (3, 0.47, 22.2),
+                                                   (4, 0.71, 0.0)])
+def test_figs_11_12_proportional_governor(K, crossover, margin):
+    """Fig. 11's labels. The phase margins agree to the printed decimal; the crossovers come
+    out 0.275, 0.464, 0.707 rad/s against the printed 0.28, 0.47, 0.71, within 0.01 rad/s (the
+    printed 0.47 is not 0.464 rounded, but the printed 22.2 deg is the margin at 0.464:
+    at 0.47 it would be 21.6 deg)."""
+    m = margins(loop(lambda s: K, classical_turbine(TW), rotor(H)))
+    assert len(m.crossovers) == 1
+    assert m.crossover == pytest.approx(crossover, abs=0.01)
+    assert round(m.phase_margin, 1) == pytest.approx(margin, abs=0.051)
+
+
+@pytest.mark.parametrize("gains, turbine, margin", [
+    ((2.0, 0.25, 0.0), "lumped", 19.5), ((2.0, 0.25, 0.0), "travelling", 18.1),
+    ((3.2, 0.48, 2.13), "lumped", 20.0), ((3.2, 0.48, 2.13), "travelling", 13.8)])
+def test_table_1_phase_margins(gains, turbine, margin):
+    """Table 1: H 4 s, Tw 2 s, Te 1 s, PI and PID (no permanent droop in the loop, as in
+    Fig. 10), lumped (eq. 8) and travelling-wave (exact tanh) hydraulics."""
+    hydraulics = classical_turbine(TW) if turbine == "lumped" else travelling_wave_turbine(TW,
+                                                                                          TE)
+    m = margins(loop(pid(*gains), hydraulics, rotor(H)))
+    assert round(m.phase_margin, 1) == margin
+    if gains[2] and turbine == "travelling":
+        assert round(m.crossover, 2) == 0.54  # the one frequency the scan shows
+
+
+def test_eq24_error_of_ignoring_travelling_waves():
+    """The per-unit error of the lumped head-flow relation, |Zo tanh(Te s) - Tw s| / |Tw s|,
+    approaches Te^2 w^2 / 3 for small Te w."""
+    for te_w in (0.01, 0.05, 0.1):
+        w = te_w / TE
+        s = 1j * w
+        exact = abs((TW / TE) * np.tanh(TE * s) - TW * s) / abs(TW * s)
+        assert exact == pytest.approx(te_w ** 2 / 3, rel=te_w ** 2)
+
+
+ODE_TURBINES = ["turbine_inelastic", "turbine_linear", "turbine_linear_classical",
+                "turbine_surge_tank"]
+
+
+@pytest.mark.parametrize("key", ODE_TURBINES)
+def test_linearised_turbines_agree_with_their_impedance_form(key):
+    """Two derivations: the numerical Jacobian of the model's equations and the conduit
+    impedance algebra of hydrofmu.analysis.transfer, at G0 = 0.8."""
+    model = REGISTRY[key].model()
+    u0 = (0.8, 1.0, *(p.start for p in model.inputs[2:]))
+    numeric = state_space(model, u0).transfer("gate", "mech_power")
+    analytic = turbine_gate_to_power(REGISTRY[key].model(), 0.8)
+    for w in (0.005, 0.05, 0.5, 5.0):
+        assert numeric(1j * w) == pytest.approx(analytic(1j * w), rel=1e-6)
+
+
+@pytest.mark.parametrize("key", ["governor_mechanical", "governor_enhanced", "governor_pid",
+                                 "governor_proportional"])
+def test_linearised_governors_agree_with_their_transfer_functions(key):
+    model = REGISTRY[key].model()
+    numeric = state_space(model).transfer("speed", "gate")
+    analytic = governor_speed_to_gate(REGISTRY[key].model())
+    for w in (0.005, 0.05, 0.5, 5.0):
+        assert -numeric(1j * w) == pytest.approx(analytic(1j * w), rel=1e-6)
+
+
+ODE_MODELS = [k for k, e in REGISTRY.items() if e.model.has_ode]
+
+
+@pytest.mark.parametrize("key", ODE_MODELS)
+def test_linear_and_nonlinear_agree_for_small_steps(key):
+    """A 1e-4 step on the first input: the nonlinear response and that of the state-space
+    model differ by O(step^2), here below 1 % of the response."""
+    model = REGISTRY[key].model()
+    ss = state_space(model)
+    du = np.zeros(len(model.inputs))
+    du[0] = 1e-4
+    u = tuple(ss.u0 + du)
+    times = np.linspace(0, 20, 201)
+    if ss.A.size:
+        dx = solve_ivp(lambda t, x: ss.A @ x + ss.B @ du, (0, 20), np.zeros(ss.A.shape[0]),
+                       t_eval=times, rtol=1e-10, atol=1e-14, method="LSODA").y.T
+    else:
+        dx = np.zeros((times.size, 0))
+    linear = np.array([ss.C @ d + ss.D @ du for d in dx])
+    x = tuple(ss.x0)
+    y0 = np.array(model.output(x, tuple(ss.u0)))
+    nonlinear = [np.array(model.output(x, u)) - y0]
+    for _ in times[1:]:
+        x = model.advance(x, u, 0.1)
+        nonlinear.append(np.array(model.output(x, u)) - y0)
+    nonlinear = np.array(nonlinear)
+    scale = max(np.max(np.abs(linear)), 1e-12)
+    assert np.max(np.abs(nonlinear - linear)) < 0.01 * scale
+
+
+def _measured_response(fmu_path, inputs, output, w, start_values=None, periods=4):
+    """Gain and phase from a co-simulated sinusoidal injection (least squares over whole
+    periods after one period to settle). The input is held over each 10 ms step, so its
+    effective time is the middle of the step."""
+    step, amplitude = 0.01, 1e-3
+    period = 2 * np.pi / w
+    stop = round((periods + 1) * period / step) * step
+    name, base = inputs
+    with CoSimulation({"m": fmu_path}, {"m": start_values or {}}) as simulation:
+        signal = {f"m.{name}": lambda t: base + amplitude * np.sin(w * t)}
+        result = simulation.run(stop, step, signals=signal)
+    t_out = result.time[1:]
+    t_in = t_out - step / 2
+    keep = t_out >= period
+    y = result[f"m.{output}"][1:][keep]
+    basis = np.column_stack([np.ones(keep.sum()), np.sin(w * t_in[keep]), np.cos(w * t_in[keep])])
+    _, a, b = np.linalg.lstsq(basis, y, rcond=None)[0]
+    return complex(a, b) / amplitude
+
+
+@pytest.mark.parametrize("key, transfer", [
+    ("turbine_inelastic", lambda: turbine_gate_to_power(REGISTRY["turbine_inelastic"].model(),
+                                                        0.9)),
+    ("turbine_travelling_wave", lambda: turbine_gate_to_power(
+        REGISTRY["turbine_travelling_wave"].model(), 0.9)),
+])
+@pytest.mark.parametrize("w", [0.1, 0.5, 2.0])
+def test_fmu_frequency_response_matches_the_linearised_one(fmu_paths, key, transfer, w):
+    """Aim of the issue: 2 % in magnitude and 2 degrees in phase, 0.05 to 2 rad/s."""
+    measured = _measured_response(fmu_paths[key], ("gate", 0.9), "mech_power", w)
+    expected = transfer()(1j * w)
+    assert abs(measured) == pytest.approx(abs(expected), rel=0.02)
+    assert np.degrees(np.angle(measured / expected)) == pytest.approx(0.0, abs=2.0)
+
+
+@pytest.mark.parametrize("w", [0.05, 0.5, 2.0])
+def test_governor_fmu_frequency_response(fmu_paths, w):
+    measured = _measured_response(fmu_paths["governor_mechanical"], ("speed", 1.0), "gate", w,
+                                  periods=3)
+    expected = -governor_speed_to_gate(REGISTRY["governor_mechanical"].model())(1j * w)
+    assert abs(measured) == pytest.approx(abs(expected), rel=0.02)
+    assert np.degrees(np.angle(measured / expected)) == pytest.approx(0.0, abs=2.0)
