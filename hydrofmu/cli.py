@@ -69,6 +69,22 @@ def _rejections(args: argparse.Namespace) -> int:
     return 0
 
 
+def _paper(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .analysis.paper import reproduce
+    from .fmi.build import build
+
+    fmu_dir = None
+    if not args.no_fmus:
+        fmu_dir = Path(args.fmu_dir)
+        missing = [k for k, e in REGISTRY.items() if not (fmu_dir / f"{e.identifier}.fmu").exists()]
+        if missing:
+            build(missing, fmu_dir)
+    print(f"wrote {reproduce(args.out, fmu_dir)}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hydrofmu", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -105,6 +121,14 @@ def main(argv: list[str] | None = None) -> int:
     rejections.add_argument("--fmu-dir", default="fmus", help="where the built FMUs are")
     rejections.add_argument("--out", default="out/rejections", help="output folder")
     rejections.set_defaults(run=_rejections)
+
+    paper = commands.add_parser("paper", help="reproduce the report: PNGs, report.md with "
+                                              "the paper's numbers beside ours, figures.json")
+    paper.add_argument("--out", default="out/paper", help="output folder")
+    paper.add_argument("--fmu-dir", default="fmus", help="built FMUs (missing ones are built)")
+    paper.add_argument("--no-fmus", action="store_true",
+                       help="frequency-domain figures only (no co-simulation)")
+    paper.set_defaults(run=_paper)
 
     args = parser.parse_args(argv)
     try:

@@ -151,3 +151,38 @@ def test_governor_fmu_frequency_response(fmu_paths, w):
     expected = -governor_speed_to_gate(REGISTRY["governor_mechanical"].model())(1j * w)
     assert abs(measured) == pytest.approx(abs(expected), rel=0.02)
     assert np.degrees(np.angle(measured / expected)) == pytest.approx(0.0, abs=2.0)
+
+
+def test_closed_loop_eigenvalues_are_the_roots_of_one_plus_l():
+    """The default plant (Fig. 13 governor, Fig. 2 turbine, rotor): the eigenvalues of the
+    connected linearisation are roots of 1 + L(s), L the product of the blocks' transfer
+    functions (turbine damping and load folded into the rotor), and all are stable."""
+    from hydrofmu.analysis.linearize import loop_state_space
+    from hydrofmu.models.governor import MechanicalHydraulicGovernor
+    from hydrofmu.models.rotor import RotorIsolatedLoad
+    from hydrofmu.models.turbine import InelasticTurbine
+
+    governor, turbine, unit = MechanicalHydraulicGovernor(), InelasticTurbine(), \
+        RotorIsolatedLoad()
+    A, _ = loop_state_space({"governor": governor, "turbine": turbine, "rotor": unit})
+    eigenvalues = np.linalg.eigvals(A)
+    assert np.all(eigenvalues.real < 0)
+    gate = governor.p.gate_0
+    open_loop = loop(governor_speed_to_gate(MechanicalHydraulicGovernor()),
+                     turbine_gate_to_power(InelasticTurbine(), gate),
+                     rotor(unit.p.H, turbine.p.D * gate))
+    for value in eigenvalues:
+        assert abs(1 + open_loop(value)) < 1e-5 * (1 + abs(open_loop(value)))
+
+
+def test_paper_command_writes_report_and_json(tmp_path):
+    from hydrofmu.cli import main
+    import json
+
+    assert main(["paper", "--no-fmus", "--out", str(tmp_path)]) == 0
+    report = (tmp_path / "report.md").read_text()
+    assert "| PID, travelling wave | 0.54 | 0.535 | 13.8 | 13.8 |" in report
+    numbers = json.loads((tmp_path / "figures.json").read_text())
+    assert round(numbers["table1"]["PI, lumped"]["phase_margin"], 1) == 19.5
+    for name in ("fig11", "fig12", "fig14", "fig16", "fig17", "fig19"):
+        assert (tmp_path / f"{name}.png").read_bytes()[:4] == b"\x89PNG"

@@ -69,3 +69,14 @@ def state_space(model, u0: Sequence[float] | None = None) -> StateSpace:
     D = _jacobian(y_u, u0).reshape(p, m)
     return StateSpace(A, B, C, D, x0, u0, tuple(q.name for q in model.inputs),
                       tuple(q.name for q in model.outputs))
+
+
+def loop_state_space(models) -> tuple[np.ndarray, np.ndarray]:
+    """State matrix and steady state of models wired by port name (the closed loop), by the
+    numerical Jacobian of the connected equations; its eigenvalues are the loop's modes."""
+    from ..harness.reference import ConnectedModels
+
+    system = ConnectedModels(models)
+    x0 = system.initialize()
+    A = _jacobian(lambda x: system.derivatives(0.0, x), x0).reshape(x0.size, x0.size)
+    return A, x0

@@ -1,0 +1,180 @@
+"""Reproduce the report: ``hydrofmu paper`` writes PNGs, a Markdown report putting hydrofmu's
+number beside the paper's, and a JSON file with every computed figure.
+
+Frequency-domain figures come from :mod:`hydrofmu.analysis` (Figs. 11, 12, 14, 16, 17, 19,
+Table 1, eq. 24); the time-domain figures (20-22, 24-28) are co-simulated with the built FMUs.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..harness.figures import FIGURES, run_figure, run_rejections
+from ..harness.results import atomic_path
+from ..models.governor import MechanicalHydraulicGovernorParameters
+from .frequency import magnitude_phase, margins
+from .transfer import classical_turbine, loop, pid, rotor, travelling_wave_turbine
+
+TW, H, TE = 2.0, 4.0, 1.0
+"""The paper's example system (sec. 3.0, sec. 4.1)."""
+
+PAPER_FIG11 = {2: (0.28, 45.8), 3: (0.47, 22.2), 4: (0.71, 0.0)}
+PAPER_TABLE1 = {("PI", "lumped"): (None, 19.5), ("PI", "travelling wave"): (None, 18.1),
+                ("PID", "lumped"): (None, 20.0), ("PID", "travelling wave"): (0.54, 13.8)}
+CONTROLLERS = {"PI": (2.0, 0.25, 0.0), "PID": (3.2, 0.48, 2.13)}
+W = np.logspace(-2, 1, 600)
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(figure, path: Path) -> Path:
+    with atomic_path(path) as temp:
+        figure.savefig(temp, dpi=110, format="png")
+    _plt().close(figure)
+    return path
+
+
+def _bode(curves: dict[str, object], title: str, path: Path) -> Path:
+    plt = _plt()
+    figure, (mag_axis, phase_axis) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    for label, tf in curves.items():
+        mag, phase = magnitude_phase(tf, W)
+        mag_axis.loglog(W, mag, label=label)
+        phase_axis.semilogx(W, phase, label=label)
+    mag_axis.axhline(1.0, color="k", linewidth=0.6)
+    phase_axis.axhline(-180.0, color="k", linewidth=0.6)
+    mag_axis.set_ylabel("magnitude")
+    phase_axis.set_ylabel("phase [deg]")
+    phase_axis.set_xlabel("frequency [rad/s]")
+    for axis in (mag_axis, phase_axis):
+        axis.grid(True, which="both", alpha=0.3)
+        axis.legend(fontsize=7)
+    figure.suptitle(title, fontsize=10)
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def fig12_responses(gains=(2, 3, 4), stop=20.0) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """Mechanical power after a unit step of electrical power in the loop of Fig. 10 (eq. 8
+    turbine at G0 = 1, rotor 1/(2Hs), governor dG = -K dw), by integrating its ODEs."""
+    times = np.linspace(0, stop, 801)
+    out = {}
+    for k in gains:
+        def rhs(t, x, k=k):
+            lag, dw = x  # turbine flow lag (T2 = Tw/2) and speed deviation
+            gate = -k * dw
+            power = 3 * lag - 2 * gate  # (1 - Tw s)/(1 + Tw s/2) at G0 = 1
+            return ((gate - lag) / (TW / 2), (power - 1.0) / (2 * H))
+
+        solution = solve_ivp(rhs, (0, stop), (0.0, 0.0), t_eval=times, rtol=1e-9, atol=1e-12)
+        lag, dw = solution.y
+        out[k] = (times, 3 * lag + 2 * k * dw)
+    return out
+
+
+def compute() -> dict:
+    """Every frequency-domain number of the report, computed here."""
+    results: dict = {"fig11": {}, "table1": {}, "eq24": []}
+    for k in PAPER_FIG11:
+        m = margins(loop(lambda s, k=k: k, classical_turbine(TW), rotor(H)))
+        results["fig11"][k] = {"crossover": m.crossover, "phase_margin": m.phase_margin,
+                               "paper": PAPER_FIG11[k]}
+    for (controller, hydraulics), paper in PAPER_TABLE1.items():
+        turbine = classical_turbine(TW) if hydraulics == "lumped" else \
+            travelling_wave_turbine(TW, TE)
+        m = margins(loop(pid(*CONTROLLERS[controller]), turbine, rotor(H)))
+        results["table1"][f"{controller}, {hydraulics}"] = {
+            "crossover": m.crossover, "phase_margin": m.phase_margin,
+            "gain_margin_db": m.gain_margin_db, "paper": paper}
+    for te_w in (0.05, 0.1, 0.2, 0.5, 1.0):
+        s = 1j * te_w / TE
+        exact = abs((TW / TE) * np.tanh(TE * s) - TW * s) / abs(TW * s)
+        results["eq24"].append({"Te_w": te_w, "exact": float(exact), "estimate": te_w ** 2 / 3})
+    return results
+
+
+def _report(results: dict, pngs: list[Path], rejection_table: Path | None) -> str:
+    lines = ["# hydrofmu reproduction of the IEEE WG report (1992)", "",
+             "## Figs. 11-12: proportional governor, Tw = 2 s, H = 4 s", "",
+             "| K | crossover, paper [rad/s] | hydrofmu | phase margin, paper [deg] | hydrofmu |",
+             "|---|---|---|---|---|"]
+    for k, r in results["fig11"].items():
+        lines.append(f"| {k} | {r['paper'][0]} | {r['crossover']:.3f} | {r['paper'][1]} | "
+                     f"{r['phase_margin']:.1f} |")
+    lines += ["", "## Table 1: governor loop stability, H = 4 s, Tw = 2 s, Te = 1 s", "",
+              "| controller, hydraulics | crossover, paper [rad/s] | hydrofmu | "
+              "phase margin, paper [deg] | hydrofmu | gain margin [dB] |",
+              "|---|---|---|---|---|---|"]
+    for name, r in results["table1"].items():
+        paper_w = "unreadable in the scan" if r["paper"][0] is None else r["paper"][0]
+        gm = "-" if r["gain_margin_db"] is None else f"{r['gain_margin_db']:.1f}"
+        lines.append(f"| {name} | {paper_w} | {r['crossover']:.3f} | {r['paper'][1]} | "
+                     f"{r['phase_margin']:.1f} | {gm} |")
+    lines += ["", "## Eq. 24: error of ignoring travelling waves, ~ Te^2 w^2 / 3", "",
+              "| Te w | exact relative error | estimate |", "|---|---|---|"]
+    for r in results["eq24"]:
+        lines.append(f"| {r['Te_w']} | {r['exact']:.5f} | {r['estimate']:.5f} |")
+    if rejection_table is not None:
+        lines += ["", "## Figs. 25-28: total load rejection", "",
+                  *rejection_table.read_text().splitlines()[2:]]
+    lines += ["", "## Figures", ""] + [f"![{p.stem}]({p.name})" for p in pngs]
+    return "\n".join(lines) + "\n"
+
+
+def reproduce(out_dir: str | Path = "out/paper", fmu_dir: str | Path | None = "fmus") -> Path:
+    """Write the PNGs, ``report.md`` and ``figures.json``; time-domain figures need the built
+    FMUs in ``fmu_dir`` (None skips them)."""
+    out = Path(out_dir)
+    results = compute()
+    pngs = [
+        _bode({f"K = {k}": loop(lambda s, k=k: k, classical_turbine(TW), rotor(H))
+               for k in PAPER_FIG11}, "Fig. 11: open loop with proportional governor",
+              out / "fig11.png")]
+    plt = _plt()
+    figure, axis = plt.subplots(figsize=(8, 4))
+    for k, (t, power) in fig12_responses().items():
+        axis.plot(t, power, label=f"K = {k}")
+    axis.set(xlabel="time [s]", ylabel="mechanical power / electrical power step",
+             title="Fig. 12: response to a step of electrical power")
+    axis.grid(True, alpha=0.3)
+    axis.legend()
+    pngs.append(_save(figure, out / "fig12.png"))
+    g = MechanicalHydraulicGovernorParameters()
+    forward = lambda s: 1 / (g.Tg * s * (1 + g.Tp * s))  # noqa: E731
+    feedback = lambda s: g.Rp + g.Rt * g.TR * s / (1 + g.TR * s)  # noqa: E731
+    pngs.append(_bode({"forward g1": forward, "inverse feedback 1/h1": lambda s: 1 / feedback(s),
+                       "closed g1 / (1 + g1 h1)": lambda s: forward(s) / (1 + forward(s)
+                                                                           * feedback(s))},
+                      "Fig. 14: governor of Fig. 13 (Appendix settings)", out / "fig14.png"))
+    pi_controller = pid(*CONTROLLERS["PI"])
+    pngs.append(_bode({"KP + KI/s": pi_controller, "1/Rp": lambda s: 1 / 0.05 + 0j,
+                       "closed": lambda s: pi_controller(s) / (1 + 0.05 * pi_controller(s))},
+                      "Fig. 16: PI control (KP 2, KI 0.25, Rp 0.05)", out / "fig16.png"))
+    pngs.append(_bode({f"{c}, {h}": loop(pid(*CONTROLLERS[c]), classical_turbine(TW)
+                                         if h == "lumped" else travelling_wave_turbine(TW, TE),
+                                         rotor(H))
+                       for c in ("PI", "PID") for h in ("lumped", "travelling wave")},
+                      "Fig. 17 and Table 1: governor loops, PI and PID", out / "fig17.png"))
+    pngs.append(_bode({"lumped (eq. 8)": classical_turbine(TW),
+                       "travelling wave": travelling_wave_turbine(TW, TE)},
+                      "Fig. 19: dPm/dG, Tw = 2 s, Te = 1 s", out / "fig19.png"))
+    rejection_table = None
+    if fmu_dir is not None:
+        for name in FIGURES:
+            pngs.append(run_figure(name, fmu_dir, out)[1])
+        rejection_table = run_rejections(fmu_dir, out / "rejections")
+    with atomic_path(out / "figures.json") as temp:
+        temp.write_text(json.dumps(results, indent=2, default=float) + "\n")
+    with atomic_path(out / "report.md") as temp:
+        temp.write_text(_report(results, pngs, rejection_table))
+    return out / "report.md"
