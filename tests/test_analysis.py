@@ -129,17 +129,15 @@ def _measured_response(fmu_path, inputs, output, w, start_values=None, periods=4
     return complex(a, b) / amplitude
 
 
-@pytest.mark.parametrize("key, transfer", [
-    ("turbine_inelastic", lambda: turbine_gate_to_power(REGISTRY["turbine_inelastic"].model(),
-                                                        0.9)),
-    ("turbine_travelling_wave", lambda: turbine_gate_to_power(
-        REGISTRY["turbine_travelling_wave"].model(), 0.9)),
-])
+@pytest.mark.parametrize("key", ["turbine_inelastic", "turbine_travelling_wave",
+                                 "turbine_surge_tank", "turbine_surge_tank_elastic",
+                                 "turbine_characteristics"])
 @pytest.mark.parametrize("w", [0.1, 0.5, 2.0])
-def test_fmu_frequency_response_matches_the_linearised_one(fmu_paths, key, transfer, w):
-    """Aim of the issue: 2 % in magnitude and 2 degrees in phase, 0.05 to 2 rad/s."""
+def test_fmu_frequency_response_matches_the_linearised_one(fmu_paths, key, w):
+    """Aim of the issue: 2 % in magnitude and 2 degrees in phase, 0.05 to 2 rad/s. Measured
+    worst: 1.0 % and 0.5 deg (the method of characteristics at 2 rad/s, 10 segments)."""
     measured = _measured_response(fmu_paths[key], ("gate", 0.9), "mech_power", w)
-    expected = transfer()(1j * w)
+    expected = turbine_gate_to_power(REGISTRY[key].model(), 0.9)(1j * w)
     assert abs(measured) == pytest.approx(abs(expected), rel=0.02)
     assert np.degrees(np.angle(measured / expected)) == pytest.approx(0.0, abs=2.0)
 
@@ -186,3 +184,41 @@ def test_paper_command_writes_report_and_json(tmp_path):
     assert round(numbers["table1"]["PI, lumped"]["phase_margin"], 1) == 19.5
     for name in ("fig11", "fig12", "fig14", "fig16", "fig17", "fig19"):
         assert (tmp_path / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_several_inelastic_penstocks_impedance_form_agrees_with_linearisation(n):
+    from hydrofmu.analysis.transfer import unit_gate_to_power
+    from hydrofmu.models.penstocks import penstock_family
+
+    numeric = state_space(penstock_family(n, False)()).transfer("gate_1", "mech_power_1")
+    analytic = unit_gate_to_power(penstock_family(n, False)(), 1)
+    for w in (0.005, 0.05, 0.5, 5.0):
+        assert numeric(1j * w) == pytest.approx(analytic(1j * w), rel=1e-6)
+
+
+@pytest.mark.parametrize("n", [1, 3])
+def test_several_elastic_penstocks_tend_to_the_inelastic_ones(n):
+    """At low frequency the elastic model's exact response approaches the inelastic one,
+    the difference of the order of eq. 24's (Te w)^2 / 3 for the long tunnel."""
+    from hydrofmu.analysis.transfer import unit_gate_to_power
+    from hydrofmu.models.penstocks import penstock_family
+
+    elastic = unit_gate_to_power(penstock_family(n, True)(), 1)
+    inelastic = unit_gate_to_power(penstock_family(n, False)(), 1)
+    te_t = penstock_family(n, True)().p.Te_t
+    for w in (0.003, 0.01, 0.03):
+        difference = abs(elastic(1j * w) / inelastic(1j * w) - 1)
+        assert difference < (te_t * w) ** 2 / 3
+
+
+def test_several_elastic_penstocks_fmu_frequency_response(fmu_paths):
+    """One unit of two, at 0.1 rad/s, away from the tunnel's resonances (its round trip is
+    6.4 s), where the injection settles: measured 0.04 % and 0.03 deg."""
+    from hydrofmu.analysis.transfer import unit_gate_to_power
+
+    measured = _measured_response(fmu_paths["penstocks_elastic_2"], ("gate_1", 0.9),
+                                  "mech_power_1", 0.1)
+    expected = unit_gate_to_power(REGISTRY["penstocks_elastic_2"].model(), 1)(0.1j)
+    assert abs(measured) == pytest.approx(abs(expected), rel=0.02)
+    assert np.degrees(np.angle(measured / expected)) == pytest.approx(0.0, abs=2.0)

@@ -35,6 +35,7 @@ from ..models.characteristics import Characteristics
 from ..models.enhanced_governor import EnhancedGovernor
 from ..models.governor import MechanicalHydraulicGovernor
 from ..models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
+from ..models.penstocks import ElasticPenstocks, InelasticPenstocks
 from ..models.pid_governor import PIDGovernor
 from ..models.proportional_governor import ProportionalGovernor
 from ..models.surge_tank import SurgeTankTurbine
@@ -142,6 +143,65 @@ def turbine_gate_to_power(model, gate: float) -> TransferFunction:
     z = conduit_impedance(model, q0)
     a, b = math.sqrt(h0), gate / (2.0 * math.sqrt(h0))
     return lambda s: model.p.At * a * (h0 - (q0 - q_nl) * z(s)) / (1 + b * z(s))
+
+
+def line_input_impedance(Zo: float, Te: float, load: TransferFunction) -> TransferFunction:
+    """An elastic conduit seen from its upper end, ending in ``load`` at its lower end."""
+    def z(s):
+        t = np.tanh(Te * s)
+        return Zo * (load(s) + Zo * t) / (Zo + load(s) * t)
+    return z
+
+
+def unit_gate_to_power(model, unit: int = 1) -> TransferFunction:
+    """dPm_i/dG_i of one unit of a several-penstock model (Figs. 8-9) about its default
+    operating point, the other gates held.
+
+    Seen from the manifold, every other unit is its penstock ending in its turbine, whose
+    linearised law at a fixed gate is the load ``dh/dq = 2 sqrt(h0)/G0 + 2 f q0``; they are
+    in parallel with the tunnel, and unit ``i``'s penstock ends in that parallel impedance.
+    """
+    if not isinstance(model, (InelasticPenstocks, ElasticPenstocks)):
+        raise TypeError(f"{type(model).__name__} is not a several-penstock model")
+    p, n = model.p, model.n_units
+    u = model.default_inputs()
+    y = model.output(model.initialize(u), u)
+    flows = [y[3 * j + 1] for j in range(n)]
+    heads = [y[3 * j + 2] for j in range(n)]
+    gates = u[0::2]
+    elastic = isinstance(model, ElasticPenstocks)
+    total = sum(flows)
+
+    def conduit(j, upstream=None):
+        tw, f = getattr(p, f"Tw_{j + 1}"), getattr(p, f"f_{j + 1}")
+        if elastic:
+            te = getattr(p, f"Te_{j + 1}")
+            return elastic_impedance(tw / te, te, 2 * f * flows[j], upstream)
+        return lambda s: tw * s + 2 * f * flows[j] + (upstream(s) if upstream else 0.0)
+
+    def turbine_load(j):
+        return lambda s: 2 * math.sqrt(heads[j]) / gates[j]
+
+    def seen_from_manifold(j):
+        if elastic:
+            te = getattr(p, f"Te_{j + 1}")
+            tw, f = getattr(p, f"Tw_{j + 1}"), getattr(p, f"f_{j + 1}")
+            load = lambda s: turbine_load(j)(s) + 2 * f * flows[j]  # noqa: E731
+            return line_input_impedance(tw / te, te, load)
+        return lambda s: conduit(j)(s) + turbine_load(j)(s)
+
+    tunnel = elastic_impedance(p.Tw_t / p.Te_t, p.Te_t, 2 * p.f_t * total) if elastic else \
+        inelastic_impedance(p.Tw_t, 2 * p.f_t * total)
+    others = [seen_from_manifold(j) for j in range(n) if j != unit - 1]
+
+    def manifold(s):
+        return 1.0 / (1.0 / tunnel(s) + sum(1.0 / z(s) for z in others))
+
+    i = unit - 1
+    z = conduit(i, manifold)
+    q0, h0, gate = flows[i], heads[i], gates[i]
+    a, b = math.sqrt(h0), gate / (2.0 * math.sqrt(h0))
+    return lambda s: p.At * a * (h0 - (q0 - p.q_nl) * z(s)) / (1 + b * z(s))
 
 
 # ------------------------------------------------------------------ governors
