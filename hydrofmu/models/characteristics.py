@@ -39,24 +39,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import Parameters, ParameterError, parameter
-from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
+from ..params import ParameterError, parameter
+from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
+from .surge_tank import SurgeChamberPlantParameters, surge_chamber_values
 from .travelling_wave import turbine_flow
 from .turbine import (DEVICE_INPUTS, GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS,
                       runner_flow)
 from .waves import orifice_flow
-
-
-
-def _plant_values(pu: PerUnitPlant) -> dict[str, float]:
-    """The Fig. 23 parameters of a plant: tunnel, surge chamber, penstock and turbine."""
-    return {"Tw_t": pu.tunnel.Tw, "Te_t": pu.tunnel.Te, "f_t": pu.tunnel.f, "Cs": pu.Cs,
-            "f_o": pu.f_orifice, "Tw_p": pu.penstock.Tw, "Te_p": pu.penstock.Te,
-            "f_p": pu.penstock.f, "q_nl": pu.q_nl, "At": pu.At, "D": pu.D}
-
-
-_APPENDIX = _plant_values(appendix_per_unit())
 
 STATIONS = (0.25, 0.5, 0.75)
 """Positions along the penstock (fraction of its length from the surge chamber) whose heads
@@ -64,32 +54,14 @@ are outputs."""
 
 
 @dataclass(frozen=True)
-class CharacteristicsParameters(Parameters):
+class CharacteristicsParameters(SurgeChamberPlantParameters):
     """Fig. 23 plant; defaults: the Appendix plant (tunnel, surge chamber, penstock)."""
 
     label = "method of characteristics"
-    Tw_t: float = parameter(_APPENDIX["Tw_t"], unit="s", gt=0,
-                            description="water starting time of the tunnel")
-    Te_t: float = parameter(_APPENDIX["Te_t"], unit="s", gt=0,
+    Te_t: float = parameter(appendix_per_unit().tunnel.Te, unit="s", gt=0,
                             description="wave travel time of the tunnel")
-    f_t: float = parameter(_APPENDIX["f_t"], unit="pu", ge=0,
-                           description="tunnel loss coefficient, loss = f_t Q|Q|")
-    Cs: float = parameter(_APPENDIX["Cs"], unit="s", gt=0,
-                          description="surge chamber storage constant (eq. 14)")
-    f_o: float = parameter(_APPENDIX["f_o"], unit="pu", ge=0,
-                           description="surge chamber orifice loss coefficient")
-    Tw_p: float = parameter(_APPENDIX["Tw_p"], unit="s", gt=0,
-                            description="water starting time of the penstock")
-    Te_p: float = parameter(_APPENDIX["Te_p"], unit="s", gt=0,
+    Te_p: float = parameter(appendix_per_unit().penstock.Te, unit="s", gt=0,
                             description="wave travel time of the penstock")
-    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
-                           description="penstock loss coefficient, loss = f_p Q|Q|")
-    q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
-                            description="no-load flow, accounting for fixed turbine losses")
-    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
-                          description="turbine gain from flow and head to power (eq. 6)")
-    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
-                         description="speed deviation damping, proportional to gate (eq. 5)")
     segments: float = parameter(10.0, unit="1", ge=10, le=10000,
                                 description="segments of the conduit with the shortest travel "
                                             "time (sec. 4.4: at least ten)")
@@ -98,7 +70,9 @@ class CharacteristicsParameters(Parameters):
     def from_plant(cls, sheet: PlantDataSheet, segments: int = 10
                    ) -> "CharacteristicsParameters":
         """The Fig. 23 parameters of a plant (it needs a tunnel and a surge chamber)."""
-        return cls(**_plant_values(per_unit(sheet)), segments=float(segments))
+        pu = per_unit(sheet)
+        return cls(**surge_chamber_values(pu), Te_t=pu.tunnel.Te, Te_p=pu.penstock.Te,
+                   segments=float(segments))
 
     def check_consistency(self) -> None:
         if self.segments != int(self.segments):

@@ -35,7 +35,8 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet
 from .base import Model, Port, State
-from .governor import MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters
+from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
+                       check_gate_limits)
 
 _FIG13 = MechanicalHydraulicGovernorParameters()
 
@@ -83,11 +84,7 @@ class EnhancedGovernorParameters(Parameters):
         return cls(**fig13, MXBGOR=fig13["MXGTOR"], MXBGCR=fig13["MXGTCR"])
 
     def check_consistency(self) -> None:
-        if not self.GMIN < self.GMAX:
-            self.fail(f"GMIN = {self.GMIN} pu must be below GMAX = {self.GMAX} pu")
-        if not self.GMIN <= self.gate_0 <= self.GMAX:
-            self.fail(f"gate_0 = {self.gate_0} pu must lie within [GMIN, GMAX] = "
-                      f"[{self.GMIN}, {self.GMAX}] pu")
+        check_gate_limits(self)
         if self.JDEF not in (0.0, 1.0):
             self.fail(f"JDEF = {self.JDEF} must be 0 (no jet deflector) or 1")
 

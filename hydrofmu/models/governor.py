@@ -35,6 +35,14 @@ def _appendix(name: str) -> float:
     return _GOV[name]["value"]
 
 
+def check_gate_limits(p: Parameters) -> None:
+    """GMIN < GMAX, and the initial gate between them: every governor's constraint."""
+    if not p.GMIN < p.GMAX:
+        p.fail(f"GMIN = {p.GMIN} pu must be below GMAX = {p.GMAX} pu")
+    if not p.GMIN <= p.gate_0 <= p.GMAX:
+        p.fail(f"gate_0 = {p.gate_0} pu must lie within [GMIN, GMAX] = [{p.GMIN}, {p.GMAX}] pu")
+
+
 @dataclass(frozen=True)
 class MechanicalHydraulicGovernorParameters(Parameters):
     """Fig. 13 governor; defaults: the Appendix plant's governor data."""
@@ -65,11 +73,7 @@ class MechanicalHydraulicGovernorParameters(Parameters):
         return cls.from_mapping(settings, source=f"{sheet.source} [governor]")
 
     def check_consistency(self) -> None:
-        if not self.GMIN < self.GMAX:
-            self.fail(f"GMIN = {self.GMIN} pu must be below GMAX = {self.GMAX} pu")
-        if not self.GMIN <= self.gate_0 <= self.GMAX:
-            self.fail(f"gate_0 = {self.gate_0} pu must lie within [GMIN, GMAX] = "
-                      f"[{self.GMIN}, {self.GMAX}] pu")
+        check_gate_limits(self)
 
 
 class MechanicalHydraulicGovernor(Model):

@@ -25,7 +25,8 @@ from ..params import Parameters, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from ..tuning import pi_gains, transient_droop_hovey
 from .base import Model, Port, State
-from .governor import MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters
+from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
+                       check_gate_limits)
 from .operating_point import appendix_operating_point
 
 _FIG13 = MechanicalHydraulicGovernorParameters()
@@ -74,11 +75,7 @@ class PIDGovernorParameters(Parameters):
                    **_plant_gains(per_unit(sheet)))
 
     def check_consistency(self) -> None:
-        if not self.GMIN < self.GMAX:
-            self.fail(f"GMIN = {self.GMIN} pu must be below GMAX = {self.GMAX} pu")
-        if not self.GMIN <= self.gate_0 <= self.GMAX:
-            self.fail(f"gate_0 = {self.gate_0} pu must lie within [GMIN, GMAX] = "
-                      f"[{self.GMIN}, {self.GMAX}] pu")
+        check_gate_limits(self)
         if self.droop_on_power not in (0.0, 1.0):
             self.fail(f"droop_on_power = {self.droop_on_power} must be 0 or 1")
 

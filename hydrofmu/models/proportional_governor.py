@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet
 from .base import Model, State
-from .governor import MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters
+from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
+                       check_gate_limits)
 
 _FIG13 = MechanicalHydraulicGovernorParameters()
 
@@ -35,11 +36,7 @@ class ProportionalGovernorParameters(Parameters):
         return cls(GMAX=fig13.GMAX, GMIN=fig13.GMIN, gate_0=fig13.gate_0)
 
     def check_consistency(self) -> None:
-        if not self.GMIN < self.GMAX:
-            self.fail(f"GMIN = {self.GMIN} pu must be below GMAX = {self.GMAX} pu")
-        if not self.GMIN <= self.gate_0 <= self.GMAX:
-            self.fail(f"gate_0 = {self.gate_0} pu must lie within [GMIN, GMAX] = "
-                      f"[{self.GMIN}, {self.GMAX}] pu")
+        check_gate_limits(self)
 
 
 class ProportionalGovernor(Model):

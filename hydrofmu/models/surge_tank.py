@@ -23,28 +23,26 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..params import Parameters, parameter
+from ..params import parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
-from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS
+from .turbine import (GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS, TurbineParameters,
+                      turbine_values)
 
 
-
-def _plant_values(pu: PerUnitPlant) -> dict[str, float]:
-    """The Fig. 5 parameters of a plant: tunnel, surge chamber, penstock and turbine."""
-    return {"Tw_t": pu.tunnel.Tw, "f_t": pu.tunnel.f, "Cs": pu.Cs, "f_o": pu.f_orifice,
-            "Tw_p": pu.penstock.Tw, "f_p": pu.penstock.f, "q_nl": pu.q_nl, "At": pu.At,
-            "D": pu.D}
+def surge_chamber_values(pu: PerUnitPlant) -> dict[str, float]:
+    """Tunnel, surge chamber, penstock and turbine parameters of a plant (Figs. 5, 6, 23)."""
+    return {**turbine_values(pu), "Tw_t": pu.tunnel.Tw, "f_t": pu.tunnel.f, "Cs": pu.Cs,
+            "f_o": pu.f_orifice, "Tw_p": pu.penstock.Tw, "f_p": pu.penstock.f}
 
 
-_APPENDIX = _plant_values(appendix_per_unit())
+_APPENDIX = surge_chamber_values(appendix_per_unit())
 
 
 @dataclass(frozen=True)
-class SurgeTankTurbineParameters(Parameters):
-    """Fig. 5; defaults: the Appendix plant's tunnel, surge chamber, penstock and turbine."""
+class SurgeChamberPlantParameters(TurbineParameters):
+    """A turbine fed through tunnel, surge chamber and penstock; the Appendix plant."""
 
-    label = "surge tank turbine"
     Tw_t: float = parameter(_APPENDIX["Tw_t"], unit="s", gt=0,
                             description="water starting time of the tunnel")
     f_t: float = parameter(_APPENDIX["f_t"], unit="pu", ge=0,
@@ -57,12 +55,18 @@ class SurgeTankTurbineParameters(Parameters):
                             description="water starting time of the penstock")
     f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
                            description="penstock head loss coefficient, loss = f_p q|q|")
-    q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
-                            description="no-load flow, accounting for fixed turbine losses")
-    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
-                          description="turbine gain from flow and head to power (eq. 6)")
-    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
-                         description="speed deviation damping, proportional to gate (eq. 5)")
+
+    @property
+    def surge_period(self) -> float:
+        """Natural period of the tank-tunnel oscillation, 2 pi sqrt(Cs Tw_t) (eq. 25) [s]."""
+        return 2.0 * math.pi * math.sqrt(self.Cs * self.Tw_t)
+
+
+@dataclass(frozen=True)
+class SurgeTankTurbineParameters(SurgeChamberPlantParameters):
+    """Fig. 5; defaults: the Appendix plant's tunnel, surge chamber, penstock and turbine."""
+
+    label = "surge tank turbine"
     G_quasi_steady: float = parameter(0.02, unit="pu", ge=0, lt=1,
                                       description="gate below which the penstock flow is "
                                                   "solved as steady state (sec. 4.4)")
@@ -70,12 +74,7 @@ class SurgeTankTurbineParameters(Parameters):
     @classmethod
     def from_plant(cls, sheet: PlantDataSheet) -> "SurgeTankTurbineParameters":
         """The Fig. 5 parameters of a plant (it needs a tunnel and a surge chamber)."""
-        return cls(**_plant_values(per_unit(sheet)))
-
-    @property
-    def surge_period(self) -> float:
-        """Natural period of the tank-tunnel oscillation, 2 pi sqrt(Cs Tw_t) (eq. 25) [s]."""
-        return 2.0 * math.pi * math.sqrt(self.Cs * self.Tw_t)
+        return cls(**surge_chamber_values(per_unit(sheet)))
 
 
 class SurgeTankTurbine(Model):

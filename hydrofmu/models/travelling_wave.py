@@ -20,40 +20,20 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..params import Parameters, parameter
-from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
+from ..params import parameter
+from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
-from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS
+from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS, InelasticTurbineParameters
 from .waves import WaveLine
 
 
-
-def _plant_values(pu: PerUnitPlant) -> dict[str, float]:
-    """The Fig. 4 parameters of a plant: its penstock and turbine."""
-    return {"Tw": pu.penstock.Tw, "Te": pu.penstock.Te, "f_p": pu.penstock.f, "q_nl": pu.q_nl,
-            "At": pu.At, "D": pu.D}
-
-
-_APPENDIX = _plant_values(appendix_per_unit())
-
-
 @dataclass(frozen=True)
-class TravellingWaveTurbineParameters(Parameters):
-    """Fig. 4 turbine-penstock; defaults: the Appendix plant's penstock and turbine."""
+class TravellingWaveTurbineParameters(InelasticTurbineParameters):
+    """Fig. 4: Fig. 2's parameters and the penstock's wave travel time."""
 
     label = "travelling-wave turbine"
-    Tw: float = parameter(_APPENDIX["Tw"], unit="s", gt=0,
-                          description="water starting time of the penstock (eq. 3)")
-    Te: float = parameter(_APPENDIX["Te"], unit="s", gt=0,
+    Te: float = parameter(appendix_per_unit().penstock.Te, unit="s", gt=0,
                           description="wave travel time of the penstock, L/a (eq. 11)")
-    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
-                           description="penstock head loss coefficient, loss = f_p q^2")
-    q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
-                            description="no-load flow, accounting for fixed turbine losses")
-    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
-                          description="turbine gain from flow and head to power (eq. 6)")
-    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
-                         description="speed deviation damping, proportional to gate (eq. 5)")
 
     @property
     def Zo(self) -> float:
@@ -63,7 +43,8 @@ class TravellingWaveTurbineParameters(Parameters):
     @classmethod
     def from_plant(cls, sheet: PlantDataSheet) -> "TravellingWaveTurbineParameters":
         """The Fig. 4 parameters of a plant's penstock and turbine."""
-        return cls(**_plant_values(per_unit(sheet)))
+        lumped = InelasticTurbineParameters.from_plant(sheet).as_dict()
+        return cls(**lumped, Te=per_unit(sheet).penstock.Te)
 
 
 def turbine_flow(known: float, zo: float, f: float, gate: float) -> float:

@@ -34,11 +34,14 @@ GATE_CLOSED = 1e-6
 """Gate opening [pu] below which the gate counts as closed (guards h = (q/G)^2)."""
 
 
+def turbine_values(pu: PerUnitPlant) -> dict[str, float]:
+    """The turbine's own parameters of a plant (eqs. 5-6), the same in every conduit model."""
+    return {"q_nl": pu.q_nl, "At": pu.At, "D": pu.D}
+
 
 def _plant_values(pu: PerUnitPlant) -> dict[str, float]:
     """The Fig. 2 parameters of a plant: its penstock and turbine."""
-    return {"Tw": pu.penstock.Tw, "f_p": pu.penstock.f, "q_nl": pu.q_nl, "At": pu.At,
-            "D": pu.D}
+    return {**turbine_values(pu), "Tw": pu.penstock.Tw, "f_p": pu.penstock.f}
 
 
 _APPENDIX = _plant_values(appendix_per_unit())
@@ -71,7 +74,19 @@ def runner_flow(penstock_flow: float, gate: float, relief: float, deflector: flo
 
 
 @dataclass(frozen=True)
-class InelasticTurbineParameters(Parameters):
+class TurbineParameters(Parameters):
+    """What every turbine has, whatever its conduits: eqs. 5-6; the Appendix turbine."""
+
+    q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
+                            description="no-load flow, accounting for fixed turbine losses")
+    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
+                          description="turbine gain from flow and head to power (eq. 6)")
+    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
+                         description="speed deviation damping, proportional to gate (eq. 5)")
+
+
+@dataclass(frozen=True)
+class InelasticTurbineParameters(TurbineParameters):
     """Fig. 2 turbine-penstock; defaults: the Appendix plant's penstock and turbine."""
 
     label = "inelastic turbine"
@@ -79,12 +94,6 @@ class InelasticTurbineParameters(Parameters):
                           description="water starting time of the penstock (eq. 3)")
     f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
                            description="penstock head loss coefficient, loss = f_p q^2")
-    q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
-                            description="no-load flow, accounting for fixed turbine losses")
-    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
-                          description="turbine gain from flow and head to power (eq. 6)")
-    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
-                         description="speed deviation damping, proportional to gate (eq. 5)")
 
     @classmethod
     def from_plant(cls, sheet: PlantDataSheet) -> "InelasticTurbineParameters":
