@@ -36,7 +36,7 @@ from ..params import Parameters, parameter
 from ..plant import PlantDataSheet
 from .base import Model, Port, State
 from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
-                       check_gate_limits)
+                       check_gate_limits, gate_reference)
 
 _FIG13 = MechanicalHydraulicGovernorParameters()
 
@@ -113,10 +113,8 @@ class EnhancedGovernor(Model):
         self._max_step = 0.5 * min(p.Tp, p.TR, p.Tg / max(p.Rp + p.Rt, 1e-12))
 
     def initialize(self, u):
-        speed, speed_ref, load_ref_change = u
         p = self.p
-        offset = (speed_ref - speed) / p.Rp if p.Rp > 0 else 0.0
-        self.gate_ref = p.gate_0 - offset - load_ref_change
+        self.gate_ref = gate_reference(p, *u)
         return (0.0, p.gate_0, p.gate_0, 0.0, p.gate_0 if p.JDEF else p.GMAX)
 
     def _feedback(self, gate: float, deflector: float) -> float:

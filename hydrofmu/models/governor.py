@@ -43,6 +43,13 @@ def check_gate_limits(p: Parameters) -> None:
         p.fail(f"gate_0 = {p.gate_0} pu must lie within [GMIN, GMAX] = [{p.GMIN}, {p.GMAX}] pu")
 
 
+def gate_reference(p: Parameters, speed: float, speed_ref: float,
+                   load_ref_change: float) -> float:
+    """The load reference (gate at reference speed) that holds ``gate_0`` at this speed."""
+    offset = (speed_ref - speed) / p.Rp if p.Rp > 0 else 0.0
+    return p.gate_0 - offset - load_ref_change
+
+
 @dataclass(frozen=True)
 class MechanicalHydraulicGovernorParameters(Parameters):
     """Fig. 13 governor; defaults: the Appendix plant's governor data."""
@@ -105,11 +112,9 @@ class MechanicalHydraulicGovernor(Model):
         self._max_step = 0.5 * min(p.Tp, p.TR, p.Tg / max(p.Rp + p.Rt, 1e-12))
 
     def initialize(self, u):
-        speed, speed_ref, load_ref_change = u
         p = self.p
         # Steady state: v = 0, z = G = gate_0 and zero error.
-        offset = (speed_ref - speed) / p.Rp if p.Rp > 0 else 0.0
-        self.gate_ref = p.gate_0 - offset - load_ref_change
+        self.gate_ref = gate_reference(p, *u)
         return (0.0, p.gate_0, p.gate_0)
 
     def derivatives(self, x, u):
