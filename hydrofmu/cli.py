@@ -9,13 +9,31 @@ from .registry import REGISTRY, entry
 
 
 def _build(args: argparse.Namespace) -> int:
-    from .fmi.build import build
+    from .fmi.build import build, build_fmu
 
     for key in args.models:
         entry(key)  # an unknown key fails here, listing the known ones
+    if args.params:
+        for key, params in _parameter_sets(args.params).items():
+            if args.models and key not in args.models:
+                continue
+            print(f"built {build_fmu(key, args.dest, params.as_dict())} with {args.params}")
+        return 0
     for path in build(args.models or None, args.dest):
         print(f"built {path}")
     return 0
+
+
+def _parameter_sets(path: str) -> dict:
+    """Model key -> parameters, from a parameter set file or a plant file."""
+    from .files import load_parameter_set, load_plant_file
+    from .plant import read_toml
+
+    if "data_sheet" in read_toml(path, "parameter file"):
+        plant = load_plant_file(path)
+        return {s.model: s.parameters for s in plant.components().values()}
+    parameter_set = load_parameter_set(path)
+    return {parameter_set.model: parameter_set.parameters}
 
 
 def _list(args: argparse.Namespace) -> int:
@@ -93,6 +111,9 @@ def main(argv: list[str] | None = None) -> int:
     build.add_argument("models", nargs="*", metavar="MODEL",
                        help=f"model keys: {', '.join(REGISTRY)}")
     build.add_argument("--dest", default="fmus", help="folder to write the FMUs to")
+    build.add_argument("--params", metavar="FILE",
+                       help="a parameter set or plant file (TOML) whose values become the "
+                            "FMUs' start values")
     build.set_defaults(run=_build)
 
     listing = commands.add_parser("list", help="list the registered models")

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
@@ -95,7 +95,7 @@ class PlantDataSheet:
     """A hydro plant in physical units, as the paper's Appendix gives it."""
 
     name: str
-    source: str
+    source: str = field(compare=False)
     generator: GeneratorData
     turbine: TurbineData
     reservoir: ReservoirData
@@ -118,39 +118,61 @@ _SECTIONS = {"generator": GeneratorData, "turbine": TurbineData, "reservoir": Re
 _OPTIONAL = {"tunnel", "surge_chamber", "governor"}
 
 
-def load_plant(path: str | Path) -> PlantDataSheet:
-    """Read a plant data sheet (TOML, every value with its unit); errors name file and key."""
+def read_toml(path: str | Path, what: str) -> dict[str, Any]:
+    """A TOML file as a table; a missing or malformed file is an error naming it."""
     path = Path(path)
     try:
         with path.open("rb") as stream:
-            table = tomllib.load(stream)
+            return tomllib.load(stream)
     except FileNotFoundError:
-        raise ParameterError(f"{path}: plant data sheet not found") from None
+        raise ParameterError(f"{path}: {what} not found") from None
     except tomllib.TOMLDecodeError as error:
         raise ParameterError(f"{path}: not valid TOML: {error}") from None
+
+
+def data_sheet_from_table(table: Mapping[str, Any], source: str, name: str) -> PlantDataSheet:
+    """A data sheet from its TOML sections (every value with its unit)."""
     unknown = set(table) - set(_SECTIONS) - {"name", "governor"}
     if unknown:
-        raise ParameterError(f"{path}: unknown section(s) {', '.join(sorted(unknown))}; "
+        raise ParameterError(f"{source}: unknown section(s) {', '.join(sorted(unknown))}; "
                              f"expected {', '.join(['name', *_SECTIONS, 'governor'])}")
     sections = {}
     for key, cls in _SECTIONS.items():
         if key not in table:
             if key not in _OPTIONAL:
-                raise ParameterError(f"{path}: missing section [{key}]")
+                raise ParameterError(f"{source}: missing section [{key}]")
             sections[key] = None
             continue
+        prefix = f"{source} [{key}]"
         try:
             missing = [f.name for f, _ in cls.fields() if f.name not in table[key]]
             if missing:
                 raise ParameterError(f"missing value(s) {', '.join(missing)}")
-            sections[key] = cls.from_mapping(table[key], source=f"{path} [{key}]")
+            sections[key] = cls.from_mapping(table[key], source=prefix)
         except ParameterError as error:
             message = str(error)
-            prefix = f"{path} [{key}]"
             raise ParameterError(message if message.startswith(prefix)
                                  else f"{prefix}: {message}") from None
-    return PlantDataSheet(name=str(table.get("name", path.stem)), source=str(path),
-                          governor=table.get("governor", {}), **sections)
+    return PlantDataSheet(name=str(table.get("name", name)), source=source,
+                          governor=dict(table.get("governor", {})), **sections)
+
+
+def load_plant(path: str | Path) -> PlantDataSheet:
+    """Read a plant data sheet (TOML, every value with its unit); errors name file and key."""
+    return data_sheet_from_table(read_toml(path, "plant data sheet"), str(path), Path(path).stem)
+
+
+def data_sheet_table(sheet: PlantDataSheet) -> dict[str, Any]:
+    """The TOML sections of a data sheet (inverse of :func:`data_sheet_from_table`)."""
+    table: dict[str, Any] = {"name": sheet.name}
+    for key in _SECTIONS:
+        section = getattr(sheet, key)
+        if section is not None:
+            table[key] = {f.name: {"value": getattr(section, f.name), "unit": info.unit}
+                          for f, info in section.fields()}
+    if sheet.governor:
+        table["governor"] = dict(sheet.governor)
+    return table
 
 
 @dataclass(frozen=True)

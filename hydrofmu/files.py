@@ -1,0 +1,216 @@
+"""Parameter files: one model's parameter set, or a whole plant, as TOML with units.
+
+A **parameter set** names its model and gives every parameter with its unit::
+
+    model = "governor_mechanical"
+
+    [parameters]
+    Rp = { value = 0.05, unit = "pu" }
+    TR = { value = 8.0, unit = "s" }
+
+A **plant** holds a data sheet (the sections of ``hydrofmu/data/appendix_plant.toml``), the
+models of its conduits, governor and rotor with their parameters, and the operating point::
+
+    name = "my plant"
+    [data_sheet.generator]
+    rated_mva = { value = 100.0, unit = "MVA" }
+    ...
+    [conduit]
+    model = "turbine_surge_tank"
+    [conduit.parameters]
+    Cs = { value = 150.0, unit = "s" }
+    [governor]
+    model = "governor_mechanical"
+    [rotor]
+    model = "rotor_isolated"
+    [operating_point]
+    gate = { value = 0.9, unit = "pu" }
+
+Parameters a plant file leaves out follow from its data sheet (``from_plant``); the governor's
+``gate_0`` is the operating point's gate. Reading validates with the models' own errors, each
+prefixed by the file and the table. Writing gives every value in full precision (Python's
+``repr``), so that reading a written file returns exactly what was written.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+from .harness.results import atomic_path
+from .params import ParameterError, Parameters
+from .plant import PlantDataSheet, data_sheet_from_table, data_sheet_table, read_toml
+from .registry import REGISTRY
+
+ROLES = ("conduit", "governor", "rotor")
+
+
+@dataclass(frozen=True)
+class ParameterSet:
+    model: str
+    """registry key"""
+    parameters: Parameters
+
+
+@dataclass(frozen=True)
+class Plant:
+    name: str
+    data_sheet: PlantDataSheet
+    conduit: ParameterSet
+    governor: ParameterSet
+    rotor: ParameterSet
+
+    def components(self) -> dict[str, ParameterSet]:
+        """The plant's models by role (a scenario's component names)."""
+        return {"turbine": self.conduit, "governor": self.governor, "rotor": self.rotor}
+
+
+# ------------------------------------------------------------------ TOML writing
+def _value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError(f"cannot write the non-finite value {value!r}")
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, Mapping):
+        return "{ " + ", ".join(f"{k} = {_value(v)}" for k, v in value.items()) + " }"
+    raise TypeError(f"cannot write {value!r} to TOML")
+
+
+def to_toml(table: Mapping[str, Any], prefix: str = "") -> str:
+    """A TOML document of nested tables whose leaves are numbers, strings or inline tables of
+    those (enough for parameter files; inline tables hold values with their units)."""
+    lines, tables = [], []
+    for key, value in table.items():
+        if isinstance(value, Mapping) and not (set(value) <= {"value", "unit"} and value):
+            tables.append((key, value))
+        else:
+            lines.append(f"{key} = {_value(value)}")
+    text = "\n".join(lines) + ("\n" if lines else "")
+    for key, value in tables:
+        name = f"{prefix}{key}"
+        body = to_toml(value, f"{name}.")
+        simple = {k: v for k, v in value.items()
+                  if not (isinstance(v, Mapping) and not set(v) <= {"value", "unit"})}
+        header = f"\n[{name}]\n" if simple or not value else "\n"
+        text += header + body
+    return text
+
+
+def _write(path: str | Path, table: Mapping[str, Any], comment: str) -> Path:
+    with atomic_path(path) as temp:
+        temp.write_text(f"# {comment}\n" + to_toml(table))
+    return Path(path)
+
+
+def _with_units(params: Parameters) -> dict[str, dict[str, Any]]:
+    return {f.name: {"value": getattr(params, f.name), "unit": info.unit}
+            for f, info in params.fields()}
+
+
+# ------------------------------------------------------------------ parameter sets
+def _model_parameters(key: str, values: Mapping[str, Any], source: str,
+                      base: Parameters | None = None) -> ParameterSet:
+    cls = REGISTRY[key].model.Parameters
+    if base is not None:  # values not given keep the base's
+        values = {**_with_units(base), **values}
+    return ParameterSet(key, cls.from_mapping(values, source=source))
+
+
+def save_parameter_set(path: str | Path, parameter_set: ParameterSet) -> Path:
+    return _write(path, {"model": parameter_set.model,
+                         "parameters": _with_units(parameter_set.parameters)},
+                  f"hydrofmu parameter set of {parameter_set.model}")
+
+
+def load_parameter_set(path: str | Path) -> ParameterSet:
+    table = read_toml(path, "parameter file")
+    unknown = set(table) - {"model", "parameters"}
+    if unknown:
+        raise ParameterError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}; expected "
+                             "model, parameters")
+    if "model" not in table:
+        raise ParameterError(f"{path}: missing key 'model'")
+    if table["model"] not in REGISTRY:
+        raise ParameterError(f"{path}: model = {table['model']!r}: unknown model; expected one "
+                             f"of {', '.join(REGISTRY)}")
+    return _model_parameters(table["model"], table.get("parameters", {}),
+                             f"{path} [parameters]")
+
+
+# ------------------------------------------------------------------ plants
+def plant_from_sheet(sheet: PlantDataSheet, conduit: str = "turbine_inelastic",
+                     governor: str = "governor_mechanical", rotor: str = "rotor_isolated",
+                     gate: float | None = None) -> Plant:
+    """A plant of the given models, every parameter from the data sheet (``from_plant``)."""
+    sets = {}
+    for role, key in (("conduit", conduit), ("governor", governor), ("rotor", rotor)):
+        if key not in REGISTRY:
+            raise ParameterError(f"{role}: unknown model {key!r}")
+        params = REGISTRY[key].model.Parameters.from_plant(sheet)
+        if role == "governor" and gate is not None:
+            params = type(params)(**{**params.as_dict(), "gate_0": gate})
+        sets[role] = ParameterSet(key, params)
+    return Plant(sheet.name, sheet, **sets)
+
+
+def save_plant(path: str | Path, plant: Plant) -> Path:
+    table: dict[str, Any] = {"name": plant.name, "data_sheet": data_sheet_table(plant.data_sheet)}
+    table["data_sheet"].pop("name", None)
+    for role in ROLES:
+        parameter_set = getattr(plant, role)
+        table[role] = {"model": parameter_set.model,
+                       "parameters": _with_units(parameter_set.parameters)}
+    gate = plant.governor.parameters.as_dict().get("gate_0")
+    if gate is not None:
+        table["operating_point"] = {"gate": {"value": gate, "unit": "pu"}}
+    return _write(path, table, f"hydrofmu plant: {plant.name}")
+
+
+def load_plant_file(path: str | Path) -> Plant:
+    table = read_toml(path, "plant file")
+    known = {"name", "data_sheet", *ROLES, "operating_point"}
+    unknown = set(table) - known
+    if unknown:
+        raise ParameterError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}; expected "
+                             f"{', '.join(sorted(known))}")
+    if "data_sheet" not in table:
+        raise ParameterError(f"{path}: missing table [data_sheet]")
+    name = str(table.get("name", Path(path).stem))
+    sheet = data_sheet_from_table(table["data_sheet"], f"{path} [data_sheet]", name)
+    gate = None
+    if "operating_point" in table:
+        point = table["operating_point"]
+        if set(point) != {"gate"} or not isinstance(point["gate"], Mapping) or \
+                point["gate"].get("unit") != "pu" or "value" not in point["gate"]:
+            raise ParameterError(f"{path} [operating_point]: expected gate = "
+                                 "{ value = <number>, unit = \"pu\" }")
+        gate = point["gate"]["value"]
+    defaults = {"conduit": "turbine_inelastic", "governor": "governor_mechanical",
+                "rotor": "rotor_isolated"}
+    sets = {}
+    for role in ROLES:
+        entry = table.get(role, {})
+        unknown = set(entry) - {"model", "parameters"}
+        if unknown:
+            raise ParameterError(f"{path} [{role}]: unknown key(s) {', '.join(sorted(unknown))}")
+        key = entry.get("model", defaults[role])
+        source = f"{path} [{role}.parameters]"
+        if key not in REGISTRY:
+            raise ParameterError(f"{path} [{role}]: model = {key!r}: unknown model; expected "
+                                 f"one of {', '.join(REGISTRY)}")
+        try:
+            base = REGISTRY[key].model.Parameters.from_plant(sheet)
+        except ParameterError as error:
+            raise ParameterError(f"{path} [{role}]: {error}") from None
+        values = dict(entry.get("parameters", {}))
+        if role == "governor" and gate is not None and "gate_0" in base.as_dict():
+            values.setdefault("gate_0", {"value": gate, "unit": "pu"})
+        sets[role] = _model_parameters(key, values, source, base)
+    return Plant(name, sheet, **sets)
