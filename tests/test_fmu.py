@@ -257,3 +257,16 @@ def test_every_turbine_in_the_default_loop_stays_in_steady_state(fmu_paths, key)
         result = simulation.run(120.0, 0.01)
     for name in result.names[1:]:
         assert np.max(np.abs(result[name] - result[name][0])) < 1e-9, name
+
+
+@pytest.mark.parametrize("key", list(REGISTRY))
+def test_every_fmu_carries_its_documentation(fmu_paths, key):
+    with zipfile.ZipFile(fmu_paths[key]) as fmu:
+        page = fmu.read("documentation/index.html").decode()
+    model = REGISTRY[key].model
+    assert model.figure.split(",")[0] in page
+    for f, info in model.Parameters.fields():
+        assert f"<td>{f.name}</td><td>{info.unit}</td>" in page
+    for port in (*model.inputs, *model.outputs):
+        assert f"<td>{port.name}</td>" in page
+    assert "numpy and scipy" in page

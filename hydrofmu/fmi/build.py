@@ -6,6 +6,7 @@ building process) with
 * ``modelDescription.xml`` from the model's variable table (units, ranges, initial, structure);
 * ``binaries/linux64/<identifier>.so``: the status shim (``shim.c``), compiled for this FMU's
   variable layout, and ``pythonfmu-export.so``: pythonfmu's binary, which the shim loads;
+* ``documentation/index.html``: equations, ports, parameters (unit, value, range, meaning);
 * ``resources/``: the generated slave script, pythonfmu's Python runtime, and a copy of the
   hydrofmu package under a name unique to its content (``_hydrofmu_<hash>``), so FMUs from
   different builds or versions never run each other's code in one process.
@@ -29,6 +30,7 @@ import pythonfmu
 
 from .. import __version__
 from ..registry import REGISTRY, entry
+from .documentation import documentation_html
 from .model_description import model_description
 from .variables import STATUS_VR, variable_table
 
@@ -160,6 +162,7 @@ def build_fmu(key: str, dest: str | Path = "fmus",
         partial = Path(temp) / target.name
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
             fmu.writestr("modelDescription.xml", xml)
+            fmu.writestr("documentation/index.html", documentation_html(spec, params))
             fmu.write(shim, f"binaries/linux64/{spec.identifier}.so")
             fmu.write(PYTHONFMU_BINARY, "binaries/linux64/pythonfmu-export.so")
             fmu.writestr("resources/slavemodule.txt", module)

@@ -1,0 +1,57 @@
+"""The ``documentation/index.html`` every FMU carries: what it implements and how to drive it.
+
+Generated from the same sources as everything else: the model's module docstring (its
+equations, with the paper's figure and equation numbers), its ports and states, and its
+parameter table with the values baked into this FMU.
+"""
+from __future__ import annotations
+
+import inspect
+from html import escape
+
+from .. import __version__
+from ..params import Parameters, parameter_table
+from ..registry import Entry
+
+
+def _table(header: list[str], rows: list[list[str]]) -> str:
+    head = "".join(f"<th>{escape(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{escape(str(c))}</td>" for c in row) + "</tr>"
+                   for row in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def documentation_html(entry: Entry, params: Parameters) -> str:
+    """The FMU's documentation page."""
+    model = entry.model
+    equations = inspect.getdoc(inspect.getmodule(model)) or ""
+    parameters = [[row["name"], row["unit"], f"{getattr(params, row['name']):.10g}",
+                   row["default"], row["range"], row["description"]]
+                  for row in parameter_table(type(params))]
+    ports = [["input", p.name, p.unit, f"{p.start:g}", p.description] for p in model.inputs]
+    ports += [["output", p.name, p.unit, "", p.description] for p in model.outputs]
+    states = [[s.name, s.unit, s.description] for s in model.states]
+    setpoints = [[s.name, s.unit, s.description] for s in model.setpoints]
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{escape(entry.identifier)}</title>
+<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}
+table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px}}
+pre{{background:#f4f4f4;padding:1em;white-space:pre-wrap}}</style></head><body>
+<h1>{escape(entry.identifier)}</h1>
+<p>{escape(entry.summary)}. Paper: IEEE Working Group, "Hydraulic Turbine and Turbine Control
+Models for System Dynamic Studies", IEEE Trans. Power Systems 7(1), 1992, {escape(model.figure)}.
+Built by hydrofmu {escape(__version__)} (model key <code>{escape(entry.key)}</code>).</p>
+<p><b>Running it</b> needs Python 3 with numpy and scipy on the importing machine (a pythonfmu
+FMU, Linux x86-64). All quantities are per unit on the plant's bases (head: static head;
+flow: flow at full gate and base head; power: generator MVA) unless a unit says otherwise.</p>
+<h2>Equations</h2><pre>{escape(equations)}</pre>
+<h2>Ports</h2>{_table(["causality", "name", "unit", "start", "meaning"], ports)}
+<h2>Parameters</h2>{_table(["name", "unit", "value in this FMU", "default", "valid range",
+                             "meaning"], parameters)}
+<h2>States</h2>{_table(["name", "unit", "meaning"], states) if states else "<p>none</p>"}
+<h2>Calculated parameters</h2>{_table(["name", "unit", "meaning"], setpoints)
+                               if setpoints else "<p>none</p>"}
+<p>An FMI call that cannot be honoured returns fmi2Error with a logged message naming the
+variable and value; the integer variable <code>fmu_status</code> shows the status.</p>
+</body></html>
+"""
