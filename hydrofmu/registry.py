@@ -7,6 +7,7 @@ from .models.base import Model
 from .models.characteristics import Characteristics
 from .models.enhanced_governor import EnhancedGovernor
 from .models.governor import MechanicalHydraulicGovernor
+from .models.hygov import Hygov
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.penstocks import penstock_family
 from .models.pid_governor import PIDGovernor
@@ -60,6 +61,8 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "PI/PID governor with pilot and servo dynamics, droop on gate or power (Fig. 15)"),
     Entry("governor_proportional", ProportionalGovernor, "HydroGovernorProportional",
           "Proportional governor, for the analysis of Figs. 10-12 (sec. 3.0)"),
+    Entry("hygov", Hygov, "HydroHYGOV",
+          "PSS/E HYGOV governor-turbine, PSS/E parameters and meaning"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
           "Rotor swing equation with an isolated, frequency-sensitive load"),
 )}

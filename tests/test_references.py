@@ -27,7 +27,11 @@ SINGLE_FMU_TOLERANCE = 1e-7
 # The relief valve's rate switches from following the gate to RVLVCR when the gate stops
 # closing; RK4 steps over that switch with a first-order error, the adaptive reference does
 # not: measured 1.05e-5 pu on the valve (gate and deflector 4.5e-8).
-SINGLE_FMU_TOLERANCE_OF = {"governor.relief_valve": 3e-5}
+# HYGOV's desired gate meets its velocity limit VELM (RK4 steps over the switch, as above), and
+# its flow follows the exact Riccati solution with the gate held at each sub-step's midpoint
+# (stable to full closure): measured 2.5e-6 on the gate, 3.2e-6 pu on the power.
+SINGLE_FMU_TOLERANCE_OF = {"governor.relief_valve": 3e-5, "hygov.mech_power": 1e-5,
+                           "hygov.flow": 1e-5, "hygov.head": 1e-5, "hygov.gate": 1e-5}
 
 # Closed loop at 10 ms: the coupling error of the zero-order hold (first order in h, see
 # test_cosim.py) measured 1.3e-4 / 1.9e-4 pu on speed and up to 9.7e-4 pu on head in the two

@@ -1,0 +1,72 @@
+"""Reading PSS/E .dyr records, and a HYGOV record built into an FMU."""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hydrofmu.dyr import DyrWarning, read_dyr
+from hydrofmu.fmi.build import build_fmu
+from hydrofmu.harness.cosim import CoSimulation
+from hydrofmu.harness.scenario import Event
+from hydrofmu.models.hygov import Hygov
+from hydrofmu.params import ParameterError
+
+DYR = Path(__file__).parent / "data" / "plant.dyr"
+
+
+def test_reads_hygov_and_ieeeg3_and_warns_about_the_rest():
+    with pytest.warns(DyrWarning, match=r"plant.dyr:2: skipped GENROU at bus 101"):
+        records = read_dyr(DYR)
+    hygov, ieeeg3 = records
+    assert (hygov.bus, hygov.model, hygov.machine, hygov.line) == (101, "HYGOV", "1", 3)
+    p = hygov.parameter_sets[0].parameters
+    assert (p.R, p.r, p.Tr, p.Tf, p.Tg, p.VELM, p.GMAX, p.GMIN, p.TW, p.At, p.Dturb, p.qNL) == \
+        (0.04, 0.4, 6.0, 0.05, 0.4, 0.12, 0.98, 0.0, 1.8, 1.15, 0.5, 0.06)
+    governor, turbine = ieeeg3.parameter_sets
+    assert governor.model == "governor_mechanical" and ieeeg3.machine == "G2"
+    g = governor.parameters
+    assert (g.Tg, g.Tp, g.MXGTOR, g.MXGTCR, g.GMAX, g.GMIN, g.Rp, g.Rt, g.TR) == \
+        (0.5, 0.04, 0.1, -0.1, 1.0, 0.0, 0.05, 0.4, 8.0)
+    assert turbine.model == "turbine_linear_classical" and turbine.parameters.Tw == 2.0
+
+
+@pytest.mark.parametrize("record, message", [
+    ("1 'HYGOV' 1 0.04 0.4 6.0 /", r"bad.dyr:1: HYGOV record has 3 CONs; expected 12"),
+    ("1 'HYGOV' 1 0.04 0.4 6.0 0.05 0.4 x 0.98 0.0 1.8 1.15 0.5 0.06 /",
+     r"bad.dyr:1: HYGOV CON VELM = 'x' is not a number"),
+    ("1 'HYGOV' 1 0.04 0.4 6.0 0.05 0.4 0.12 0.98 0.0 1.8 1.15 0.5 0.06",
+     r"bad.dyr:1: HYGOV record is not ended by '/'"),
+    ("one 'HYGOV' 1 0.04 /", r"bad.dyr:1: bus number 'one' is not an integer"),
+    ("\n\n1 'HYGOV' 1 0.04 0.4 -6.0 0.05 0.4 0.12 0.98 0.0 1.8 1.15 0.5 0.06 /",
+     r"bad.dyr:3: HYGOV parameter Tr = -6.0 s is out of range: expected > 0"),
+])
+def test_malformed_records_name_file_line_and_expectation(tmp_path, record, message):
+    path = tmp_path / "bad.dyr"
+    path.write_text(record + "\n")
+    with pytest.raises(ParameterError, match=message):
+        read_dyr(path)
+
+
+def test_hygov_record_builds_an_fmu_with_the_models_response(tmp_path):
+    """The FMU built from the record steps exactly as the pure model does (same code, same
+    parameters), through a speed step and back."""
+    with pytest.warns(DyrWarning):
+        record = read_dyr(DYR)[0]
+    params = dataclasses.replace(record.parameter_sets[0].parameters, Pm_0=0.8)
+    fmu = build_fmu("hygov", tmp_path, params.as_dict())
+    events = (Event(1.0, "h", "speed", 1.01), Event(20.0, "h", "speed", 1.0))
+    with CoSimulation({"h": fmu}) as simulation:
+        result = simulation.run(40.0, 0.01, events)
+    model = Hygov(params)
+    x = model.initialize((1.0, 0.0))
+    expected = [model.output(x, (1.0, 0.0))[0]]
+    for n in range(4000):
+        speed = 1.01 if 1.0 <= n * 0.01 + 1e-9 < 20.0 else 1.0
+        x = model.advance(x, (speed, 0.0), 0.01)
+        expected.append(model.output(x, (speed, 0.0))[0])
+    assert result["h.mech_power"] == pytest.approx(np.array(expected), abs=1e-13)
+    assert result["h.mech_power"][0] == pytest.approx(0.8, abs=1e-12)
+    assert result["h.mech_power"].min() < 0.8 - 0.05  # the speed rise closed the gate
