@@ -1,0 +1,48 @@
+"""The FMI cross-check files, re-simulated with fmpy's own master (not hydrofmu's)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.util import read_csv
+
+from hydrofmu.harness.cross_check import input_signals
+from hydrofmu.harness.references import reference_cases
+from hydrofmu.harness.results import Result
+
+FOLDER = Path(__file__).resolve().parent.parent / "fmus" / "cross-check"
+CASES = sorted(p.name for p in FOLDER.iterdir() if p.is_dir())
+
+
+def _options(path: Path) -> dict[str, float]:
+    return {k.strip(): float(v) for k, v in (line.split(",") for line in
+                                             path.read_text().splitlines() if line.strip())}
+
+
+def test_every_reference_case_has_cross_check_files():
+    cases = reference_cases(FOLDER.parent / "reference")
+    single = {name for name, s in cases.items() if len(s.components) == 1}
+    assert single == set(CASES)
+
+
+@pytest.mark.parametrize("identifier", CASES)
+def test_fmpy_reproduces_the_cross_check_reference(fmu_dir, identifier):
+    folder = FOLDER / identifier
+    options = _options(folder / f"{identifier}_ref.opt")
+    result = simulate_fmu(str(fmu_dir / f"{identifier}.fmu"), start_time=options["StartTime"],
+                          stop_time=options["StopTime"], output_interval=options["StepSize"],
+                          input=read_csv(str(folder / f"{identifier}_in.csv")))
+    reference = Result.from_csv(folder / f"{identifier}_ref.csv")
+    assert len(result) == len(reference.time)
+    for name in reference.names[1:]:
+        bound = options["RelTol"] * np.maximum(1.0, np.abs(reference[name]))
+        assert np.all(np.abs(result[name] - reference[name]) <= bound), name
+
+
+@pytest.mark.parametrize("identifier", CASES)
+def test_input_files_are_the_reference_cases(identifier):
+    scenario = reference_cases(FOLDER.parent / "reference")[identifier]
+    written = Result.from_csv(FOLDER / identifier / f"{identifier}_in.csv")
+    assert written.data == pytest.approx(input_signals(scenario).data, rel=1e-11)

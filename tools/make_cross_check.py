@@ -1,0 +1,15 @@
+"""Regenerate the FMI cross-check files in fmus/cross-check from the built FMUs.
+
+    hydrofmu build && python tools/make_cross_check.py
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from hydrofmu.harness.cross_check import write_cross_check
+
+ROOT = Path(__file__).resolve().parent.parent
+
+if __name__ == "__main__":
+    for folder in write_cross_check(ROOT / "fmus" / "cross-check", ROOT / "fmus"):
+        print("wrote", folder)
