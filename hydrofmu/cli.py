@@ -103,6 +103,24 @@ def _paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _ssp(args: argparse.Namespace) -> int:
+    from .fmi.build import build_fmu
+    from .harness.ssp import write_ssp
+
+    sets = _parameter_sets(args.plant)
+    roles = {"turbine": None, "governor": None, "rotor": None}
+    for key in sets:
+        role = "governor" if key.startswith("governor") else "rotor" if key.startswith("rotor") \
+            else "turbine"
+        roles[role] = key
+    components = {role: (key, sets[key]) for role, key in roles.items() if key}
+    for key, params in sets.items():
+        build_fmu(key, args.fmu_dir, params.as_dict())
+    path = write_ssp(args.out, components, args.fmu_dir, system_inputs=["rotor.load_change"])
+    print(f"wrote {path}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hydrofmu", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -150,6 +168,12 @@ def main(argv: list[str] | None = None) -> int:
     paper.add_argument("--no-fmus", action="store_true",
                        help="frequency-domain figures only (no co-simulation)")
     paper.set_defaults(run=_paper)
+
+    ssp = commands.add_parser("ssp", help="write an SSP 1.0 package of a plant file")
+    ssp.add_argument("plant", help="a plant file (TOML with a [data_sheet])")
+    ssp.add_argument("--out", default="out/plant.ssp", help="the .ssp file to write")
+    ssp.add_argument("--fmu-dir", default="fmus", help="where to build the plant's FMUs")
+    ssp.set_defaults(run=_ssp)
 
     args = parser.parse_args(argv)
     try:
