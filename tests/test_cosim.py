@@ -87,7 +87,10 @@ def test_failed_run_writes_no_result(fmu_dir, tmp_path, capsys):
     error = capsys.readouterr().err
     assert "turbine: setting speed = nan failed at t = 2 s" in error
     assert "input speed = nan is not finite" in error
-    assert not list(tmp_path.glob("*.csv")) and not list(tmp_path.glob("*.png"))
+    assert not (tmp_path / "bad.csv").exists() and not list(tmp_path.glob("*.png"))
+    partial = Result.from_csv(tmp_path / "bad.partial.csv")  # what was computed, marked
+    assert partial.time[-1] == pytest.approx(2.0) and len(partial.time) == 201
+    assert "partial results (up to t = 2 s)" in error
 
 
 def test_missing_fmu_names_the_file(tmp_path):

@@ -74,7 +74,13 @@ def _callbacks(key: int) -> fmi2CallbackFunctions:
 
 
 class SimulationError(RuntimeError):
-    """An FMU failed during a co-simulation; the message says which, where and why."""
+    """An FMU failed during a co-simulation; the message says which, where and why.
+
+    ``partial`` holds the rows computed before the failure (None if it failed before the
+    first communication point).
+    """
+
+    partial: "Result | None" = None
 
 
 @dataclass
@@ -256,7 +262,7 @@ class CoSimulation:
         plan = self._plan_transfers()
         self._initialize(start_time, stop_time, plan)
         components = list(self._components.values())
-        data = np.empty((n_steps + 1, 1 + len(self.output_names)))
+        data = np.full((n_steps + 1, 1 + len(self.output_names)), np.nan)
 
         def record(row: int, t: float) -> None:
             data[row, 0] = t
@@ -267,9 +273,22 @@ class CoSimulation:
                 column += n
 
         record(0, start_time)
+        try:
+            self._step_all(data, record, n_steps, start_time, step, events, driven, plan)
+        except SimulationError as error:
+            done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() \
+                else data.shape[0]
+            error.partial = Result(["time", *self.output_names], data[:done].copy())
+            raise
+        for c in components:
+            self._call(c, "fmi2Terminate", c.fmu.terminate)
+        return Result(["time", *self.output_names], data)
+
+    def _step_all(self, data, record, n_steps, start_time, step, events, driven, plan):
+        components = list(self._components.values())
         pending = sorted(events, key=lambda e: e.time)
         next_event = 0
-        tolerance = 1e-9 * max(1.0, abs(stop_time))
+        tolerance = 1e-9 * max(1.0, abs(start_time + n_steps * step))
         for n in range(n_steps):
             t = start_time + n * step
             while next_event < len(pending) and pending[next_event].time <= t + tolerance:
@@ -285,9 +304,6 @@ class CoSimulation:
             for c in components:
                 self._call(c, "fmi2GetReal", self._read_outputs, c, time=t + step)
             record(n + 1, start_time + (n + 1) * step)
-        for c in components:
-            self._call(c, "fmi2Terminate", c.fmu.terminate)
-        return Result(["time", *self.output_names], data)
 
     def close(self) -> None:
         """Free every instance and remove the extracted FMUs."""

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..registry import REGISTRY
-from .cosim import CoSimulation
+from .cosim import CoSimulation, SimulationError
 from .plot import plot_result
 from .results import Result
 from .scenario import Scenario
@@ -32,9 +32,20 @@ def co_simulate(scenario: Scenario, fmu_dir: str | Path = "fmus") -> Result:
 
 def run_scenario(scenario: Scenario, fmu_dir: str | Path = "fmus",
                  out_dir: str | Path = "out", plot: bool = True) -> ScenarioOutput:
-    """Co-simulate and write ``<out_dir>/<name>.csv`` (and ``.png``)."""
-    result = co_simulate(scenario, fmu_dir)
+    """Co-simulate and write ``<out_dir>/<name>.csv`` (and ``.png``).
+
+    If an FMU fails mid-run, what was computed goes to ``<name>.partial.csv`` (never to the
+    name of a complete result) and the error is raised with the FMU's message.
+    """
     out_dir = Path(out_dir)
+    try:
+        result = co_simulate(scenario, fmu_dir)
+    except SimulationError as error:
+        if error.partial is not None and len(error.partial.time):
+            partial = error.partial.to_csv(out_dir / f"{scenario.name}.partial.csv")
+            error.args = (f"{error.args[0]}\npartial results (up to t = "
+                          f"{error.partial.time[-1]:.9g} s) in {partial}",)
+        raise
     csv = result.to_csv(out_dir / f"{scenario.name}.csv")
     png = None
     if plot:
