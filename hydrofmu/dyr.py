@@ -48,6 +48,12 @@ class DyrRecord:
     parameter_sets: tuple[ParameterSet, ...]
 
 
+class _Malformed(Exception):
+    def __init__(self, line: int, message: str):
+        super().__init__(message)
+        self.line = line
+
+
 def _records(text: str):
     """(first line number, tokens) of each record."""
     tokens, start = [], None
@@ -58,7 +64,11 @@ def _records(text: str):
             if body.strip():
                 if start is None:
                     start = number
-                tokens += shlex.split(body, posix=True)
+                try:
+                    tokens += shlex.split(body, posix=True)
+                except ValueError as error:  # an unbalanced quote
+                    raise _Malformed(number, f"cannot split {body.strip()!r}: {error}") \
+                        from None
             if not slash:
                 break
             if tokens:
@@ -99,7 +109,11 @@ def read_dyr(path: str | Path) -> list[DyrRecord]:
     except FileNotFoundError:
         raise ParameterError(f"{path}: dyr file not found") from None
     records = []
-    for line, tokens in _records(text):
+    try:
+        parsed = list(_records(text))
+    except _Malformed as error:
+        raise ParameterError(f"{path}:{error.line}: {error}") from None
+    for line, tokens in parsed:
         if len(tokens) < 3:
             raise ParameterError(f"{path}:{line}: a record needs IBUS 'MODEL' ID; got "
                                  f"{' '.join(tokens)!r}")

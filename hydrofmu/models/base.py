@@ -105,9 +105,14 @@ class Model(ABC):
         """Inverse of :meth:`state_to_list`."""
         return tuple(values)
 
+    def step_bound(self, x: Vector, u: Sequence[float]) -> float:
+        """Longest sub-step from the current state (stiffness can depend on it, as after a
+        sudden closure); ``max_step(u)`` by default."""
+        return self.max_step(u)
+
     def advance(self, x: Vector, u: Sequence[float], h: float) -> Vector:
         """State after ``h`` seconds with ``u`` held: RK4 in equal sub-steps."""
-        n = max(1, math.ceil(h / self.max_step(u) - 1e-9))
+        n = max(1, math.ceil(h / self.step_bound(x, u) - 1e-9))
         dt = h / n
         half, sixth = 0.5 * dt, dt / 6.0
         f, limit = self.derivatives, self.limit

@@ -193,9 +193,14 @@ class InelasticPenstocks(_Penstocks):
                      if g < p.G_quasi_steady else q
                      for q, g, f in zip(x, self._gates(u), self._f))
 
-    def max_step(self, u):
-        g = max(min(self._gates(u)), self.p.G_quasi_steady, GATE_CLOSED)
-        return min(0.1, 0.25 * g * min(self._tw))
+    def step_bound(self, x, u):
+        # Each penstock's mode, -2 |q_i| / (G_i^2 Tw_i), follows the state (fast after a
+        # sudden closure); resolved at half its time constant.
+        rates = [(2.0 * abs(q) / (g * g) + 2.0 * f * abs(q)) / tw
+                 for q, g, f, tw in zip(x, self._gates(u), self._f, self._tw)
+                 if g >= self.p.G_quasi_steady]
+        rate = max(rates, default=0.0)
+        return min(0.1, 0.5 / rate) if rate > 0.0 else 0.1
 
     def output(self, x, u):
         rates, h_m = self._accelerations(x, u)

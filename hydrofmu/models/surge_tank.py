@@ -135,11 +135,16 @@ class SurgeTankTurbine(Model):
             return (x[0], x[1], self._quasi_steady(x[0], x[1], u[0]))
         return x
 
-    def max_step(self, u):
-        # The penstock mode, about -2 sqrt(h) / (G Tw_p), resolved at a quarter of its time
-        # constant; the tunnel and tank are far slower.
-        g = max(u[0], self.p.G_quasi_steady, GATE_CLOSED)
-        return min(0.1, 0.25 * g * self.p.Tw_p)
+    def step_bound(self, x, u):
+        # The penstock mode, -(2 |q_p| / G^2 + 2 f_p |q_p| + 2 f_o |q_s|) / Tw_p: after a
+        # sudden closure the flow is still large and the mode fast, so the bound follows the
+        # state; resolved at half its time constant. The tunnel and tank are far slower.
+        p = self.p
+        if u[0] < p.G_quasi_steady:
+            return 0.1
+        q_p, q_s = abs(x[2]), abs(x[0] - x[2])
+        rate = (2.0 * q_p / (u[0] * u[0]) + 2.0 * p.f_p * q_p + 2.0 * p.f_o * q_s) / p.Tw_p
+        return min(0.1, 0.5 / rate) if rate > 0.0 else 0.1
 
     def output(self, x, u):
         q_t, h_s, q_p = x

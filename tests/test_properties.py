@@ -1,0 +1,139 @@
+"""Property-based tests (hypothesis): random valid parameter sets start in steady state and
+stay there, balances hold, and random invalid sets and fuzzed files give clear errors only."""
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from hydrofmu.dyr import DyrWarning, read_dyr
+from hydrofmu.files import load_parameter_set, load_plant_file
+from hydrofmu.params import ParameterError
+from hydrofmu.registry import REGISTRY
+
+KEYS = sorted(REGISTRY)
+SETTINGS = settings(max_examples=60, deadline=None,
+                    suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+def _valid_value(info, default, factor):
+    """A value near the default (x factor), pulled inside the valid range."""
+    value = default * factor if default else factor - 1.0
+    low = info.ge if info.ge is not None else info.gt
+    high = info.le if info.le is not None else info.lt
+    if low is not None and value <= low:
+        value = low + abs(default or 1.0) * 0.05 if info.gt is not None else low
+    if high is not None and value >= high:
+        value = high - abs(high - (low or 0.0)) * 0.05 if info.lt is not None else high
+    return value
+
+
+@st.composite
+def parameter_sets(draw, key):
+    cls = REGISTRY[key].model.Parameters
+    values = {}
+    for f, info in cls.fields():
+        default = f.default
+        if f.name in ("segments", "JDEF", "droop_on_power"):
+            values[f.name] = default
+            continue
+        values[f.name] = _valid_value(info, default, draw(st.floats(0.7, 1.3)))
+    try:
+        return cls(**values)
+    except ParameterError:
+        assume(False)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_random_valid_sets_start_steady_and_stay(data):
+    key = data.draw(st.sampled_from(KEYS))
+    params = data.draw(parameter_sets(key))
+    model = REGISTRY[key].model(params)
+    u = list(model.default_inputs())
+    if model.inputs[0].name in ("gate", "gate_1"):
+        u[0] = data.draw(st.floats(0.2, 0.95))
+    try:
+        x = model.initialize(tuple(u))
+    except ParameterError:
+        assume(False)  # e.g. HYGOV's Pm_0 needs a gate outside its limits
+    n = len(model.states)
+    y0 = np.array(model.output(x, tuple(u)))
+    for _ in range(50):
+        x = model.advance(x, tuple(u), 0.1)
+    assert np.all(np.isfinite(y0))
+    assert np.max(np.abs(np.array(model.output(x, tuple(u))) - y0)) < 1e-9
+    assert np.max(np.abs(np.array(x[:n], dtype=float) - np.array(model.initialize(tuple(u))[:n],
+                                                                   dtype=float)), initial=0) < 1e-9
+
+
+@SETTINGS
+@given(data=st.data())
+def test_surge_tank_continuity_and_rotor_balance(data):
+    from hydrofmu.models.rotor import RotorIsolatedLoad
+    from hydrofmu.models.surge_tank import SurgeTankTurbine
+
+    params = data.draw(parameter_sets("turbine_surge_tank"))
+    model = SurgeTankTurbine(params)
+    gate = data.draw(st.floats(0.05, 1.0))
+    x = model.initialize((0.9, 1.0))
+    for _ in range(20):
+        x = model.advance(x, (gate, 1.0), 0.5)
+        power, flow, head, level, tunnel, inflow = model.output(x, (gate, 1.0))
+        assert inflow == tunnel - x[2]  # continuity at the tank, exactly
+    rotor = RotorIsolatedLoad()
+    mech = data.draw(st.floats(0.0, 1.2))
+    y = rotor.output(rotor.initialize((mech, 0.0, 1.0)), (mech, 0.0, 1.0))
+    assert y[1] == mech  # the load balances the mechanical power at initialisation
+
+
+@SETTINGS
+@given(key=st.sampled_from(KEYS), data=st.data())
+def test_random_invalid_values_name_the_parameter(key, data):
+    cls = REGISTRY[key].model.Parameters
+    fields = [(f, info) for f, info in cls.fields() if info.minimum is not None
+              or info.maximum is not None]
+    assume(fields)
+    f, info = data.draw(st.sampled_from(fields))
+    if info.minimum is not None:
+        bad = data.draw(st.sampled_from([info.minimum - 1.0, -1e9, math.nan, math.inf]))
+        if info.ge is not None and bad == info.minimum:
+            bad -= 1.0
+    else:
+        bad = data.draw(st.sampled_from([info.maximum + 1.0, 1e9, math.nan]))
+    try:
+        cls(**{f.name: bad})
+    except ParameterError as error:
+        assert f.name in str(error)
+    else:
+        raise AssertionError(f"{key}.{f.name} = {bad!r} was accepted")
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=st.text(max_size=300))
+def test_fuzzed_parameter_and_plant_files_give_clear_errors_only(tmp_path_factory, text):
+    path = tmp_path_factory.mktemp("fuzz") / "f.toml"
+    path.write_text('model = "governor_mechanical"\n' + text)
+    for reader in (load_parameter_set, load_plant_file):
+        try:
+            reader(path)
+        except ParameterError as error:
+            assert str(path) in str(error)
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=st.text(alphabet=st.sampled_from(list("0123456789.-/ 'HYGOVIEG3\n")), max_size=200))
+def test_fuzzed_dyr_files_give_clear_errors_only(tmp_path_factory, text):
+    path = tmp_path_factory.mktemp("fuzz") / "f.dyr"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DyrWarning)
+        try:
+            read_dyr(path)
+        except ParameterError as error:
+            assert str(path) in str(error)
