@@ -61,7 +61,8 @@ def test_port_names_and_units_are_the_same_in_every_fmu(fmu_paths):
     for path in fmu_paths.values():
         for v in read_model_description(str(path)).modelVariables:
             if v.causality in ("input", "output"):
-                assert seen.setdefault(v.name, v.unit) == v.unit == "pu"
+                expected = "1" if v.name == "limit_flag" else "pu"
+                assert seen.setdefault(v.name, v.unit) == v.unit == expected, v.name
     assert {"gate", "speed", "mech_power", "elec_power", "load_change"} <= set(seen)
 
 

@@ -82,7 +82,7 @@ def test_surge_tank_continuity_and_rotor_balance(data):
     x = model.initialize((0.9, 1.0))
     for _ in range(20):
         x = model.advance(x, (gate, 1.0), 0.5)
-        power, flow, head, level, tunnel, inflow = model.output(x, (gate, 1.0))
+        power, flow, head, level, tunnel, inflow, flag = model.output(x, (gate, 1.0))
         assert inflow == tunnel - x[2]  # continuity at the tank, exactly
     rotor = RotorIsolatedLoad()
     mech = data.draw(st.floats(0.0, 1.2))

@@ -55,7 +55,7 @@ def test_steady_state_closed_form():
     model = SurgeTankTurbine()
     x = model.initialize((gate, 1.0))
     assert x == pytest.approx((q0, 1 - p.f_t * q0 ** 2, q0), rel=1e-14)
-    power, flow, head, level, tunnel, inflow = model.output(x, (gate, 1.0))
+    power, flow, head, level, tunnel, inflow, flag = model.output(x, (gate, 1.0))
     assert head == pytest.approx(level - p.f_p * q0 ** 2, rel=1e-14)
     assert inflow == 0.0
 

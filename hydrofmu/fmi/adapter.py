@@ -51,6 +51,9 @@ class ModelSlave(Fmi2Slave):
         self._vr = {kind: [v.vr for v in self._table if v.kind == kind]
                     for kind in ("parameter", "input", "output", "state", "setpoint")}
         self._input_vrs = self._vr["input"]
+        names = [port.name for port in self.model_class.outputs]
+        self._flag_index = names.index("limit_flag") if "limit_flag" in names else None
+        self._flag = 0.0
         self._n_states = len(self._vr["state"])
         self._reset_instance()
 
@@ -109,7 +112,19 @@ class ModelSlave(Fmi2Slave):
         for vr, value in zip(self._vr["setpoint"], s):
             values[vr] = value
         self._x = x
+        if self._flag_index is not None and y[self._flag_index] != self._flag:
+            self._report_limits(y[self._flag_index])
         return True
+
+    def _report_limits(self, flag: float) -> None:
+        """Log, as a warning, each physical limit the model has newly passed."""
+        new = int(flag) & ~int(self._flag)
+        self._flag = flag
+        for bit, meaning in self._model.limit_flags.items():
+            if new & int(bit):
+                self.log(f"t = {self._time:.9g} s: {meaning}; limit_flag = {flag:g}",
+                         Fmi2Status.warning)
+                self._status = max(self._status, WARNING)
 
     def _report_non_finite(self, y, x, s) -> None:
         for kind, numbers in (("output", y), ("state", x), ("setpoint", s)):
@@ -276,5 +291,7 @@ class ModelSlave(Fmi2Slave):
             if self._model is not None:
                 self._x = self._model.state_from_list(state["x"])
                 self._model.restore_setpoints(state["setpoints"])
+            if self._flag_index is not None:
+                self._flag = self._values[self._vr["output"][self._flag_index]] or 0.0
         except Exception as exc:
             self._internal_error("fmi2SetFMUstate", exc)

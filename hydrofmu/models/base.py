@@ -63,6 +63,8 @@ class Model(ABC):
     setpoints: ClassVar[tuple[State, ...]] = ()
     figure: ClassVar[str] = ""
     """Where the model is in the paper (figure and equations)."""
+    limit_flags: ClassVar[dict[float, str]] = {}
+    """Bits of a ``limit_flag`` output and their meaning (physical limits passed)."""
     has_ode: ClassVar[bool] = True
     """Whether ``derivatives`` describes the whole state (the monolithic reference needs it)."""
 

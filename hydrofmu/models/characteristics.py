@@ -42,7 +42,8 @@ import numpy as np
 from ..params import ParameterError, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
-from .surge_tank import SurgeChamberPlantParameters, surge_chamber_values
+from .surge_tank import (LIMIT_FLAG_PORT, LIMIT_FLAGS, SurgeChamberPlantParameters, limit_flag,
+                         surge_chamber_values)
 from .travelling_wave import turbine_flow
 from .turbine import (DEVICE_INPUTS, GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS,
                       runner_flow)
@@ -111,7 +112,9 @@ class Characteristics(Model):
         Port("relief_flow", "pu", "flow through the relief valve"),
         *(Port(f"head_penstock_{round(100 * s)}", "pu",
                f"head in the penstock at {round(100 * s)} % of its length") for s in STATIONS),
+        LIMIT_FLAG_PORT,
     )
+    limit_flags = LIMIT_FLAGS
     states = (State("h_surge", "pu", "surge chamber level"),
               State("q_surge", "pu", "flow into the surge chamber"))
     setpoints = (
@@ -221,8 +224,10 @@ class Characteristics(Model):
         runner = runner_flow(q_pen, gate, relief, deflector)
         through_gate = q_pen * gate / (gate + relief) if gate + relief > GATE_CLOSED else 0.0
         power = p.At * head * (runner - p.q_nl) - p.D * gate * (speed - 1.0)
+        lowest = min(head, float(h_p.min()))  # column separation anywhere in the penstock
         return (power, runner, head, h_s, float(q_t[-1]), q_s, q_pen, q_pen - through_gate,
-                *(float(h_p[i]) for i in self._stations))
+                *(float(h_p[i]) for i in self._stations),
+                limit_flag(h_s, lowest, p.tank_bottom, p.tank_top))
 
     # ------------------------------------------------------------------ FMU state
     def state_to_list(self, x):

@@ -38,6 +38,24 @@ def surge_chamber_values(pu: PerUnitPlant) -> dict[str, float]:
 
 _APPENDIX = surge_chamber_values(appendix_per_unit())
 
+TANK_EMPTY, TANK_OVERFLOW, NEGATIVE_HEAD = 1.0, 2.0, 4.0
+LIMIT_FLAGS = {TANK_EMPTY: "the surge tank is empty (level below tank_bottom)",
+               TANK_OVERFLOW: "the surge tank overflows (level above tank_top)",
+               NEGATIVE_HEAD: "the head at the turbine is negative (column separation)"}
+"""Bits of the ``limit_flag`` output. The equations go on as they are (the sec. 4.3 reason to
+model the tank is to see it empty); past a flag the results describe no real plant."""
+LIMIT_FLAG_PORT = Port("limit_flag", "1", "physical limits passed, a sum of: 1 surge tank "
+                                          "empty, 2 overflowing, 4 negative head at the turbine")
+
+
+def limit_flag(level: float | None, head: float, bottom: float = 0.0,
+               top: float = 0.0) -> float:
+    """The ``limit_flag`` value for a tank level (None: no tank) and a turbine head."""
+    flag = NEGATIVE_HEAD if head < 0.0 else 0.0
+    if level is not None:
+        flag += TANK_EMPTY if level < bottom else TANK_OVERFLOW if level > top else 0.0
+    return flag
+
 
 @dataclass(frozen=True)
 class SurgeChamberPlantParameters(TurbineParameters):
@@ -55,6 +73,17 @@ class SurgeChamberPlantParameters(TurbineParameters):
                             description="water starting time of the penstock")
     f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
                            description="penstock head loss coefficient, loss = f_p q|q|")
+    tank_bottom: float = parameter(0.75, unit="pu",
+                                   description="surge tank bottom (level at which it is empty; "
+                                               "not in the Appendix)")
+    tank_top: float = parameter(1.25, unit="pu",
+                                description="surge tank top (level at which it overflows; not "
+                                            "in the Appendix)")
+
+    def check_consistency(self) -> None:
+        if not self.tank_bottom < self.tank_top:
+            self.fail(f"tank_bottom = {self.tank_bottom} pu must be below tank_top = "
+                      f"{self.tank_top} pu")
 
     @property
     def surge_period(self) -> float:
@@ -87,7 +116,9 @@ class SurgeTankTurbine(Model):
         Port("tank_level", "pu", "surge tank level (head above tailwater)"),
         Port("tunnel_flow", "pu", "tunnel flow"),
         Port("tank_inflow", "pu", "flow into the surge tank through the orifice"),
+        LIMIT_FLAG_PORT,
     )
+    limit_flags = LIMIT_FLAGS
     states = (
         State("q_tunnel", "pu", "tunnel flow"),
         State("h_surge", "pu", "surge tank level"),
@@ -157,4 +188,5 @@ class SurgeTankTurbine(Model):
         else:
             h = (q_p / g) ** 2
         power = p.At * h * (q_p - p.q_nl) - p.D * gate * (speed - 1.0)
-        return (power, q_p, h, h_s, q_t, q_t - q_p)
+        return (power, q_p, h, h_s, q_t, q_t - q_p,
+                limit_flag(h_s, h, p.tank_bottom, p.tank_top))

@@ -1,0 +1,33 @@
+"""Physical limits are reported, not hidden: a warning in the log and the limit_flag output."""
+from __future__ import annotations
+
+import numpy as np
+
+from hydrofmu.harness.cosim import CoSimulation
+from hydrofmu.harness.scenario import Event
+
+
+def test_surge_tank_that_empties_is_flagged_and_logged(fmu_paths):
+    """Opening the gate fully from a low load drains the tank below a (raised) bottom."""
+    with CoSimulation({"t": fmu_paths["turbine_surge_tank"]},
+                      {"t": {"tank_bottom": 0.93, "gate": 0.4}}) as simulation:
+        result = simulation.run(120.0, 0.01, (Event(1.0, "t", "gate", 1.0),))
+        messages = "\n".join(simulation.messages)
+    flag = result["t.limit_flag"]
+    level = result["t.tank_level"]
+    assert np.all((flag == 1.0) == (level < 0.93))
+    assert flag.max() == 1.0 and flag[0] == 0.0
+    assert "[WARNING]" in messages and "the surge tank is empty" in messages
+
+
+def test_overflow_and_negative_head_in_the_method_of_characteristics(fmu_paths):
+    """An instantaneous full closure: the water hammer's reflection drives the head at the
+    turbine below zero (column separation), and the tank rises above a (lowered) top."""
+    with CoSimulation({"t": fmu_paths["turbine_characteristics"]},
+                      {"t": {"tank_top": 1.02}}) as simulation:
+        result = simulation.run(120.0, 0.01, (Event(1.0, "t", "gate", 0.0),))
+        messages = "\n".join(simulation.messages)
+    flag = result["t.limit_flag"].astype(int)
+    assert np.any(flag & 4) and np.any(flag & 2)
+    assert "column separation" in messages and "overflows" in messages
+    assert np.all((flag & 2 > 0) == (result["t.tank_level"] > 1.02))
