@@ -274,7 +274,7 @@ class CoSimulation:
 
         record(0, start_time)
         try:
-            self._step_all(data, record, n_steps, start_time, step, events, driven, plan)
+            self._step_all(record, n_steps, start_time, step, events, driven, plan)
         except SimulationError as error:
             done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() \
                 else data.shape[0]
@@ -284,7 +284,8 @@ class CoSimulation:
             self._call(c, "fmi2Terminate", c.fmu.terminate)
         return Result(["time", *self.output_names], data)
 
-    def _step_all(self, data, record, n_steps, start_time, step, events, driven, plan):
+    def _step_all(self, record, n_steps, start_time, step, events, driven, plan):
+        """The stepping loop: events and signals, exchange, doStep, outputs, record."""
         components = list(self._components.values())
         pending = sorted(events, key=lambda e: e.time)
         next_event = 0
