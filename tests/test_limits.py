@@ -31,3 +31,19 @@ def test_overflow_and_negative_head_in_the_method_of_characteristics(fmu_paths):
     assert np.any(flag & 4) and np.any(flag & 2)
     assert "column separation" in messages and "overflows" in messages
     assert np.all((flag & 2 > 0) == (result["t.tank_level"] > 1.02))
+
+
+def test_gate_outside_its_range_and_negative_head_of_the_turbines(fmu_paths):
+    """The Fig. 2 turbine flags a gate input above 1 and below 0; the travelling-wave
+    turbine flags the negative head of the wave reflected after an instantaneous closure."""
+    with CoSimulation({"t": fmu_paths["turbine_inelastic"]}) as simulation:
+        result = simulation.run(3.0, 0.01, (Event(1.0, "t", "gate", 1.2),
+                                            Event(2.0, "t", "gate", -0.1)))
+        messages = "\n".join(simulation.messages)
+    assert set(result["t.limit_flag"]) == {0.0, 8.0}
+    assert "gate input is outside [0, 1]" in messages
+    with CoSimulation({"t": fmu_paths["turbine_travelling_wave"]},
+                      {"t": {"f_p": 0.0}}) as simulation:
+        result = simulation.run(3.0, 0.01, (Event(1.0, "t", "gate", 0.0),))
+    assert np.any(result["t.limit_flag"].astype(int) & 4)
+    assert np.all((result["t.limit_flag"].astype(int) & 4 > 0) == (result["t.head"] < 0))

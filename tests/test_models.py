@@ -45,7 +45,7 @@ def test_turbine_steady_state_is_the_closed_form(gate):
     q0 = gate / math.sqrt(1 + p.f_p * gate ** 2)  # 1 - h - f q^2 = 0 with h = (q/G)^2
     (q,) = turbine.initialize((gate, 1.0, 0.0, 1.0))
     assert q == pytest.approx(q0, rel=1e-14)
-    power, flow, head = turbine.output((q,), (gate, 1.02, 0.0, 1.0))
+    power, flow, head, _ = turbine.output((q,), (gate, 1.02, 0.0, 1.0))
     assert head == pytest.approx(1 - p.f_p * q0 ** 2, rel=1e-13)
     assert power == pytest.approx(p.At * head * (q0 - p.q_nl) - p.D * gate * 0.02, rel=1e-13)
 
@@ -160,13 +160,13 @@ def test_turbine_relief_valve_and_deflector_eqs_22_23():
     turbine = InelasticTurbine()
     p = turbine.p
     x = turbine.initialize((0.9, 1.0, 0.0, 1.0))
-    power_0, flow_0, head_0 = turbine.output(x, (0.9, 1.0, 0.0, 1.0))
+    power_0, flow_0, head_0, _ = turbine.output(x, (0.9, 1.0, 0.0, 1.0))
     swapped = (0.5, 1.0, 0.4, 1.0)
     x1 = turbine.advance(x, swapped, 5.0)
-    power, flow, head = turbine.output(x1, swapped)
+    power, flow, head, _ = turbine.output(x1, swapped)
     assert x1[0] == pytest.approx(x[0], rel=1e-14) and head == pytest.approx(head_0, rel=1e-13)
     assert flow == pytest.approx(x[0] * 0.5 / 0.9, rel=1e-14)
     deflected = (0.9, 1.0, 0.0, 0.3)
-    power, flow, head = turbine.output(turbine.advance(x, deflected, 5.0), deflected)
+    power, flow, head, _ = turbine.output(turbine.advance(x, deflected, 5.0), deflected)
     assert flow == pytest.approx(x[0] * 0.3 / 0.9, rel=1e-14)
     assert power == pytest.approx(p.At * head * (flow - p.q_nl), rel=1e-14)

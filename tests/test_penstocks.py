@@ -51,7 +51,7 @@ def test_one_inelastic_unit_is_tunnel_and_penstock_in_series():
     b = []
     for _ in range(1000):
         x = single.advance(x, (0.6, 1.0, 0.0, 1.0), 0.01)
-        b.append(single.output(x, (0.6, 1.0, 0.0, 1.0)))
+        b.append(single.output(x, (0.6, 1.0, 0.0, 1.0))[:3])
     assert a[:, :3] == pytest.approx(np.array(b), abs=1e-8)
 
 

@@ -37,7 +37,7 @@ SINGLE_FMU_TOLERANCE_OF = {"governor.relief_valve": 3e-5, "hygov.mech_power": 1e
 # test_cosim.py) measured 1.3e-4 / 1.9e-4 pu on speed and up to 9.7e-4 pu on head in the two
 # scenarios; the bounds are about 2x that.
 CLOSED_LOOP_TOLERANCE = {"speed": 4e-4, "gate": 1e-3, "mech_power": 1e-3, "flow": 1.5e-3,
-                         "head": 2e-3, "elec_power": 1e-9}
+                         "head": 2e-3, "elec_power": 1e-9, "limit_flag": 0.5}
 
 
 # FMUs without an independent time-series reference yet, and where they are validated instead.

@@ -21,7 +21,7 @@ def test_two_builds_side_by_side_each_run_their_own_code(tmp_path, fmu_paths):
     shutil.copytree(source, copy, ignore=shutil.ignore_patterns("__pycache__"))
     turbine = copy / "models" / "turbine.py"
     text = turbine.read_text()
-    marker = "return (p.At * h * (runner - p.q_nl) - p.D * gate * (speed - 1.0), runner, h)"
+    marker = "return (p.At * h * (runner - p.q_nl) - p.D * gate * (speed - 1.0), runner, h,"
     assert marker in text
     turbine.write_text(text.replace(marker, marker.replace("return (p.At", "return (0.001 + p.At")))
     (copy / "__init__.py").write_text((copy / "__init__.py").read_text().replace(

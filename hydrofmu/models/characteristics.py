@@ -42,8 +42,8 @@ import numpy as np
 from ..params import ParameterError, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
-from .surge_tank import (LIMIT_FLAG_PORT, LIMIT_FLAGS, SurgeChamberPlantParameters, limit_flag,
-                         surge_chamber_values)
+from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
+from .surge_tank import SurgeChamberPlantParameters, surge_chamber_values
 from .travelling_wave import turbine_flow
 from .turbine import (DEVICE_INPUTS, GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS,
                       runner_flow)
@@ -227,7 +227,7 @@ class Characteristics(Model):
         lowest = min(head, float(h_p.min()))  # column separation anywhere in the penstock
         return (power, runner, head, h_s, float(q_t[-1]), q_s, q_pen, q_pen - through_gate,
                 *(float(h_p[i]) for i in self._stations),
-                limit_flag(h_s, lowest, p.tank_bottom, p.tank_top))
+                limit_flag(h_s, lowest, p.tank_bottom, p.tank_top, gate))
 
     # ------------------------------------------------------------------ FMU state
     def state_to_list(self, x):

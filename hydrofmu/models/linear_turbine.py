@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from ..params import ParameterError, Parameters, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import State
-from .turbine import TURBINE_INPUTS, InelasticTurbine, InelasticTurbineParameters
+from .turbine import TURBINE_INPUTS, TURBINE_OUTPUTS, InelasticTurbine, InelasticTurbineParameters
 
 _APPENDIX = appendix_per_unit()
 
@@ -46,6 +46,8 @@ class LinearTurbine(InelasticTurbine):
     Parameters = LinearTurbineParameters
     figure = "Fig. 3, eq. 7"
     inputs = TURBINE_INPUTS
+    outputs = TURBINE_OUTPUTS  # a linear model has no physical limits to flag
+    limit_flags = {}
     states = (State("dq_penstock", "pu", "penstock flow deviation from the operating point"),)
     setpoints = (
         State("gate_0", "pu", "gate opening at the operating point"),

@@ -20,5 +20,5 @@ def appendix_operating_point() -> OperatingPoint:
     """Steady state of the Fig. 2 turbine of the Appendix plant at its rated gate, speed 1."""
     turbine = InelasticTurbine()
     u = turbine.default_inputs()
-    power, flow, head = turbine.output(turbine.initialize(u), u)
+    power, flow, head = turbine.output(turbine.initialize(u), u)[:3]
     return OperatingPoint(gate=u[0], flow=flow, head=head, mech_power=power)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from ..params import parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
+from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
 from .turbine import (GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS, TurbineParameters,
                       turbine_values)
 
@@ -37,25 +38,6 @@ def surge_chamber_values(pu: PerUnitPlant) -> dict[str, float]:
 
 
 _APPENDIX = surge_chamber_values(appendix_per_unit())
-
-TANK_EMPTY, TANK_OVERFLOW, NEGATIVE_HEAD = 1.0, 2.0, 4.0
-LIMIT_FLAGS = {TANK_EMPTY: "the surge tank is empty (level below tank_bottom)",
-               TANK_OVERFLOW: "the surge tank overflows (level above tank_top)",
-               NEGATIVE_HEAD: "the head at the turbine is negative (column separation)"}
-"""Bits of the ``limit_flag`` output. The equations go on as they are (the sec. 4.3 reason to
-model the tank is to see it empty); past a flag the results describe no real plant."""
-LIMIT_FLAG_PORT = Port("limit_flag", "1", "physical limits passed, a sum of: 1 surge tank "
-                                          "empty, 2 overflowing, 4 negative head at the turbine")
-
-
-def limit_flag(level: float | None, head: float, bottom: float = 0.0,
-               top: float = 0.0) -> float:
-    """The ``limit_flag`` value for a tank level (None: no tank) and a turbine head."""
-    flag = NEGATIVE_HEAD if head < 0.0 else 0.0
-    if level is not None:
-        flag += TANK_EMPTY if level < bottom else TANK_OVERFLOW if level > top else 0.0
-    return flag
-
 
 @dataclass(frozen=True)
 class SurgeChamberPlantParameters(TurbineParameters):
@@ -189,4 +171,4 @@ class SurgeTankTurbine(Model):
             h = (q_p / g) ** 2
         power = p.At * h * (q_p - p.q_nl) - p.D * gate * (speed - 1.0)
         return (power, q_p, h, h_s, q_t, q_t - q_p,
-                limit_flag(h_s, h, p.tank_bottom, p.tank_top))
+                limit_flag(h_s, h, p.tank_bottom, p.tank_top, gate))

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 from ..params import parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, State
-from .surge_tank import LIMIT_FLAGS, SurgeTankTurbine, SurgeTankTurbineParameters, limit_flag
+from .limits import LIMIT_FLAGS, limit_flag
+from .surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
 from .travelling_wave import turbine_flow
 from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS
 from .waves import WaveLine, orifice_flow
@@ -128,7 +129,7 @@ class SurgeTankElasticTurbine(Model):
         p = self.p
         head = h_wave - p.f_p * q * q
         return (p.At * head * (q - p.q_nl) - p.D * gate * (speed - 1.0), q, head, h_s, q_t, q_s,
-                limit_flag(h_s, head, p.tank_bottom, p.tank_top))
+                limit_flag(h_s, head, p.tank_bottom, p.tank_top, gate))
 
     def state_to_list(self, x):
         return [*x[:5], x[6], *x[5].to_list()]

@@ -24,6 +24,7 @@ from ..params import parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS, InelasticTurbineParameters
+from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
 from .waves import WaveLine
 
 
@@ -67,7 +68,8 @@ class TravellingWaveTurbine(Model):
     figure = "Fig. 4, eqs. 9-13"
     has_ode = False
     inputs = TURBINE_INPUTS
-    outputs = TURBINE_OUTPUTS
+    outputs = TURBINE_OUTPUTS + (LIMIT_FLAG_PORT,)
+    limit_flags = LIMIT_FLAGS
     states = (State("q_turbine", "pu", "flow through the turbine"),
               State("h_wave", "pu", "head at the penstock's lower end before friction"))
 
@@ -112,7 +114,8 @@ class TravellingWaveTurbine(Model):
         gate, speed = u
         p = self.p
         head = h_wave - p.f_p * q * q
-        return (p.At * head * (q - p.q_nl) - p.D * gate * (speed - 1.0), q, head)
+        return (p.At * head * (q - p.q_nl) - p.D * gate * (speed - 1.0), q, head,
+                limit_flag(None, head, gate=gate))
 
     def state_to_list(self, x):
         q, h_wave, line, gate = x

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
+from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
 
 GATE_CLOSED = 1e-6
 """Gate opening [pu] below which the gate counts as closed (guards h = (q/G)^2)."""
@@ -107,7 +108,8 @@ class InelasticTurbine(Model):
     Parameters = InelasticTurbineParameters
     figure = "Fig. 2, eqs. 2-6"
     inputs = TURBINE_INPUTS + DEVICE_INPUTS
-    outputs = TURBINE_OUTPUTS
+    outputs = TURBINE_OUTPUTS + (LIMIT_FLAG_PORT,)
+    limit_flags = LIMIT_FLAGS
     states = (State("q_penstock", "pu", "flow in the penstock"),)
 
     def initialize(self, u):
@@ -123,7 +125,8 @@ class InelasticTurbine(Model):
         h = (q / max(gate + relief, GATE_CLOSED)) ** 2
         p = self.p
         runner = runner_flow(q, gate, relief, deflector)
-        return (p.At * h * (runner - p.q_nl) - p.D * gate * (speed - 1.0), runner, h)
+        return (p.At * h * (runner - p.q_nl) - p.D * gate * (speed - 1.0), runner, h,
+                limit_flag(None, h, gate=gate))
 
     def advance(self, x, u, h):
         """Exact solution of the momentum equation over ``h`` with the openings held."""

@@ -1,0 +1,29 @@
+"""Physical limits a model reports, not hides: the ``limit_flag`` output and its bits.
+
+The equations go on as they are when a limit is passed (the paper's reason to model a surge
+tank, sec. 4.3, is to see it empty); past a flag the results describe no real plant. The FMU
+logs a warning when a bit is newly set.
+"""
+from __future__ import annotations
+
+from .base import Port
+
+TANK_EMPTY, TANK_OVERFLOW, NEGATIVE_HEAD, GATE_OUTSIDE = 1.0, 2.0, 4.0, 8.0
+LIMIT_FLAGS = {TANK_EMPTY: "the surge tank is empty (level below tank_bottom)",
+               TANK_OVERFLOW: "the surge tank overflows (level above tank_top)",
+               NEGATIVE_HEAD: "the head at the turbine is negative (column separation)",
+               GATE_OUTSIDE: "the gate input is outside [0, 1] (below 0 it counts as closed)"}
+LIMIT_FLAG_PORT = Port("limit_flag", "1", "physical limits passed, a sum of: 1 surge tank "
+                                          "empty, 2 overflowing, 4 negative head at the "
+                                          "turbine, 8 gate input outside [0, 1]")
+
+
+def limit_flag(level: float | None, head: float, bottom: float = 0.0, top: float = 0.0,
+               gate: float = 0.5) -> float:
+    """The ``limit_flag`` value for a tank level (None: no tank), a head and a gate."""
+    flag = NEGATIVE_HEAD if head < 0.0 else 0.0
+    if not 0.0 <= gate <= 1.0:
+        flag += GATE_OUTSIDE
+    if level is not None:
+        flag += TANK_EMPTY if level < bottom else TANK_OVERFLOW if level > top else 0.0
+    return flag
