@@ -170,3 +170,14 @@ def test_turbine_relief_valve_and_deflector_eqs_22_23():
     power, flow, head, _ = turbine.output(turbine.advance(x, deflected, 5.0), deflected)
     assert flow == pytest.approx(x[0] * 0.3 / 0.9, rel=1e-14)
     assert power == pytest.approx(p.At * head * (flow - p.q_nl), rel=1e-14)
+
+
+def test_rotor_without_load_damping_is_advanced_exactly():
+    """D_load = 0: w^2 grows linearly, so the step is exact (against solve_ivp at 1e-12)."""
+    rotor = RotorIsolatedLoad()
+    x0 = rotor.initialize((0.9, 0.0, 1.0))
+    u = (0.9, -0.3, 1.0)
+    exact = solve_ivp(lambda t, x: rotor.derivatives(tuple(x), u), (0, 20), x0, method="DOP853",
+                      rtol=1e-12, atol=1e-14).y[0, -1]
+    assert rotor.advance(x0, u, 20.0)[0] == pytest.approx(exact, rel=1e-11)
+    assert _run(rotor, x0, u, 20.0, 0.01)[-1, 0] == pytest.approx(exact, rel=1e-11)

@@ -99,10 +99,11 @@ class ModelSlave(Fmi2Slave):
         refuse with an error, keeping the previous values, if any is not finite."""
         y = self._model.output(x, u)
         s = self._model.setpoint_values() if setpoints else ()
-        named = x[:self._n_states]
-        if not (all(map(math.isfinite, y)) and all(map(math.isfinite, named))
-                and all(map(math.isfinite, s))):
-            self._report_non_finite(y, x, s)
+        named = x if len(x) == self._n_states else x[:self._n_states]
+        # One test for all: a sum is finite only if every term is (per-unit values are far
+        # from overflowing a double).
+        if not math.isfinite(sum(y) + sum(named) + sum(s)):
+            self._report_non_finite(y, named, s)
             return False
         values = self._values
         for vr, value in zip(self._vr["output"], y):

@@ -13,6 +13,7 @@ whole load, as the generator breaker opening does in a total load rejection.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ..params import Parameters, parameter
@@ -78,6 +79,19 @@ class RotorIsolatedLoad(Model):
     def output(self, x, u):
         speed = x[0]
         return (speed, self._elec_power(speed, u[1], u[2]))
+
+    def advance(self, x, u, h):
+        """Exact when the load does not depend on speed (D_load = 0, the default): then
+        ``2 H w dw/dt = Pm - Pe`` is constant over the step and ``w^2`` grows linearly;
+        RK4 sub-steps otherwise."""
+        if self.p.D_load != 0.0:
+            return super().advance(x, u, h)
+        mech_power, load_change, breaker = u
+        accelerating = mech_power - breaker * (self.load_0 + load_change)
+        squared = x[0] * x[0] + accelerating * h / self.p.H
+        if squared <= 0.0:  # the unit would stop within the step: RK4 reports it
+            return super().advance(x, u, h)
+        return (math.sqrt(squared),)
 
     def max_step(self, u):
         return 0.2 * 2.0 * self.p.H / (1.0 + self.p.D_load)
