@@ -47,3 +47,17 @@ def test_gate_outside_its_range_and_negative_head_of_the_turbines(fmu_paths):
         result = simulation.run(3.0, 0.01, (Event(1.0, "t", "gate", 0.0),))
     assert np.any(result["t.limit_flag"].astype(int) & 4)
     assert np.all((result["t.limit_flag"].astype(int) & 4 > 0) == (result["t.head"] < 0))
+
+
+def test_governor_demanding_beyond_its_gate_limit_is_flagged(fmu_paths):
+    """In a total load rejection the Fig. 13 governor closes the gate to GMIN and keeps
+    demanding more: the flag rises once the gate sits on the limit, with one warning."""
+    loop = {"governor": fmu_paths["governor_mechanical"],
+            "turbine": fmu_paths["turbine_inelastic"], "rotor": fmu_paths["rotor_isolated"]}
+    with CoSimulation(loop) as simulation:
+        result = simulation.run(20.0, 0.01, (Event(1.0, "rotor", "breaker", 0.0),))
+        messages = [m for m in simulation.messages if "demands a gate beyond" in m]
+    flag, gate = result["governor.limit_flag"], result["governor.gate"]
+    assert flag[0] == 0.0 and flag[-1] == 16.0
+    assert np.all(gate[flag == 16.0] == 0.0)
+    assert len(messages) == 1

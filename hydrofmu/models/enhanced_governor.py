@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet
 from .base import Model, Port, State
+from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, demand_flag
 from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
                        check_gate_limits, gate_reference)
 
@@ -100,7 +101,9 @@ class EnhancedGovernor(Model):
         Port("relief_valve", "pu", "relief valve opening, in gate units"),
         Port("deflector", "pu", "jet deflector position in gate units (at or above the gate "
                                 "it deflects nothing)"),
+        LIMIT_FLAG_PORT,
     )
+    limit_flags = LIMIT_FLAGS
     states = MechanicalHydraulicGovernor.states + (
         State("relief_opening", "pu", "relief valve opening"),
         State("deflector_position", "pu", "jet deflector position"),
@@ -158,7 +161,7 @@ class EnhancedGovernor(Model):
                 min(max(deflector, p.GMIN), p.GMAX))
 
     def output(self, x, u):
-        return (x[1], x[3], x[4])
+        return (x[1], x[3], x[4], demand_flag(x[1], x[0], self.p.GMIN, self.p.GMAX))
 
     def max_step(self, u):
         return self._max_step

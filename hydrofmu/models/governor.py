@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant
 from .base import Model, Port, State
+from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, demand_flag
 
 _SHEET = appendix_plant()
 _GOV = _SHEET.governor
@@ -94,7 +95,8 @@ class MechanicalHydraulicGovernor(Model):
         Port("load_ref_change", "pu", "change of the load reference (gate at reference speed)",
              start=0.0),
     )
-    outputs = (Port("gate", "pu", "gate opening (1 = fully open)"),)
+    outputs = (Port("gate", "pu", "gate opening (1 = fully open)"), LIMIT_FLAG_PORT)
+    limit_flags = LIMIT_FLAGS
     states = (
         State("pilot_velocity", "pu/s", "gate velocity demanded by the pilot servo"),
         State("gate_position", "pu", "gate position"),
@@ -134,7 +136,7 @@ class MechanicalHydraulicGovernor(Model):
         return (v, GMAX if gate > GMAX else GMIN if gate < GMIN else gate, z)
 
     def output(self, x, u):
-        return (x[1],)
+        return (x[1], demand_flag(x[1], x[0], self.p.GMIN, self.p.GMAX))
 
     def max_step(self, u):
         return self._max_step

@@ -34,6 +34,7 @@ from ..params import ParameterError, Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant, per_unit
 from .base import Model, Port, State
 from .governor import MechanicalHydraulicGovernorParameters
+from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, demand_flag
 from .turbine import TURBINE_OUTPUTS
 
 
@@ -100,7 +101,8 @@ class Hygov(Model):
         Port("speed", "pu", "rotor speed (1 = rated)", start=1.0),
         Port("load_ref_change", "pu", "change of the load reference Pref", start=0.0),
     )
-    outputs = TURBINE_OUTPUTS + (Port("gate", "pu", "gate opening"),)
+    outputs = TURBINE_OUTPUTS + (Port("gate", "pu", "gate opening"), LIMIT_FLAG_PORT)
+    limit_flags = LIMIT_FLAGS
     states = (
         State("filter", "pu", "filtered governor error"),
         State("desired_gate", "pu", "desired gate c (PI output)"),
@@ -161,8 +163,10 @@ class Hygov(Model):
         return (*y, q)
 
     def output(self, x, u):
-        _, _, gate, q = x
+        filtered, desired, gate, q = x
         p = self.p
         head = (q / max(gate, 1e-6)) ** 2
         power = p.At * head * (q - p.qNL) - p.Dturb * gate * (u[0] - 1.0)
-        return (power, q, head, gate)
+        error = self.Pref + u[1] - (u[0] - 1.0) - p.R * desired
+        push = filtered + p.Tr * (error - filtered) / p.Tf  # sign of the PI's demanded rate
+        return (power, q, head, gate, demand_flag(desired, push, p.GMIN, p.GMAX))

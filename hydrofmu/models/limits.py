@@ -8,14 +8,24 @@ from __future__ import annotations
 
 from .base import Port
 
-TANK_EMPTY, TANK_OVERFLOW, NEGATIVE_HEAD, GATE_OUTSIDE = 1.0, 2.0, 4.0, 8.0
+TANK_EMPTY, TANK_OVERFLOW, NEGATIVE_HEAD, GATE_OUTSIDE, DEMAND_BEYOND = 1.0, 2.0, 4.0, 8.0, 16.0
 LIMIT_FLAGS = {TANK_EMPTY: "the surge tank is empty (level below tank_bottom)",
                TANK_OVERFLOW: "the surge tank overflows (level above tank_top)",
                NEGATIVE_HEAD: "the head at the turbine is negative (column separation)",
-               GATE_OUTSIDE: "the gate input is outside [0, 1] (below 0 it counts as closed)"}
+               GATE_OUTSIDE: "the gate input is outside [0, 1] (below 0 it counts as closed)",
+               DEMAND_BEYOND: "the governor demands a gate beyond GMIN or GMAX (the gate is "
+                              "held at the limit, without wind-up)"}
 LIMIT_FLAG_PORT = Port("limit_flag", "1", "physical limits passed, a sum of: 1 surge tank "
                                           "empty, 2 overflowing, 4 negative head at the "
-                                          "turbine, 8 gate input outside [0, 1]")
+                                          "turbine, 8 gate input outside [0, 1], 16 gate "
+                                          "demanded beyond GMIN/GMAX")
+
+
+def demand_flag(gate: float, push: float, low: float, high: float) -> float:
+    """DEMAND_BEYOND when the gate sits on a limit and the demand (``push``, its sign the
+    direction the governor wants) pushes it further out."""
+    return DEMAND_BEYOND if (gate >= high and push > 0.0) or (gate <= low and push < 0.0) \
+        else 0.0
 
 
 def limit_flag(level: float | None, head: float, bottom: float = 0.0, top: float = 0.0,

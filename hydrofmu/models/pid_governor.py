@@ -25,6 +25,7 @@ from ..params import Parameters, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from ..tuning import pi_gains, transient_droop_hovey
 from .base import Model, Port, State
+from .limits import demand_flag
 from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
                        check_gate_limits)
 from .operating_point import appendix_operating_point
@@ -90,6 +91,7 @@ class PIDGovernor(Model):
              start=appendix_operating_point().mech_power),
     )
     outputs = MechanicalHydraulicGovernor.outputs
+    limit_flags = MechanicalHydraulicGovernor.limit_flags
     states = (
         State("integral", "pu", "integral of the speed error, times KI"),
         State("derivative_filter", "pu", "speed error through the derivative filter Td"),
@@ -139,7 +141,7 @@ class PIDGovernor(Model):
         return (*x[:4], min(max(x[4], p.GMIN), p.GMAX))
 
     def output(self, x, u):
-        return (x[4],)
+        return (x[4], demand_flag(x[4], x[3] - x[4], self.p.GMIN, self.p.GMAX))
 
     def max_step(self, u):
         return self._max_step

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet
 from .base import Model, State
+from .limits import demand_flag
 from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
                        check_gate_limits)
 
@@ -46,6 +47,7 @@ class ProportionalGovernor(Model):
     figure = "Fig. 10, sec. 3.0"
     inputs = MechanicalHydraulicGovernor.inputs
     outputs = MechanicalHydraulicGovernor.outputs
+    limit_flags = MechanicalHydraulicGovernor.limit_flags
     states = ()
     setpoints = MechanicalHydraulicGovernor.setpoints
 
@@ -60,5 +62,6 @@ class ProportionalGovernor(Model):
     def output(self, x, u):
         speed, speed_ref, load_ref_change = u
         p = self.p
-        gate = self.gate_ref + p.K * (speed_ref - speed) + load_ref_change
-        return (min(max(gate, p.GMIN), p.GMAX),)
+        demand = self.gate_ref + p.K * (speed_ref - speed) + load_ref_change
+        gate = min(max(demand, p.GMIN), p.GMAX)
+        return (gate, demand_flag(gate, demand - gate, p.GMIN, p.GMAX))
