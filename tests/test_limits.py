@@ -61,3 +61,13 @@ def test_governor_demanding_beyond_its_gate_limit_is_flagged(fmu_paths):
     assert flag[0] == 0.0 and flag[-1] == 16.0
     assert np.all(gate[flag == 16.0] == 0.0)
     assert len(messages) == 1
+
+
+def test_several_penstocks_flag_any_unit():
+    from hydrofmu.models.penstocks import penstock_family
+
+    model = penstock_family(3, True)()
+    u = model.default_inputs()
+    assert model._limit_flag([0.9, -0.1, 0.8], u) == 4.0
+    assert model._limit_flag([-0.2, -0.1, 0.8], (1.2, 1.0, 0.9, 1.0, 0.9, 1.0)) == 12.0
+    assert model._limit_flag([0.9, 0.9, 0.8], u) == 0.0

@@ -64,14 +64,14 @@ def test_identical_units_moving_together_behave_like_one(elastic):
     _, b = _run(four, _gates(4, [0.7] * 4), 8.0)
     for i in range(4):
         assert b[:, 3 * i:3 * i + 3] == pytest.approx(a[:, :3], abs=1e-9)
-    assert b[:, -1] == pytest.approx(4 * a[:, -1], abs=1e-9)
+    assert b[:, -2] == pytest.approx(4 * a[:, -2], abs=1e-9)  # tunnel flows
 
 
 def test_inelastic_continuity_at_the_manifold():
     model = penstock_family(3, False)()
     _, out = _run(model, _gates(3, [0.5, 0.9, 0.7]), 20.0)
     flows = out[:, [1, 4, 7]]
-    assert out[:, -1] == pytest.approx(flows.sum(axis=1), abs=1e-15)
+    assert out[:, -2] == pytest.approx(flows.sum(axis=1), abs=1e-15)  # tunnel flow
 
 
 def test_elastic_continuity_at_the_manifold():

@@ -12,6 +12,10 @@ A generated script (see :mod:`hydrofmu.fmi.build`) subclasses :class:`ModelSlave
   instance). Problems are logged and recorded in ``fmu_status``; the FMU's binary
   (``shim.c``) reads it and returns fmi2Error. After an error the instance stays failed until
   ``fmi2Reset``;
+* refusals are fmi2Error, not fmi2Discard: each is an error of the call or its values (bad
+  parameters, non-finite inputs, wrong call sequence, mismatched time) or a state that became
+  non-finite, and none would succeed if retried with a shorter step (the internal sub-steps do
+  not depend on the communication step), the case the standard keeps fmi2Discard for;
 * the FMU state is everything that shapes the future: variable values, model state, setpoints,
   time and mode; it serialises to JSON (exact float round trip).
 """

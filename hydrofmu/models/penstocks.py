@@ -36,6 +36,7 @@ from functools import lru_cache
 from ..params import Parameters, parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
+from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
 from .travelling_wave import turbine_flow
 from .turbine import GATE_CLOSED
 from .waves import WaveLine, orifice_flow
@@ -54,7 +55,8 @@ def _unit_ports(n: int) -> tuple[tuple[Port, ...], tuple[Port, ...]]:
                     Port(f"flow_{i}", "pu", f"turbine flow of unit {i}"),
                     Port(f"head_{i}", "pu", f"head at turbine {i}")]
     outputs += [Port("manifold_head", "pu", "head at the manifold"),
-                Port("tunnel_flow", "pu", "tunnel flow (sum of the units' flows at rest)")]
+                Port("tunnel_flow", "pu", "tunnel flow (sum of the units' flows at rest)"),
+                LIMIT_FLAG_PORT]
     return tuple(inputs), tuple(outputs)
 
 
@@ -112,6 +114,7 @@ class _Penstocks(Model):
     """What the inelastic and elastic several-penstock models share: N units' bookkeeping."""
 
     n_units: int
+    limit_flags = LIMIT_FLAGS
 
     def __init__(self, params=None):
         super().__init__(params)
@@ -137,6 +140,13 @@ class _Penstocks(Model):
         for q, h, gate, speed in zip(flows, heads, u[0::2], u[1::2]):
             out += [p.At * h * (q - p.q_nl) - p.D * gate * (speed - 1.0), q, h]
         return out
+
+    def _limit_flag(self, heads, u) -> float:
+        """Any unit's negative head or gate outside [0, 1] (no tank in Figs. 7-9)."""
+        flag = 0
+        for h, g in zip(heads, u[0::2]):
+            flag |= int(limit_flag(None, h, gate=g))
+        return float(flag)
 
 
 class InelasticPenstocks(_Penstocks):
@@ -208,7 +218,7 @@ class InelasticPenstocks(_Penstocks):
         for q, gate, f in zip(x, self._gates(u), self._f):
             g = max(gate, GATE_CLOSED)
             heads.append(h_m / (1.0 + f * g * g) if gate < self.p.G_quasi_steady else (q / g) ** 2)
-        return (*self._unit_outputs(x, heads, u), h_m, sum(x))
+        return (*self._unit_outputs(x, heads, u), h_m, sum(x), self._limit_flag(heads, u))
 
 
 class ElasticPenstocks(_Penstocks):
@@ -280,7 +290,8 @@ class ElasticPenstocks(_Penstocks):
     def output(self, x, u):
         n = self.n_units
         flows, heads = x[:n], x[n:2 * n]
-        return (*self._unit_outputs(flows, heads, u), x[2 * n], x[2 * n + 1])
+        return (*self._unit_outputs(flows, heads, u), x[2 * n], x[2 * n + 1],
+                self._limit_flag(heads, u))
 
     def state_to_list(self, x):
         n = self.n_units
