@@ -104,17 +104,13 @@ def _paper(args: argparse.Namespace) -> int:
 
 
 def _ssp(args: argparse.Namespace) -> int:
+    from .files import load_plant_file
     from .fmi.build import build_fmu
     from .harness.ssp import write_ssp
 
-    sets = _parameter_sets(args.plant)
-    roles = {"turbine": None, "governor": None, "rotor": None}
-    for key in sets:
-        role = "governor" if key.startswith("governor") else "rotor" if key.startswith("rotor") \
-            else "turbine"
-        roles[role] = key
-    components = {role: (key, sets[key]) for role, key in roles.items() if key}
-    for key, params in sets.items():
+    components = {role: (s.model, s.parameters)
+                  for role, s in load_plant_file(args.plant).components().items()}
+    for key, params in components.values():
         build_fmu(key, args.fmu_dir, params.as_dict())
     path = write_ssp(args.out, components, args.fmu_dir, system_inputs=["rotor.load_change"])
     print(f"wrote {path}")

@@ -68,8 +68,9 @@ class ParamInfo:
                     or (self.le is not None and not value <= self.le))
 
 
-def parameter(default: Any = dataclasses.MISSING, *, unit: str, description: str, gt: float | None = None,
-              ge: float | None = None, lt: float | None = None, le: float | None = None):
+def parameter(default: Any = dataclasses.MISSING, *, unit: str, description: str,
+              gt: float | None = None, ge: float | None = None, lt: float | None = None,
+              le: float | None = None):
     """Declare a parameter field with its unit, meaning and valid range (bounds as given).
 
     Without a default the field is required (data sheet entries are).

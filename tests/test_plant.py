@@ -77,7 +77,8 @@ def test_wrong_unit_missing_value_unknown_key_name_file_and_key(tmp_path):
     path = _write_variant(tmp_path, 'area = { value = 15.2, unit = "m2" }\n', '')
     with pytest.raises(ParameterError, match=r"\[penstock\]: missing value\(s\) area"):
         load_plant(path)
-    path = _write_variant(tmp_path, '[penstock]', '[penstock]\ndiameter = { value = 4.4, unit = "m" }')
+    path = _write_variant(tmp_path, '[penstock]',
+                          '[penstock]\ndiameter = { value = 4.4, unit = "m" }')
     with pytest.raises(ParameterError, match=r"\[penstock\]: unknown key 'diameter'"):
         load_plant(path)
 

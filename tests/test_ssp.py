@@ -8,7 +8,6 @@ from fmpy.ssp.ssd import read_ssd, read_ssv
 
 from hydrofmu.cli import main
 from hydrofmu.files import plant_from_sheet, save_plant
-from hydrofmu.harness.run import co_simulate
 from hydrofmu.harness.scenario import Scenario
 from hydrofmu.harness.ssp import run_ssp, write_ssp
 from hydrofmu.plant import appendix_plant

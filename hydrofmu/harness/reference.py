@@ -55,7 +55,7 @@ class ConnectedModels:
                           else outputs[source][port.name])
         return tuple(values)
 
-    def _evaluate(self, states: Mapping[str, tuple]) -> tuple[dict, dict]:
+    def evaluate(self, states: Mapping[str, tuple]) -> tuple[dict, dict]:
         """Outputs and inputs of every model for given states (as many passes as models,
         enough to resolve direct feedthrough along any loop-free chain)."""
         outputs = {name: {p.name: 0.0 for p in m.outputs} for name, m in self.models.items()}
@@ -92,7 +92,7 @@ class ConnectedModels:
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         states = self.split(x)
-        _, inputs = self._evaluate(states)
+        _, inputs = self.evaluate(states)
         dx = np.empty(self.n_states)
         for name, m in self.models.items():
             dx[self._slices[name]] = m.derivatives(states[name], inputs[name])
@@ -100,12 +100,12 @@ class ConnectedModels:
 
     def limit(self, x: np.ndarray) -> np.ndarray:
         states = self.split(x)
-        _, inputs = self._evaluate(states)
+        _, inputs = self.evaluate(states)
         return np.concatenate([np.asarray(m.limit(states[n], inputs[n]), dtype=float)
                                for n, m in self.models.items()])
 
     def output_row(self, x: np.ndarray) -> list[float]:
-        outputs, _ = self._evaluate(self.split(x))
+        outputs, _ = self.evaluate(self.split(x))
         return [outputs[name][p.name] for name, m in self.models.items() for p in m.outputs]
 
 

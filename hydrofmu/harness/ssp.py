@@ -4,12 +4,12 @@
 ParameterBinding to ``resources/parameters.ssv`` with every parameter and the steady-state
 values of the connected inputs) and the FMUs under ``resources/``. Inputs named
 in ``system_inputs`` ("component.input") become connectors of the system named after the input
-("load_change"), connected to it, so a master can drive them. ``run_ssp`` runs a package with hydrofmu's master; fmpy's
-``simulate_ssp`` runs the same package (see the tests for how the two masters differ).
+("load_change"), connected to it, so a master can drive them. ``run_ssp`` runs a package
+with hydrofmu's master; fmpy's ``simulate_ssp`` runs the same package (see the tests for how
+the two masters differ).
 """
 from __future__ import annotations
 
-import shutil
 import tempfile
 import zipfile
 from dataclasses import dataclass
@@ -45,7 +45,7 @@ def _steady_inputs(components, driven) -> dict[tuple[str, str], float]:
 
     models = {name: REGISTRY[key].model(params) for name, (key, params) in components.items()}
     system = ConnectedModels(models)
-    outputs, _ = system._evaluate(system.split(system.initialize()))
+    outputs, _ = system.evaluate(system.split(system.initialize()))
     return {(target, port): outputs[link.source][port] for link in system.connections
             for target, port in [(link.target, link.port)] if (target, port) in driven}
 
@@ -166,6 +166,4 @@ def run_ssp(path: str | Path, stop_time: float, step: float,
             signals[f"{component}.{port}"] = function
         with CoSimulation(system.fmus, system.parameters,
                           connections=system.connections) as simulation:
-            result = simulation.run(stop_time, step, signals=signals)
-        shutil.rmtree(temp, ignore_errors=True)
-        return result
+            return simulation.run(stop_time, step, signals=signals)

@@ -36,12 +36,16 @@ def _appendix(name: str) -> float:
     return _GOV[name]["value"]
 
 
-def check_gate_limits(p: Parameters) -> None:
-    """GMIN < GMAX, and the initial gate between them: every governor's constraint."""
+def check_gate_limits(p: Parameters, gate: float | None = None, what: str = "gate_0") -> None:
+    """GMIN < GMAX, and the initial gate between them: every governor's constraint.
+
+    ``gate`` is the initial gate when it is not the parameter ``gate_0`` (``what`` says where
+    it comes from)."""
     if not p.GMIN < p.GMAX:
         p.fail(f"GMIN = {p.GMIN} pu must be below GMAX = {p.GMAX} pu")
-    if not p.GMIN <= p.gate_0 <= p.GMAX:
-        p.fail(f"gate_0 = {p.gate_0} pu must lie within [GMIN, GMAX] = [{p.GMIN}, {p.GMAX}] pu")
+    gate = p.gate_0 if gate is None else gate
+    if not p.GMIN <= gate <= p.GMAX:
+        p.fail(f"{what} = {gate:.6g} pu must lie within [GMIN, GMAX] = [{p.GMIN}, {p.GMAX}] pu")
 
 
 def gate_reference(p: Parameters, speed: float, speed_ref: float,

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from ..params import ParameterError, Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant, per_unit
 from .base import Model, Port, State
-from .governor import MechanicalHydraulicGovernorParameters
+from .governor import MechanicalHydraulicGovernorParameters, check_gate_limits
 from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, demand_flag
 from .turbine import TURBINE_OUTPUTS
 
@@ -84,12 +84,8 @@ class HygovParameters(Parameters):
         return cls(**_plant_values(sheet))
 
     def check_consistency(self) -> None:
-        if not self.GMIN < self.GMAX:
-            self.fail(f"GMIN = {self.GMIN} pu must be below GMAX = {self.GMAX} pu")
-        gate = self.Pm_0 / self.At + self.qNL
-        if not self.GMIN <= gate <= self.GMAX:
-            self.fail(f"Pm_0 = {self.Pm_0} pu needs the gate {gate:.6g} pu, outside [GMIN, "
-                      f"GMAX] = [{self.GMIN}, {self.GMAX}] pu")
+        check_gate_limits(self, self.Pm_0 / self.At + self.qNL,
+                          f"the gate that Pm_0 = {self.Pm_0} pu needs")
 
 
 class Hygov(Model):
@@ -120,18 +116,26 @@ class Hygov(Model):
         self.Pref = p.R * gate + (speed - 1.0) - load_ref_change
         return (0.0, gate, gate, gate)
 
-    def derivatives(self, x, u):
-        filtered, desired, gate, q = x
-        speed, load_ref_change = u
+    def _demand(self, filtered, desired, u):
+        """Filter rate and the PI's demanded rate of the desired gate, before its limits."""
         p = self.p
-        error = self.Pref + load_ref_change - (speed - 1.0) - p.R * desired
+        error = self.Pref + u[1] - (u[0] - 1.0) - p.R * desired
         d_filter = (error - filtered) / p.Tf
-        rate = (filtered + p.Tr * d_filter) / (p.r * p.Tr)
+        return d_filter, (filtered + p.Tr * d_filter) / (p.r * p.Tr)
+
+    def _governor_rates(self, filtered, desired, gate, u):
+        p = self.p
+        d_filter, rate = self._demand(filtered, desired, u)
         rate = p.VELM if rate > p.VELM else -p.VELM if rate < -p.VELM else rate
         if (desired >= p.GMAX and rate > 0.0) or (desired <= p.GMIN and rate < 0.0):
             rate = 0.0
+        return (d_filter, rate, (desired - gate) / p.Tg)
+
+    def derivatives(self, x, u):
+        filtered, desired, gate, q = x
         g = max(gate, 1e-6)
-        return (d_filter, rate, (desired - gate) / p.Tg, (1.0 - (q / g) ** 2) / p.TW)
+        return (*self._governor_rates(filtered, desired, gate, u),
+                (1.0 - (q / g) ** 2) / self.p.TW)
 
     def limit(self, x, u):
         p = self.p
@@ -144,7 +148,7 @@ class Hygov(Model):
         p = self.p
         n = max(1, math.ceil(h / (0.5 * min(p.Tf, p.Tg)) - 1e-9))
         dt = h / n
-        governor = lambda y: self.derivatives((*y, 1.0), u)[:3]  # noqa: E731
+        governor = lambda y: self._governor_rates(*y, u)  # noqa: E731
         y, q = tuple(x[:3]), x[3]
         for _ in range(n):
             k1 = governor(y)
@@ -167,6 +171,5 @@ class Hygov(Model):
         p = self.p
         head = (q / max(gate, 1e-6)) ** 2
         power = p.At * head * (q - p.qNL) - p.Dturb * gate * (u[0] - 1.0)
-        error = self.Pref + u[1] - (u[0] - 1.0) - p.R * desired
-        push = filtered + p.Tr * (error - filtered) / p.Tf  # sign of the PI's demanded rate
+        push = self._demand(filtered, desired, u)[1]
         return (power, q, head, gate, demand_flag(desired, push, p.GMIN, p.GMAX))

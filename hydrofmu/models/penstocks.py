@@ -34,7 +34,7 @@ from dataclasses import make_dataclass
 from functools import lru_cache
 
 from ..params import Parameters, parameter
-from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
+from ..plant import PerUnitPlant, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
 from .travelling_wave import turbine_flow

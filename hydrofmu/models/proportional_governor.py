@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet
-from .base import Model, State
+from .base import Model
 from .limits import demand_flag
 from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
                        check_gate_limits)

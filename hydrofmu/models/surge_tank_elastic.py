@@ -26,7 +26,7 @@ from .base import Model, State
 from .limits import LIMIT_FLAGS, limit_flag
 from .surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
 from .travelling_wave import turbine_flow
-from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS
+from .turbine import GATE_CLOSED, TURBINE_INPUTS
 from .waves import WaveLine, orifice_flow
 
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from ..params import parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
-from .base import Model, Port, State
+from .base import Model, State
 from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS, InelasticTurbineParameters
 from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
 from .waves import WaveLine
