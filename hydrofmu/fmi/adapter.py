@@ -70,6 +70,7 @@ class ModelSlave(Fmi2Slave):
         self._time = 0.0
         self._status = OK
         self._failed = False
+        self._stale = True  # the steady state needs computing from parameters and inputs
 
     def _begin(self) -> bool:
         """Start an FMI call: clear the status unless the instance has failed."""
@@ -144,6 +145,7 @@ class ModelSlave(Fmi2Slave):
     def _steady_state(self) -> bool:
         """Initialise the model from the current parameters and inputs (init mode)."""
         u = self._inputs()
+        self._stale = False
         try:
             self._model = self._build_model()
             x = self._model.initialize(u)
@@ -216,7 +218,7 @@ class ModelSlave(Fmi2Slave):
                 self._begin()
                 self._error(f"fmi2GetReal: value reference(s) {bad} are not Real variables")
                 return [0.0] * len(vrs)
-            if self._mode == "initialization" and not self._failed:
+            if self._mode == "initialization" and self._stale and not self._failed:
                 self._steady_state()
             values = self._values
             return [values[vr] for vr in vrs]
@@ -244,6 +246,7 @@ class ModelSlave(Fmi2Slave):
                     self._error(f"fmi2SetReal: {kind} {name} cannot be set")
                     return
                 self._values[vr] = float(value)
+                self._stale = True
         except Exception as exc:
             self._internal_error("fmi2SetReal", exc)
 
