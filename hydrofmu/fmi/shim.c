@@ -59,6 +59,7 @@ typedef struct {
 
 static Inner inner;
 static int inner_loaded = 0;
+static void release_inner(void);
 
 static void host_log(const fmi2CallbackFunctions *host, const char *name, fmi2Status status,
                      const char *category, const char *message) {
@@ -97,14 +98,29 @@ static int load_inner(const fmi2CallbackFunctions *host, const char *name) {
 #include "shim_functions.h"
 #undef FMI_FUNCTION
     inner_loaded = 1;
+    atexit(release_inner);
     return 1;
 }
 
-/* Unload pythonfmu's binary with this one, so that both live exactly as long as the host
- * keeps the FMU loaded (pythonfmu shuts its Python state down when it is unloaded). */
-__attribute__((destructor)) static void unload_inner(void) {
-    if (inner_loaded) dlclose(inner.handle);
+/* Release pythonfmu's binary when this one is unloaded or the process exits.
+ *
+ * pythonfmu's binary keeps its Python state in a C++ global that its own library destructor
+ * clears again (finalizePythonInterpreter). At process exit, with that library still loaded
+ * (its unique C++ symbols make it impossible to unload), the exit handlers destroy the global
+ * first and the library destructor then writes into the freed object: a use after free that
+ * corrupts the heap at random ("corrupted double-linked list" as the host exits; valgrind
+ * shows the invalid read in finalizePythonInterpreter). So the shim clears that state itself
+ * with pythonfmu's own function, from a handler registered with atexit after pythonfmu was
+ * loaded: exit handlers run in reverse order of registration, so this one runs before
+ * pythonfmu's; and atexit in a shared library is bound to it, so the handler also runs when
+ * the host unloads this FMU, while pythonfmu's binary is still loaded. */
+static void release_inner(void) {
+    void (*finalize)(void);
+    if (!inner_loaded) return;
     inner_loaded = 0;
+    finalize = (void (*)(void))dlsym(inner.handle, "finalizePythonInterpreter");
+    if (finalize) finalize();
+    dlclose(inner.handle);
 }
 
 /* The logger given to pythonfmu: filter, then pass the message on as data. */
