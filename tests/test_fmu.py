@@ -102,28 +102,30 @@ def test_fmus_run_from_the_code_they_carry_in_a_fresh_process(fmu_paths, tmp_pat
     assert min(report["speed"]) < 0.97  # the load increase did reach the rotor
 
 
-def _errors_in_fmu_binaries(valgrind_log: str) -> list[str]:
-    """The memory errors valgrind reports with an FMU binary (shim or pythonfmu's) on the
-    stack. The interpreter's own reports (Python is not built for valgrind) are left aside."""
+def _memory_errors_of_fmus(valgrind_log: str) -> list[str]:
+    """The memory errors valgrind reports with an FMU binary (shim or pythonfmu's) or the
+    unloading of one on the stack. The interpreter's own reports (this Python is not built
+    for valgrind) and the dynamic loader's reading of rpaths are left aside."""
     blocks = re.split(r"\n==\d+== \n", valgrind_log)
     return [block for block in blocks
             if re.search(r"== (Invalid|Use of uninitialised|Conditional jump|Mismatched)", block)
-            and "/binaries/linux64/" in block]
+            and ("/binaries/linux64/" in block or "dlclose" in block)]
 
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="needs valgrind")
-@pytest.mark.parametrize("mode", ["unload", "keep"])
+@pytest.mark.parametrize("mode", ["harness", "keep"])
 def test_the_host_exits_with_its_heap_intact(fmu_paths, tmp_path, mode):
-    """A host that unloads the FMU, or exits with it still loaded, must not touch freed
-    memory on the way out. pythonfmu's binary alone does (its library destructor clears a C++
-    global that the exit handlers already destroyed); it corrupted the heap at random, seen as
-    "corrupted double-linked list" when a co-simulation process exited. The shim releases that
-    state first (hydrofmu/fmi/shim.c, release_inner)."""
+    """Closing an FMU, or exiting with it still loaded, must not touch freed memory. Two
+    defects did, and corrupted the heap at random (seen as "corrupted double-linked list" as a
+    co-simulation process exited): pythonfmu's library destructor clears a C++ global that
+    the exit handlers already destroyed (the shim now releases that state first:
+    hydrofmu/fmi/shim.c, release_inner); and the harness unloaded each FMU's binary twice
+    (fmpy's freeInstance already unloads it)."""
     log = tmp_path / "valgrind.log"
     subprocess.run(["valgrind", f"--log-file={log}", "--num-callers=30", sys.executable,
                     str(HERE / "host_exit.py"), str(fmu_paths["rotor_isolated"]), mode],
                    check=True, timeout=600, env={**os.environ, "PYTHONMALLOC": "malloc"})
-    assert _errors_in_fmu_binaries(log.read_text()) == []
+    assert _memory_errors_of_fmus(log.read_text()) == []
 
 
 def _instance(path: Path, name: str = "x"):

@@ -158,6 +158,7 @@ class CoSimulation:
         try:
             fmu.instantiate(callbacks=self._callbacks, loggingOn=debug_logging)
         except Exception:
+            fmu.freeLibrary()
             shutil.rmtree(unzip_dir, ignore_errors=True)
             raise SimulationError(f"{name}: fmi2Instantiate of {path} failed"
                                   + self._recent_messages()) from None
@@ -310,8 +311,7 @@ class CoSimulation:
         """Free every instance and remove the extracted FMUs."""
         for c in self._components.values():
             try:
-                c.fmu.freeInstance()
-                c.fmu.freeLibrary()
+                c.fmu.freeInstance()  # fmpy frees the instance and unloads the FMU's binary
             except Exception:  # freeing after a failed instance must not mask the failure
                 pass
             shutil.rmtree(c.unzip_dir, ignore_errors=True)
