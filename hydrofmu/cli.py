@@ -117,6 +117,16 @@ def _ssp(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from .sweep import sweep
+
+    output = sweep(args.study, args.fmu_dir, args.out, scheduler=args.scheduler,
+                   workers=args.workers, serial=args.serial)
+    failed = sum(bool(row["error"]) for row in output.rows)
+    print(f"wrote {output.table} ({len(output.rows)} runs, {failed} failed) and {output.png}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hydrofmu", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -170,6 +180,20 @@ def main(argv: list[str] | None = None) -> int:
     ssp.add_argument("--out", default="out/plant.ssp", help="the .ssp file to write")
     ssp.add_argument("--fmu-dir", default="fmus", help="where to build the plant's FMUs")
     ssp.set_defaults(run=_ssp)
+
+    sweep = commands.add_parser("sweep", help="a parameter study on dask: one table row per "
+                                "run, and a plot")
+    sweep.add_argument("study", help="a study .toml file (scenario, [grid] or [random])")
+    sweep.add_argument("--scheduler", help="address of a running dask scheduler "
+                       "(default: a local cluster)")
+    sweep.add_argument("--workers", type=int, default=2,
+                       help="processes of the local cluster (default 2)")
+    sweep.add_argument("--serial", action="store_true",
+                       help="run the cases one by one in this process, without dask")
+    sweep.add_argument("--fmu-dir", default="fmus", help="where the FMUs are (missing ones "
+                       "are built)")
+    sweep.add_argument("--out", default="out", help="folder for the CSV and PNG")
+    sweep.set_defaults(run=_sweep)
 
     args = parser.parse_args(argv)
     try:

@@ -41,7 +41,8 @@ from typing import Any, Mapping
 
 from .harness.results import atomic_path
 from .params import ParameterError, Parameters
-from .plant import PlantDataSheet, data_sheet_from_table, data_sheet_table, read_toml
+from .plant import (PlantDataSheet, data_sheet_from_table, data_sheet_table, read_toml,
+                    reject_unknown_keys)
 from .registry import REGISTRY
 
 ROLES = ("conduit", "governor", "rotor")
@@ -131,10 +132,7 @@ def save_parameter_set(path: str | Path, parameter_set: ParameterSet) -> Path:
 
 def load_parameter_set(path: str | Path) -> ParameterSet:
     table = read_toml(path, "parameter file")
-    unknown = set(table) - {"model", "parameters"}
-    if unknown:
-        raise ParameterError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}; expected "
-                             "model, parameters")
+    reject_unknown_keys(table, {"model", "parameters"}, str(path))
     if "model" not in table:
         raise ParameterError(f"{path}: missing key 'model'")
     if table["model"] not in REGISTRY:
@@ -175,11 +173,7 @@ def save_plant(path: str | Path, plant: Plant) -> Path:
 
 def load_plant_file(path: str | Path) -> Plant:
     table = read_toml(path, "plant file")
-    known = {"name", "data_sheet", *ROLES, "operating_point"}
-    unknown = set(table) - known
-    if unknown:
-        raise ParameterError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}; expected "
-                             f"{', '.join(sorted(known))}")
+    reject_unknown_keys(table, {"name", "data_sheet", *ROLES, "operating_point"}, str(path))
     if "data_sheet" not in table:
         raise ParameterError(f"{path}: missing table [data_sheet]")
     name = str(table.get("name", Path(path).stem))
@@ -197,9 +191,7 @@ def load_plant_file(path: str | Path) -> Plant:
     sets = {}
     for role in ROLES:
         entry = table.get(role, {})
-        unknown = set(entry) - {"model", "parameters"}
-        if unknown:
-            raise ParameterError(f"{path} [{role}]: unknown key(s) {', '.join(sorted(unknown))}")
+        reject_unknown_keys(entry, {"model", "parameters"}, f"{path} [{role}]")
         key = entry.get("model", defaults[role])
         source = f"{path} [{role}.parameters]"
         if key not in REGISTRY:

@@ -130,6 +130,14 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
         raise ParameterError(f"{path}: not valid TOML: {error}") from None
 
 
+def reject_unknown_keys(table: Mapping[str, Any], known, where: str) -> None:
+    """An error naming ``where`` and the keys of ``table`` that are not ``known``."""
+    unknown = set(table) - set(known)
+    if unknown:
+        raise ParameterError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}; expected "
+                             f"{', '.join(sorted(known))}")
+
+
 def data_sheet_from_table(table: Mapping[str, Any], source: str, name: str) -> PlantDataSheet:
     """A data sheet from its TOML sections (every value with its unit)."""
     unknown = set(table) - set(_SECTIONS) - {"name", "governor"}

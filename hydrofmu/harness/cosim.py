@@ -123,17 +123,33 @@ class CoSimulation:
                         link.port not in self._component(link.target).inputs:
                     raise SimulationError(f"connection {link.source}.{link.port} -> "
                                           f"{link.target}.{link.port}: no such output or input")
-            for name, values in self._parameters.items():
-                component = self._component(name)
-                for key in values:
-                    if key not in component.parameters and key not in component.inputs:
-                        raise SimulationError(f"{name}: no parameter or input {key!r}; "
-                                              f"parameters: {', '.join(component.parameters)}")
+            self._check_start_values(self._parameters)
         except BaseException:
             self.close()
             raise
         self.output_names = [f"{c.name}.{port}" for c in self._components.values()
                              for port in c.outputs]
+
+    def _check_start_values(self, start_values: Mapping[str, Mapping[str, float]]) -> None:
+        for name, values in start_values.items():
+            component = self._component(name)
+            for key in values:
+                if key not in component.parameters and key not in component.inputs:
+                    raise SimulationError(f"{name}: no parameter or input {key!r}; "
+                                          f"parameters: {', '.join(component.parameters)}")
+
+    def reset(self, parameters: Mapping[str, Mapping[str, float]] | None = None) -> None:
+        """Return every FMU to its state after instantiation (fmi2Reset), for another run.
+
+        ``parameters`` replace the start values given so far (None keeps them). The FMUs stay
+        loaded and extracted: a study runs many cases through one set of instances.
+        """
+        if parameters is not None:
+            self._check_start_values(parameters)
+            self._parameters = {k: dict(v) for k, v in parameters.items()}
+        for c in self._components.values():
+            self._call(c, "fmi2Reset", c.fmu.reset)
+        self.messages.clear()
 
     # ------------------------------------------------------------------ loading
     def _load(self, name: str, path: Path, debug_logging: bool) -> _Component:

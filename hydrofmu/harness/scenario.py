@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..params import ParameterError
+from ..plant import reject_unknown_keys
 from ..registry import REGISTRY
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
@@ -95,12 +96,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         table = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as error:
         raise ParameterError(f"{path}: not valid TOML: {error}") from None
-    known = {"name", "description", "stop_time", "step", "components", "parameters", "inputs",
-             "events", "plot"}
-    unknown = set(table) - known
-    if unknown:
-        raise ParameterError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}; expected "
-                             f"{', '.join(sorted(known))}")
+    reject_unknown_keys(table, {"name", "description", "stop_time", "step", "components",
+                                "parameters", "inputs", "events", "plot"}, str(path))
     for key in ("stop_time", "step", "components"):
         if key not in table:
             raise ParameterError(f"{path}: missing key {key!r}")

@@ -1,0 +1,43 @@
+"""Parameter studies: many co-simulations of one scenario, gathered into one table.
+
+``hydrofmu sweep STUDY`` reads a study (:mod:`.study`), runs its cases on dask or one by one
+(:mod:`.runner`), computes each run's figures (:mod:`.measures`) and writes the table and its
+plot (:mod:`.table`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..fmi.build import build
+from ..registry import REGISTRY
+from .runner import Progress, package, run_dask, run_serial
+from .study import load_study
+from .table import plot_study, write_table
+
+
+@dataclass(frozen=True)
+class SweepOutput:
+    rows: list[dict]
+    table: Path
+    png: Path
+
+
+def sweep(study_path: str | Path, fmu_dir: str | Path = "fmus", out_dir: str | Path = "out",
+          scheduler: str | None = None, workers: int = 2, serial: bool = False,
+          show_progress: bool = True) -> SweepOutput:
+    """Run a study and write ``<out_dir>/<name>.csv`` and ``.png``; FMUs of the scenario that
+    are not in ``fmu_dir`` are built first."""
+    study = load_study(study_path)
+    fmu_dir = Path(fmu_dir)
+    missing = sorted({key for key in study.scenario.components.values()
+                      if not (fmu_dir / f"{REGISTRY[key].identifier}.fmu").exists()})
+    if missing:
+        build(missing, fmu_dir)
+    pack = package(study, fmu_dir)
+    progress = Progress(len(study.cases)).update if show_progress else None
+    rows = run_serial(pack, progress=progress) if serial else \
+        run_dask(pack, scheduler, workers, progress=progress)
+    out_dir = Path(out_dir)
+    table = write_table(study, rows, out_dir / f"{study.name}.csv")
+    return SweepOutput(rows, table, plot_study(study, rows, out_dir / f"{study.name}.png"))

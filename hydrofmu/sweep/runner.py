@@ -1,0 +1,181 @@
+"""Running a study's cases: one by one in this process, or spread over a dask cluster.
+
+Every case is a separate co-simulation. A process (this one, or each dask worker) extracts and
+loads the study's FMUs once and keeps them; between cases it resets the instances (fmi2Reset)
+and sets the case's start values, so no run sees another's state. The FMU files travel to the
+workers as bytes (sent once per worker), so a remote cluster needs no shared file system, only
+hydrofmu installed on its workers.
+
+A case that fails (an FMU error, a figure that cannot be computed) gives a row with its error
+message and NaN figures; the study goes on.
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable, Iterator
+
+from ..harness.cosim import CoSimulation, SimulationError
+from ..harness.run import scenario_fmus
+from .measures import MEASURES, Run
+from .study import Case, Study
+
+
+@dataclass(frozen=True)
+class Package:
+    """What a worker needs to run any case of a study: the study and its FMUs' bytes."""
+
+    study: Study
+    fmus: dict[str, tuple[str, bytes]]
+    """component name -> (FMU file name, its bytes)"""
+
+    @property
+    def key(self) -> str:
+        """Identifies the FMUs and their roles: equal keys can share loaded instances."""
+        digest = hashlib.sha256()
+        for name, (filename, data) in sorted(self.fmus.items()):
+            digest.update(f"{name}={filename}:".encode())
+            digest.update(hashlib.sha256(data).digest())
+        return digest.hexdigest()
+
+
+def package(study: Study, fmu_dir: str | Path) -> Package:
+    """The study with the bytes of the FMUs of its scenario, read from ``fmu_dir``."""
+    fmus = {}
+    for name, path in scenario_fmus(study.scenario, fmu_dir).items():
+        if not path.exists():
+            raise FileNotFoundError(f"{path}: FMU of component {name!r} not found (build it: "
+                                    f"hydrofmu build {study.scenario.components[name]})")
+        fmus[name] = (path.name, path.read_bytes())
+    return Package(study, fmus)
+
+
+_LOADED: dict[str, CoSimulation] = {}
+"""this process's loaded FMUs, by package key"""
+_FOLDER: tempfile.TemporaryDirectory | None = None
+load_count = 0
+"""how many times this process has extracted and loaded a package's FMUs"""
+
+
+def _simulation(pack: Package) -> CoSimulation:
+    """This process's instances of the package's FMUs, loaded on first use."""
+    global _FOLDER, load_count
+    simulation = _LOADED.get(pack.key)
+    if simulation is None:
+        load_count += 1
+        if _FOLDER is None:
+            _FOLDER = tempfile.TemporaryDirectory(prefix="hydrofmu_sweep_")
+        folder = Path(_FOLDER.name) / pack.key[:16]
+        folder.mkdir(exist_ok=True)
+        paths = {}
+        for name, (filename, data) in pack.fmus.items():
+            paths[name] = folder / filename
+            paths[name].write_bytes(data)
+        simulation = _LOADED[pack.key] = CoSimulation(paths)
+    return simulation
+
+
+def _forget(pack: Package) -> None:
+    simulation = _LOADED.pop(pack.key, None)
+    if simulation is not None:
+        simulation.close()
+
+
+def run_case(case: Case, pack: Package) -> dict:
+    """One row of the study's table: the case's values, its figures, and its error if any."""
+    study = pack.study
+    row: dict = {"run": case.index, **case.values}
+    row.update({figure: math.nan for figure in study.figures})
+    row["error"] = ""
+    start_values = study.start_values(case)
+    try:
+        simulation = _simulation(pack)
+        try:
+            simulation.reset(start_values)
+        except SimulationError:  # an instance that cannot be reset is replaced
+            _forget(pack)
+            simulation = _simulation(pack)
+            simulation.reset(start_values)
+        result = simulation.run(study.scenario.stop_time, study.scenario.step,
+                                study.scenario.events)
+        run = Run(result, study.scenario, start_values)
+        for figure in study.figures:
+            row[figure] = MEASURES[figure].compute(run)
+    except Exception as error:  # any failure is the row's, never the study's
+        row["error"] = f"{type(error).__name__}: {error}".strip()
+    return row
+
+
+class Progress:
+    """A one-line progress bar on standard error: runs done, failed, elapsed time."""
+
+    def __init__(self, total: int, stream=None, width: int = 30):
+        self.total, self.done, self.failed = total, 0, 0
+        self.stream = stream if stream is not None else sys.stderr
+        self.width = width
+        self.start = time.perf_counter()
+
+    def update(self, row: dict) -> None:
+        self.done += 1
+        self.failed += bool(row["error"])
+        filled = round(self.width * self.done / self.total)
+        elapsed = time.perf_counter() - self.start
+        self.stream.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] "
+                          f"{self.done}/{self.total} runs, {self.failed} failed, "
+                          f"{elapsed:6.1f} s")
+        if self.done == self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def run_serial(pack: Package, cases: Iterable[Case] | None = None,
+               progress: Callable[[dict], None] | None = None) -> list[dict]:
+    """The cases one after the other in this process, in order; the FMUs are unloaded at
+    the end."""
+    rows = []
+    try:
+        for case in pack.study.cases if cases is None else cases:
+            rows.append(run_case(case, pack))
+            if progress:
+                progress(rows[-1])
+    finally:
+        _forget(pack)
+    return rows
+
+
+def _completed(client, pack: Package) -> Iterator[dict]:
+    from distributed import as_completed
+
+    shared = client.scatter(pack, broadcast=True)
+    futures = [client.submit(run_case, case, shared, pure=False) for case in pack.study.cases]
+    for future in as_completed(futures):
+        yield future.result()
+
+
+def run_dask(pack: Package, scheduler: str | None = None, workers: int = 2,
+             progress: Callable[[dict], None] | None = None) -> list[dict]:
+    """The cases on dask: the scheduler at ``scheduler`` (``tcp://host:8786``), or a local
+    cluster of ``workers`` single-threaded processes. Rows come back in case order."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        clients = [Client(scheduler)]
+    else:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=40)
+        clients = [cluster, Client(cluster)]
+    rows = []
+    try:
+        for row in _completed(clients[-1], pack):
+            rows.append(row)
+            if progress:
+                progress(row)
+    finally:
+        for closing in reversed(clients):
+            closing.close()
+    return sorted(rows, key=lambda row: row["run"])

@@ -1,0 +1,177 @@
+"""Study files: a scenario run over a grid or a random sample of its parameters.
+
+A study is TOML::
+
+    name = "rt_tr_rejection"
+    description = "Peak overspeed of a 0.2 pu load rejection over the temporary droop"
+    scenario = "load_rejection"     # a shipped scenario, or a .toml file (beside the study)
+    figures = ["peak_overspeed", "peak_head", "settling_time", "phase_margin"]
+
+    [grid]                          # every combination of the values (full factorial)
+    "governor.Rt" = [0.2, 0.3, 0.4]
+    "governor.TR" = [2.0, 5.0, 8.0]
+
+    # or, instead of [grid]:
+    [random]                        # independent uniform samples in [low, high]
+    samples = 100
+    seed = 1
+    "turbine.f_p" = [0.0, 0.04]
+
+    [plot]                          # a heat map of one figure over two grid parameters
+    x = "governor.Rt"               # (a scatter plot coloured by the figure for samples)
+    y = "governor.TR"
+    figure = "peak_overspeed"
+
+Studies ship in ``hydrofmu/studies/`` (give their name) or are files (give a path). A
+parameter is ``component.name``: a parameter of the component's model, or the initial value
+of one of its inputs. Each case's values replace the scenario's.
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..params import ParameterError
+from ..plant import read_toml, reject_unknown_keys
+from ..registry import REGISTRY
+from ..harness.scenario import Scenario, load_scenario
+from .measures import MEASURES
+
+STUDY_DIR = Path(__file__).resolve().parent.parent / "studies"
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run of a study: its number and the values it gives the swept parameters."""
+
+    index: int
+    values: dict[str, float]
+    """``component.name`` -> value"""
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    description: str
+    scenario: Scenario
+    parameters: tuple[str, ...]
+    """the swept ``component.name`` keys, in file order"""
+    cases: tuple[Case, ...]
+    figures: tuple[str, ...]
+    design: str
+    """"grid" or "random" """
+    plot: dict[str, str]
+    source: str = "<study>"
+
+    def start_values(self, case: Case) -> dict[str, dict[str, float]]:
+        """The scenario's start values with the case's values in place."""
+        values = {name: dict(v) for name, v in self.scenario.start_values().items()}
+        for key, value in case.values.items():
+            component, _, name = key.partition(".")
+            values.setdefault(component, {})[name] = value
+        return values
+
+
+def _check_parameter(path: Path, scenario: Scenario, key: str) -> None:
+    component, _, name = key.partition(".")
+    if component not in scenario.components:
+        raise ParameterError(f"{path}: {key!r}: the scenario has no component {component!r}; "
+                             f"components: {', '.join(scenario.components)}")
+    model = REGISTRY[scenario.components[component]].model
+    names = [f.name for f, _ in model.Parameters.fields()] + [p.name for p in model.inputs]
+    if name not in names:
+        raise ParameterError(f"{path}: {key!r}: {name!r} is not a parameter or input of "
+                             f"{model.__name__}; expected one of {', '.join(names)}")
+
+
+def _number(path: Path, where: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
+        raise ParameterError(f"{path}: {where} = {value!r}: expected a number")
+    return float(value)
+
+
+def _grid(path: Path, table: dict) -> tuple[tuple[str, ...], list[dict[str, float]]]:
+    keys, axes = [], []
+    for key, values in table.items():
+        if not isinstance(values, list) or not values:
+            raise ParameterError(f"{path}: [grid] {key} = {values!r}: expected a non-empty "
+                                 "list of values")
+        keys.append(key)
+        axes.append([_number(path, f"[grid] {key}", v) for v in values])
+    return tuple(keys), [dict(zip(keys, combination)) for combination in
+                         itertools.product(*axes)]
+
+
+def _random(path: Path, table: dict) -> tuple[tuple[str, ...], list[dict[str, float]]]:
+    table = dict(table)
+    samples = table.pop("samples", None)
+    seed = table.pop("seed", 0)
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+        raise ParameterError(f"{path}: [random] samples = {samples!r}: expected a whole "
+                             "number >= 1")
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ParameterError(f"{path}: [random] seed = {seed!r}: expected a whole number")
+    ranges = {}
+    for key, bounds in table.items():
+        if not (isinstance(bounds, list) and len(bounds) == 2):
+            raise ParameterError(f"{path}: [random] {key} = {bounds!r}: expected [low, high]")
+        low, high = (_number(path, f"[random] {key}", b) for b in bounds)
+        if not low < high:
+            raise ParameterError(f"{path}: [random] {key} = {bounds!r}: expected low < high")
+        ranges[key] = (low, high)
+    generator = np.random.default_rng(seed)
+    draws = {key: generator.uniform(low, high, samples) for key, (low, high) in ranges.items()}
+    return tuple(ranges), [{key: float(draws[key][i]) for key in ranges}
+                           for i in range(samples)]
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and check a study (a shipped name or a file); errors name the file and the key."""
+    path = Path(path)
+    if path.suffix != ".toml" and not path.exists():
+        shipped = STUDY_DIR / f"{path}.toml"
+        if not shipped.exists():
+            known = ", ".join(sorted(p.stem for p in STUDY_DIR.glob("*.toml")))
+            raise ParameterError(f"no study {str(path)!r}: give a .toml file or one of the "
+                                 f"shipped studies: {known}")
+        path = shipped
+    table = read_toml(path, "study file")
+    reject_unknown_keys(table, {"name", "description", "scenario", "figures", "grid",
+                                "random", "plot"}, str(path))
+    if "scenario" not in table:
+        raise ParameterError(f"{path}: missing key 'scenario' (a shipped scenario or a file)")
+    scenario_ref = str(table["scenario"])
+    beside = path.parent / scenario_ref
+    scenario = load_scenario(beside if scenario_ref.endswith(".toml") else scenario_ref)
+    if ("grid" in table) == ("random" in table):
+        raise ParameterError(f"{path}: give exactly one of [grid] and [random]")
+    design = "grid" if "grid" in table else "random"
+    keys, value_sets = (_grid if design == "grid" else _random)(path, table[design])
+    if not keys:
+        raise ParameterError(f"{path}: [{design}] sweeps no parameter")
+    for key in keys:
+        _check_parameter(path, scenario, key)
+    figures = tuple(table.get("figures", MEASURES))
+    for figure in figures:
+        if figure not in MEASURES:
+            raise ParameterError(f"{path}: figures: unknown figure {figure!r}; expected any "
+                                 f"of {', '.join(MEASURES)}")
+    plot = {k: str(v) for k, v in table.get("plot", {}).items()}
+    for key in plot:
+        if key not in ("x", "y", "figure"):
+            raise ParameterError(f"{path}: [plot] {key}: expected x, y and figure")
+    for axis in ("x", "y"):
+        if axis in plot and plot[axis] not in keys:
+            raise ParameterError(f"{path}: [plot] {axis} = {plot[axis]!r}: not a swept "
+                                 f"parameter; swept: {', '.join(keys)}")
+    if plot.get("figure", figures[0]) not in figures:
+        raise ParameterError(f"{path}: [plot] figure = {plot['figure']!r}: not among the "
+                             f"study's figures {', '.join(figures)}")
+    return Study(name=str(table.get("name", path.stem)),
+                 description=str(table.get("description", "")), scenario=scenario,
+                 parameters=keys,
+                 cases=tuple(Case(i, values) for i, values in enumerate(value_sets)),
+                 figures=figures, design=design, plot=plot, source=str(path))
