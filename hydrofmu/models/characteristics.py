@@ -141,6 +141,7 @@ class Characteristics(Model):
         self._b_p = p.Tw_p / self.penstock_Te_lattice
         self._r_t, self._r_p = p.f_t / lat.n_tunnel, p.f_p / lat.n_penstock
         self._stations = [round(s * lat.n_penstock) for s in STATIONS]
+        self._conduit_step = None  # (lattice, its conduits' step, C+ at the turbine)
 
     def restore_setpoints(self, values):
         """The lattice follows from the parameters; nothing to restore."""
@@ -163,11 +164,12 @@ class Characteristics(Model):
         """x: named states from the (interpolated) view, then the committed lattice and lag."""
         return (view[4], view[5], committed, view, lag)
 
-    def _step(self, lattice, u):
-        """One lattice time step with the inputs ``u``."""
+    def _conduits(self, lattice):
+        """One lattice time step of the tunnel, the surge chamber and the penstock up to the
+        turbine: everything but the turbine node, which alone depends on the inputs. Returns
+        the new lattice (turbine node not set yet) and the penstock's C+ at the turbine."""
         h_t, q_t, h_p, q_p, h_s, q_s = lattice
         p, dt = self.p, self.lattice.dt
-        gate, _, relief, _ = u
         b_t, b_p, r_t, r_p = self._b_t, self._b_p, self._r_t, self._r_p
         # C+ from the node upstream, C- from the node downstream, one step before.
         cp_t = h_t[:-1] + q_t[:-1] * (b_t - r_t * np.abs(q_t[:-1]))
@@ -193,11 +195,27 @@ class Characteristics(Model):
         h_j = new_h_s + p.f_o * new_q_s * abs(new_q_s)
         new_h_t[-1], new_q_t[-1] = h_j, (cp - h_j) / b_t
         new_h_p[0], new_q_p[0] = h_j, (h_j - cm) / b_p
+        return (new_h_t, new_q_t, new_h_p, new_q_p, new_h_s, new_q_s), float(cp_p[-1])
+
+    def _step(self, lattice, u):
+        """One lattice time step with the inputs ``u``.
+
+        The conduits' part of the step from a lattice is computed once (it does not depend
+        on the inputs) and kept while that lattice is the last committed one: the look-ahead
+        step that the outputs interpolate towards, taken at every communication point that
+        falls between lattice steps, and the step finally committed from the same lattice
+        differ only at the turbine node.
+        """
+        if self._conduit_step is None or self._conduit_step[0] is not lattice:
+            self._conduit_step = (lattice, *self._conduits(lattice))
+        _, (h_t, q_t, h_p, q_p, h_s, q_s), cp = self._conduit_step
+        gate, _, relief, _ = u
         # Turbine: needle and relief valve discharge Q = (G + RV) sqrt(H) against C+.
-        cp = float(cp_p[-1])
+        b_p = self._b_p
         q = turbine_flow(cp, b_p, 0.0, max(gate + relief, GATE_CLOSED))
-        new_h_p[-1], new_q_p[-1] = cp - b_p * q, q
-        return (new_h_t, new_q_t, new_h_p, new_q_p, new_h_s, new_q_s)
+        h_p, q_p = h_p.copy(), q_p.copy()
+        h_p[-1], q_p[-1] = cp - b_p * q, q
+        return (h_t, q_t, h_p, q_p, h_s, q_s)
 
     def advance(self, x, u, h):
         committed, lag = x[2], x[4] + h
