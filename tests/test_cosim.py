@@ -129,6 +129,9 @@ def test_stop_time_must_be_whole_steps(fmu_dir):
     with CoSimulation(scenario_fmus(scenario, fmu_dir)) as simulation:
         with pytest.raises(SimulationError, match="whole number of steps"):
             simulation.run(1.005, 0.01)
+        with pytest.raises(SimulationError, match="initial_connections = 'none': expected "
+                                                  "'settled' or 'zero'"):
+            simulation.run(1.0, 0.01, initial_connections="none")
 
 
 def test_run_scenario_returns_paths(fmu_dir, tmp_path):

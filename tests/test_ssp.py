@@ -56,18 +56,35 @@ def test_fmpy_reads_and_runs_the_package(package):
     assert result["rotor.load_change"][-1] == 0.1
 
 
-def test_fmpy_ssp_master_differs_from_ours_by_its_first_step(package):
-    """fmpy's SSP master (0.3.32) starts every connection at 0.0 in its first step (it does
-    not propagate values during initialisation), so the turbine sees a closed gate for 10 ms
-    and the plant takes a large transient: the two masters do not agree on this plant.
-    Recorded here so that a fixed fmpy shows up: the difference exceeds 1e-2 pu of speed."""
+def test_fmpy_ssp_simulator_and_ours_agree_when_they_start_alike(package):
+    """The package means the same to both tools: same FMUs, parameters and connections give
+    the same trajectories, to the last bit, once both masters start alike. fmpy's SSP master
+    (0.3.32) differs from ours in two ways, reproduced here: every connection carries 0 in its
+    first step (no exchange during initialisation: our initial_connections="zero"), and a
+    system input reaches its component one step late (fmpy copies connector values after the
+    step: the load step is given to ours delayed by h). Both are Jacobi schemes otherwise, so
+    the agreement is exact (tolerance: 1e-12 pu, rounding only)."""
+    h = 0.01
     parameters = read_ssv(str(package), resource="resources/parameters.ssv")
-    theirs = simulate_ssp(str(package), stop_time=30.0, step_size=0.01,
+    theirs = simulate_ssp(str(package), stop_time=30.0, step_size=h,
                           parameter_set=parameters, input={"load_change": _load_step})
-    ours = run_ssp(package, 30.0, 0.01, {"load_change": _load_step})
-    assert theirs["turbine.mech_power"][0] < 0.0  # a closed gate in the first step: no flow
-    n = len(theirs)
-    assert np.max(np.abs(theirs["rotor.speed"] - ours["rotor.speed"][1:n + 1])) > 1e-2
+    ours = run_ssp(package, 30.0, h, {"load_change": lambda t: _load_step(t - h)},
+                   initial_connections="zero")
+    n = len(theirs)  # fmpy's row k holds the values after step k: ours is row k + 1
+    for name in ("rotor.speed", "rotor.elec_power", "turbine.mech_power", "governor.gate"):
+        assert np.max(np.abs(theirs[name] - ours[name][1:n + 1])) <= 1e-12, name
+    assert ours["rotor.speed"].min() < 0.96  # the load step did reach the rotor
+
+
+def test_fmpy_ssp_simulators_zero_start_is_a_large_disturbance(package):
+    """Why the harness settles the connections during initialisation by default: with fmpy's
+    start the turbine sees a closed gate for the first 10 ms (no flow, negative power) and the
+    plant takes a transient that a settled start does not have (over 1e-2 pu of speed)."""
+    settled = run_ssp(package, 30.0, 0.01)
+    zero = run_ssp(package, 30.0, 0.01, initial_connections="zero")
+    assert zero["turbine.mech_power"][1] < 0.0
+    assert np.max(np.abs(zero["rotor.speed"] - settled["rotor.speed"])) > 1e-2
+    assert np.max(np.abs(settled["rotor.speed"] - 1.0)) < 1e-9  # settled: steady state
 
 
 def test_ssp_command_writes_a_package(tmp_path):

@@ -229,7 +229,7 @@ class CoSimulation:
         self._call(component, f"setting {name} = {value!r}", component.fmu.setReal, [vr],
                    [value], time=time)
 
-    def _initialize(self, start_time: float, stop_time: float, plan) -> None:
+    def _initialize(self, start_time: float, stop_time: float, plan, settle: bool) -> None:
         for c in self._components.values():
             self._call(c, "fmi2SetupExperiment", c.fmu.setupExperiment, None, start_time,
                        stop_time)
@@ -237,7 +237,7 @@ class CoSimulation:
             for key, value in self._parameters.get(c.name, {}).items():
                 self._set(c, key, value)
         previous = None
-        for _ in range(_INIT_PASSES):
+        for _ in range(_INIT_PASSES if settle else 0):
             for c in self._components.values():
                 self._call(c, "fmi2GetReal (initialisation)", self._read_outputs, c)
             current = [tuple(c.out_values) for c in self._components.values()]
@@ -246,20 +246,33 @@ class CoSimulation:
             self._transfer(plan)
             previous = current
         else:
-            raise SimulationError(f"initialisation did not settle in {_INIT_PASSES} passes: "
-                                  "the FMUs' steady states depend on each other in a loop")
+            if settle:
+                raise SimulationError(f"initialisation did not settle in {_INIT_PASSES} "
+                                      "passes: the FMUs' steady states depend on each other "
+                                      "in a loop")
         for c in self._components.values():
             self._call(c, "fmi2ExitInitializationMode", c.fmu.exitInitializationMode)
             self._call(c, "fmi2GetReal", self._read_outputs, c)
 
     def run(self, stop_time: float, step: float, events: Sequence[Event] = (),
             start_time: float = 0.0,
-            signals: Mapping[str, Callable[[float], float]] | None = None) -> Result:
+            signals: Mapping[str, Callable[[float], float]] | None = None,
+            initial_connections: str = "settled") -> Result:
         """Co-simulate from ``start_time`` to ``stop_time`` with communication step ``step``.
 
         ``signals`` drive inputs by functions of time, ``{"component.input": f}``: the master
         sets ``f(t)`` at each communication point ``t`` (a sinusoidal injection, a ramp).
+
+        ``initial_connections``: ``"settled"`` (the default) propagates values along the
+        connections during initialisation until they no longer change, so the first step
+        starts from the steady state the FMUs agree on; ``"zero"`` exchanges nothing during
+        initialisation and gives every connected input 0 in the first step, as fmpy's SSP
+        simulator (``fmpy.ssp.simulation.simulate_ssp``, 0.3) does: to reproduce that tool's
+        results, not to study a plant (the first step sees a closed gate, no power, no speed).
         """
+        if initial_connections not in ("settled", "zero"):
+            raise SimulationError(f"initial_connections = {initial_connections!r}: expected "
+                                  "'settled' or 'zero'")
         if not step > 0:
             raise SimulationError(f"communication step {step!r} s must be > 0")
         n_steps = int(round((stop_time - start_time) / step))
@@ -277,7 +290,7 @@ class CoSimulation:
                 raise SimulationError(f"signal {name}: {component} has no input {port!r}")
             driven.append((self._components[component], port, function))
         plan = self._plan_transfers()
-        self._initialize(start_time, stop_time, plan)
+        self._initialize(start_time, stop_time, plan, settle=initial_connections == "settled")
         components = list(self._components.values())
         data = np.full((n_steps + 1, 1 + len(self.output_names)), np.nan)
 
@@ -290,6 +303,10 @@ class CoSimulation:
                 column += n
 
         record(0, start_time)
+        if initial_connections == "zero":
+            for _, _, sources, _ in plan:
+                for source, index in sources:
+                    source.out_values[index] = 0.0  # what the first exchange carries
         try:
             self._step_all(record, n_steps, start_time, step, events, driven, plan)
         except SimulationError as error:

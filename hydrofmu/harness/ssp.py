@@ -153,8 +153,10 @@ def read_ssp(path: str | Path, folder: str | Path) -> SspSystem:
 
 
 def run_ssp(path: str | Path, stop_time: float, step: float,
-            inputs: Mapping[str, Callable[[float], float]] | None = None) -> Result:
-    """Co-simulate an SSP package with hydrofmu's master; ``inputs`` drive its system inputs."""
+            inputs: Mapping[str, Callable[[float], float]] | None = None,
+            initial_connections: str = "settled") -> Result:
+    """Co-simulate an SSP package with hydrofmu's master; ``inputs`` drive its system inputs
+    (``initial_connections``: see :meth:`CoSimulation.run`)."""
     with tempfile.TemporaryDirectory(prefix="hydrofmu_ssp_") as temp:
         system = read_ssp(path, temp)
         signals = {}
@@ -166,4 +168,5 @@ def run_ssp(path: str | Path, stop_time: float, step: float,
             signals[f"{component}.{port}"] = function
         with CoSimulation(system.fmus, system.parameters,
                           connections=system.connections) as simulation:
-            return simulation.run(stop_time, step, signals=signals)
+            return simulation.run(stop_time, step, signals=signals,
+                                  initial_connections=initial_connections)
