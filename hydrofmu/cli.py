@@ -117,6 +117,12 @@ def _ssp(args: argparse.Namespace) -> int:
     return 0
 
 
+def _positive_whole_number(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number >= 1")
+    return int(text)
+
+
 def _sweep(args: argparse.Namespace) -> int:
     from .sweep import sweep
 
@@ -186,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
     sweep.add_argument("study", help="a study .toml file (scenario, [grid] or [random])")
     sweep.add_argument("--scheduler", help="address of a running dask scheduler "
                        "(default: a local cluster)")
-    sweep.add_argument("--workers", type=int, default=2,
+    sweep.add_argument("--workers", type=_positive_whole_number, default=2,
                        help="processes of the local cluster (default 2)")
     sweep.add_argument("--serial", action="store_true",
                        help="run the cases one by one in this process, without dask")

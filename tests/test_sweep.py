@@ -133,6 +133,14 @@ def test_the_sweep_command_writes_the_table_and_its_plot(study_file, fmu_dir, tm
     assert (out / "small.png").read_bytes()[:4] == b"\x89PNG"
 
 
+def test_the_sweep_command_refuses_zero_workers(study_file, capsys):
+    from hydrofmu.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["sweep", str(study_file), "--workers", "0"])
+    assert "'0': expected a whole number >= 1" in capsys.readouterr().err
+
+
 def test_the_table_reads_back_exactly(study_file, tmp_path):
     study = load_study(study_file)
     rows = [{"run": 0, "governor.Rt": 0.1 + 0.2, "governor.Tg": 0.5, "peak_overspeed": 1 / 3,
@@ -191,6 +199,8 @@ def test_a_shipped_study_loads_by_name():
     ('scenario = "load_rejection"\n[grid]\n"governor.Rt" = [0.3]\n[plot]\nx = "governor.TR"\n',
      "[plot] x = 'governor.TR': not a swept parameter"),
     ('[grid]\n"governor.Rt" = [0.3]\n', "missing key 'scenario'"),
+    ('scenario = "load_rejection"\nfigures = "peak_head"\n[grid]\n"governor.Rt" = [0.3]\n',
+     "figures = 'peak_head': expected a non-empty list of names"),
 ])
 def test_bad_study_files_name_the_file_and_the_key(tmp_path, text, message):
     path = tmp_path / "bad.toml"

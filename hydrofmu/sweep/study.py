@@ -154,7 +154,11 @@ def load_study(path: str | Path) -> Study:
         raise ParameterError(f"{path}: [{design}] sweeps no parameter")
     for key in keys:
         _check_parameter(path, scenario, key)
-    figures = tuple(table.get("figures", MEASURES))
+    figures = table.get("figures", list(MEASURES))
+    if not isinstance(figures, list) or not figures:
+        raise ParameterError(f"{path}: figures = {figures!r}: expected a non-empty list of "
+                             f"names among {', '.join(MEASURES)}")
+    figures = tuple(figures)
     for figure in figures:
         if figure not in MEASURES:
             raise ParameterError(f"{path}: figures: unknown figure {figure!r}; expected any "
