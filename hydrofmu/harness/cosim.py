@@ -236,23 +236,25 @@ class CoSimulation:
             self._call(c, "fmi2EnterInitializationMode", c.fmu.enterInitializationMode)
             for key, value in self._parameters.get(c.name, {}).items():
                 self._set(c, key, value)
+        if settle:
+            self._settle_connections(plan)
+        for c in self._components.values():
+            self._call(c, "fmi2ExitInitializationMode", c.fmu.exitInitializationMode)
+            self._call(c, "fmi2GetReal", self._read_outputs, c)
+
+    def _settle_connections(self, plan) -> None:
+        """In initialisation mode: pass outputs to inputs until no output changes."""
         previous = None
-        for _ in range(_INIT_PASSES if settle else 0):
+        for _ in range(_INIT_PASSES):
             for c in self._components.values():
                 self._call(c, "fmi2GetReal (initialisation)", self._read_outputs, c)
             current = [tuple(c.out_values) for c in self._components.values()]
             if current == previous:
-                break
+                return
             self._transfer(plan)
             previous = current
-        else:
-            if settle:
-                raise SimulationError(f"initialisation did not settle in {_INIT_PASSES} "
-                                      "passes: the FMUs' steady states depend on each other "
-                                      "in a loop")
-        for c in self._components.values():
-            self._call(c, "fmi2ExitInitializationMode", c.fmu.exitInitializationMode)
-            self._call(c, "fmi2GetReal", self._read_outputs, c)
+        raise SimulationError(f"initialisation did not settle in {_INIT_PASSES} passes: "
+                              "the FMUs' steady states depend on each other in a loop")
 
     def run(self, stop_time: float, step: float, events: Sequence[Event] = (),
             start_time: float = 0.0,
