@@ -17,6 +17,7 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
 
@@ -34,7 +35,7 @@ class Package:
     fmus: dict[str, tuple[str, bytes]]
     """component name -> (FMU file name, its bytes)"""
 
-    @property
+    @cached_property
     def key(self) -> str:
         """Identifies the FMUs and their roles: equal keys can share loaded instances."""
         digest = hashlib.sha256()
