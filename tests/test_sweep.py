@@ -153,12 +153,20 @@ def test_the_table_reads_back_exactly(study_file, tmp_path):
 
 
 def test_the_progress_bar_counts_runs_and_failures():
+    """Not a terminal: a line at every tenth of the study (here 3 runs: every run)."""
     stream = io.StringIO()
     progress = runner.Progress(3, stream=stream, width=6)
     for error in ("", "SimulationError: x", ""):
         progress.update({"error": error})
-    assert stream.getvalue().rstrip().endswith("s")
-    assert "[######] 3/3 runs, 1 failed" in stream.getvalue()
+    lines = stream.getvalue().splitlines()
+    assert [line.split(" s")[0].rsplit(",", 1)[0] for line in lines] == [
+        "[##....] 1/3 runs, 0 failed", "[####..] 2/3 runs, 1 failed",
+        "[######] 3/3 runs, 1 failed"]
+    many = io.StringIO()
+    progress = runner.Progress(200, stream=many)
+    for _ in range(200):
+        progress.update({"error": ""})
+    assert len(many.getvalue().splitlines()) == 10
 
 
 # ------------------------------------------------------------------ study files

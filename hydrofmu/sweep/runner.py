@@ -113,24 +113,31 @@ def run_case(case: Case, pack: Package) -> dict:
 
 
 class Progress:
-    """A one-line progress bar on standard error: runs done, failed, elapsed time."""
+    """A progress bar on standard error: runs done, failed, elapsed time. On a terminal it is
+    redrawn in place after every run; elsewhere (a log file, CI) a line is written at every
+    tenth of the study."""
 
     def __init__(self, total: int, stream=None, width: int = 30):
         self.total, self.done, self.failed = total, 0, 0
         self.stream = stream if stream is not None else sys.stderr
         self.width = width
+        self.in_place = getattr(self.stream, "isatty", lambda: False)()
         self.start = time.perf_counter()
 
     def update(self, row: dict) -> None:
         self.done += 1
         self.failed += bool(row["error"])
+        tenth = self.done * 10 // self.total > (self.done - 1) * 10 // self.total
+        if not (self.in_place or tenth):
+            return
         filled = round(self.width * self.done / self.total)
         elapsed = time.perf_counter() - self.start
-        self.stream.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] "
-                          f"{self.done}/{self.total} runs, {self.failed} failed, "
-                          f"{elapsed:6.1f} s")
-        if self.done == self.total:
-            self.stream.write("\n")
+        line = (f"[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total} "
+                f"runs, {self.failed} failed, {elapsed:6.1f} s")
+        if self.in_place:
+            self.stream.write("\r" + line + ("\n" if self.done == self.total else ""))
+        else:
+            self.stream.write(line + "\n")
         self.stream.flush()
 
 
