@@ -91,14 +91,12 @@ def _paper(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .analysis.paper import reproduce
-    from .fmi.build import build
+    from .fmi.build import build_missing
 
     fmu_dir = None
     if not args.no_fmus:
         fmu_dir = Path(args.fmu_dir)
-        missing = [k for k, e in REGISTRY.items() if not (fmu_dir / f"{e.identifier}.fmu").exists()]
-        if missing:
-            build(missing, fmu_dir)
+        build_missing(REGISTRY, fmu_dir)
     print(f"wrote {reproduce(args.out, fmu_dir)}")
     return 0
 

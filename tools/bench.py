@@ -61,7 +61,7 @@ import pythonfmu
 from pythonfmu import FmuBuilder
 
 from hydrofmu import __version__
-from hydrofmu.fmi.build import build
+from hydrofmu.fmi.build import build, fmu_path
 from hydrofmu.harness.cosim import CoSimulation
 from hydrofmu.harness.results import atomic_path
 from hydrofmu.harness.scenario import Event
@@ -165,8 +165,7 @@ class Floor:
 
 
 def hydro_fmus(folder: Path, kind: Kind) -> dict[str, Path]:
-    return {name: folder / f"{REGISTRY[key].identifier}.fmu"
-            for name, key in kind.components.items()}
+    return {name: fmu_path(key, folder) for name, key in kind.components.items()}
 
 
 def timed_run(fmus, start_values, seconds: float, events) -> float:

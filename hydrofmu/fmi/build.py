@@ -153,7 +153,7 @@ def build_fmu(key: str, dest: str | Path = "fmus",
         step_size=DEFAULT_STEP, stop_time=DEFAULT_STOP)
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    target = dest / f"{spec.identifier}.fmu"
+    target = fmu_path(key, dest)
     with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
         shim = Path(temp) / f"{spec.identifier}.so"
         reals = [v.vr for v in table if v.kind != "status"]
@@ -175,6 +175,17 @@ def build_fmu(key: str, dest: str | Path = "fmus",
     return target
 
 
+def fmu_path(key: str, folder: str | Path) -> Path:
+    """Where ``hydrofmu build`` puts the FMU of registry model ``key`` in ``folder``."""
+    return Path(folder) / f"{entry(key).identifier}.fmu"
+
+
 def build(keys: Iterable[str] | None = None, dest: str | Path = "fmus") -> list[Path]:
     """Build the named FMUs (all registered ones by default)."""
     return [build_fmu(key, dest) for key in (list(keys) if keys else list(REGISTRY))]
+
+
+def build_missing(keys: Iterable[str], dest: str | Path = "fmus") -> list[Path]:
+    """Build those of the named FMUs that ``dest`` does not hold yet."""
+    missing = sorted({key for key in keys if not fmu_path(key, dest).exists()})
+    return [build_fmu(key, dest) for key in missing]

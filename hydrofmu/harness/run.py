@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..registry import REGISTRY
+from ..fmi.build import fmu_path
 from .cosim import CoSimulation, SimulationError
 from .plot import plot_result
 from .results import Result
@@ -20,8 +20,7 @@ class ScenarioOutput:
 
 def scenario_fmus(scenario: Scenario, fmu_dir: str | Path) -> dict[str, Path]:
     """The FMU file of each component, as ``hydrofmu build`` names them."""
-    return {name: Path(fmu_dir) / f"{REGISTRY[key].identifier}.fmu"
-            for name, key in scenario.components.items()}
+    return {name: fmu_path(key, fmu_dir) for name, key in scenario.components.items()}
 
 
 def co_simulate(scenario: Scenario, fmu_dir: str | Path = "fmus") -> Result:

@@ -62,7 +62,6 @@ class Scenario:
     """initial values of undriven inputs, per component"""
     events: tuple[Event, ...] = ()
     plot_signals: tuple[str, ...] = ()
-    source: str = "<scenario>"
 
     def start_values(self) -> dict[str, dict[str, float]]:
         """Parameters and initial input values per component, as a master sets them."""
@@ -159,5 +158,4 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
                     stop_time=float(stop), step=float(step), parameters=parameters,
                     inputs=inputs,
                     events=tuple(sorted(events, key=lambda e: e.time)),
-                    plot_signals=tuple(table.get("plot", {}).get("signals", ())),
-                    source=str(path))
+                    plot_signals=tuple(table.get("plot", {}).get("signals", ())))

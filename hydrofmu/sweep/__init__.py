@@ -9,8 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..fmi.build import build
-from ..registry import REGISTRY
+from ..fmi.build import build_missing
 from .runner import Progress, package, run_dask, run_serial
 from .study import load_study
 from .table import plot_study, write_table
@@ -29,11 +28,7 @@ def sweep(study_path: str | Path, fmu_dir: str | Path = "fmus", out_dir: str | P
     """Run a study and write ``<out_dir>/<name>.csv`` and ``.png``; FMUs of the scenario that
     are not in ``fmu_dir`` are built first."""
     study = load_study(study_path)
-    fmu_dir = Path(fmu_dir)
-    missing = sorted({key for key in study.scenario.components.values()
-                      if not (fmu_dir / f"{REGISTRY[key].identifier}.fmu").exists()})
-    if missing:
-        build(missing, fmu_dir)
+    build_missing(study.scenario.components.values(), fmu_dir)
     pack = package(study, fmu_dir)
     progress = Progress(len(study.cases)).update if show_progress else None
     rows = run_serial(pack, progress=progress) if serial else \

@@ -19,7 +19,7 @@ import time
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Callable, Iterable, Iterator
+from typing import Callable, Iterator
 
 from ..harness.cosim import CoSimulation, SimulationError
 from ..harness.run import scenario_fmus
@@ -141,13 +141,12 @@ class Progress:
         self.stream.flush()
 
 
-def run_serial(pack: Package, cases: Iterable[Case] | None = None,
-               progress: Callable[[dict], None] | None = None) -> list[dict]:
+def run_serial(pack: Package, progress: Callable[[dict], None] | None = None) -> list[dict]:
     """The cases one after the other in this process, in order; the FMUs are unloaded at
     the end."""
     rows = []
     try:
-        for case in pack.study.cases if cases is None else cases:
+        for case in pack.study.cases:
             rows.append(run_case(case, pack))
             if progress:
                 progress(rows[-1])

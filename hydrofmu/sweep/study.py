@@ -64,7 +64,6 @@ class Study:
     design: str
     """"grid" or "random" """
     plot: dict[str, str]
-    source: str = "<study>"
 
     def start_values(self, case: Case) -> dict[str, dict[str, float]]:
         """The scenario's start values with the case's values in place."""
@@ -178,4 +177,4 @@ def load_study(path: str | Path) -> Study:
                  description=str(table.get("description", "")), scenario=scenario,
                  parameters=keys,
                  cases=tuple(Case(i, values) for i, values in enumerate(value_sets)),
-                 figures=figures, design=design, plot=plot, source=str(path))
+                 figures=figures, design=design, plot=plot)
