@@ -9,7 +9,7 @@ from .registry import REGISTRY, entry
 
 
 def _build(args: argparse.Namespace) -> int:
-    from .fmi.build import build, build_fmu
+    from .fmi.build import backend_of, build_fmu
 
     for key in args.models:
         entry(key)  # an unknown key fails here, listing the known ones
@@ -17,10 +17,12 @@ def _build(args: argparse.Namespace) -> int:
         for key, params in _parameter_sets(args.params).items():
             if args.models and key not in args.models:
                 continue
-            print(f"built {build_fmu(key, args.dest, params.as_dict())} with {args.params}")
+            path = build_fmu(key, args.dest, params.as_dict(), backend=args.backend)
+            print(f"built {path} ({backend_of(key, args.backend)}) with {args.params}")
         return 0
-    for path in build(args.models or None, args.dest):
-        print(f"built {path}")
+    for key in args.models or REGISTRY:
+        path = build_fmu(key, args.dest, backend=args.backend)
+        print(f"built {path} ({backend_of(key, args.backend)})")
     return 0
 
 
@@ -142,6 +144,11 @@ def main(argv: list[str] | None = None) -> int:
     build.add_argument("--params", metavar="FILE",
                        help="a parameter set or plant file (TOML) whose values become the "
                             "FMUs' start values")
+    build.add_argument("--backend", choices=("auto", "native", "python"), default="auto",
+                       help="native: the model compiled into the FMU (C, loads in any FMI "
+                            "host, nothing else needed); python: a pythonfmu FMU running the "
+                            "Python model (needs Python with numpy and scipy where it runs); "
+                            "auto (default): native for every model with a C implementation")
     build.set_defaults(run=_build)
 
     listing = commands.add_parser("list", help="list the registered models")

@@ -21,3 +21,11 @@ def fmu_dir(tmp_path_factory) -> Path:
 def fmu_paths(fmu_dir) -> dict[str, Path]:
     """Registry key -> built FMU."""
     return {key: fmu_dir / f"{e.identifier}.fmu" for key, e in REGISTRY.items()}
+
+
+@pytest.fixture(scope="session")
+def python_fmu_paths(tmp_path_factory) -> dict[str, Path]:
+    """Registry key -> the model's pythonfmu FMU (``hydrofmu build --backend python``)."""
+    folder = tmp_path_factory.mktemp("python_fmus")
+    build(dest=folder, backend="python")
+    return {key: folder / f"{e.identifier}.fmu" for key, e in REGISTRY.items()}

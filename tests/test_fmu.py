@@ -29,6 +29,13 @@ from hydrofmu.units import UNITS
 HERE = Path(__file__).parent
 
 
+@pytest.fixture(scope="module", params=["default", "python"])
+def fmu_paths(request, fmu_paths, python_fmu_paths):
+    """Every test here runs on the FMUs ``hydrofmu build`` makes (native where the model has
+    a C implementation) and on the pythonfmu FMUs (``--backend python``)."""
+    return fmu_paths if request.param == "default" else python_fmu_paths
+
+
 @pytest.mark.parametrize("key", list(REGISTRY))
 def test_fmu_passes_fmpy_validate(fmu_paths, key):
     assert validate_fmu(str(fmu_paths[key])) == []
@@ -64,8 +71,9 @@ def test_port_names_and_units_are_the_same_in_every_fmu(fmu_paths):
     for path in fmu_paths.values():
         for v in read_model_description(str(path)).modelVariables:
             if v.causality in ("input", "output"):
-                expected = "1" if v.name == "limit_flag" else "pu"
-                assert seen.setdefault(v.name, v.unit) == v.unit == expected, v.name
+                expected = ("Integer", None) if v.name == "limit_flag" else ("Real", "pu")
+                assert seen.setdefault(v.name, (v.type, v.unit)) == (v.type, v.unit) \
+                    == expected, v.name
     assert {"gate", "speed", "mech_power", "elec_power", "load_change"} <= set(seen)
 
 
@@ -84,9 +92,10 @@ def test_defaults_wired_by_port_name_stay_in_steady_state_for_600_s(fmu_paths):
     assert result["governor.gate"][0] == pytest.approx(0.9)
 
 
-def test_fmus_run_from_the_code_they_carry_in_a_fresh_process(fmu_paths, tmp_path):
+def test_fmus_run_from_the_code_they_carry_in_a_fresh_process(python_fmu_paths, tmp_path):
+    """pythonfmu FMUs run the package they carry, never an installed hydrofmu."""
     out = tmp_path / "standalone.json"
-    paths = [str(p) for p in _default_loop(fmu_paths).values()]
+    paths = [str(p) for p in _default_loop(python_fmu_paths).values()]
     subprocess.run([sys.executable, str(HERE / "standalone_cosim.py"), str(out), *paths],
                    check=True, timeout=300)
     report = json.loads(out.read_text())
@@ -237,7 +246,7 @@ def test_fmu_state_restores_and_serialises_bit_for_bit(fmu_paths, key):
     """Run to t1, save, run to t2, restore, run to t2 again: identical; likewise from the
     serialised state in a fresh instance."""
     model = REGISTRY[key].model
-    outputs = [p.name for p in model.outputs] + [s.name for s in model.states]
+    outputs = [p.name for p in model.outputs if not p.integer] + [s.name for s in model.states]
 
     def start(name):
         fmu, vrs = _instance(fmu_paths[key], name)
@@ -299,4 +308,6 @@ def test_every_fmu_carries_its_documentation(fmu_paths, key):
         assert f"<td>{f.name}</td><td>{info.unit}</td>" in page
     for port in (*model.inputs, *model.outputs):
         assert f"<td>{port.name}</td>" in page
-    assert "numpy and scipy" in page
+    native = read_model_description(str(fmu_paths[key])).coSimulation.needsExecutionTool \
+        is False
+    assert ("needs nothing but this FMU" if native else "numpy and scipy") in page

@@ -21,7 +21,8 @@ def _outputs_after(path, steps, nudge=1.02):
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), instanceName="s",
                     modelIdentifier=md.coSimulation.modelIdentifier)
     inputs = [v for v in md.modelVariables if v.causality == "input"]
-    outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    outputs = [v.valueReference for v in md.modelVariables
+               if v.causality == "output" and v.type == "Real"]
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()

@@ -13,9 +13,10 @@ import hydrofmu
 from hydrofmu.harness.cosim import CoSimulation
 
 
-def test_two_builds_side_by_side_each_run_their_own_code(tmp_path, fmu_paths):
-    """A copy of the package whose turbine reports 0.001 pu more power is built in another
-    process; both turbines load in this one and each shows its own code's result."""
+def test_two_builds_side_by_side_each_run_their_own_code(tmp_path, python_fmu_paths):
+    """A copy of the package whose turbine reports 0.001 pu more power is built (as pythonfmu
+    FMU, which runs the Python code) in another process; both turbines load in this one and
+    each shows its own code's result."""
     source = Path(hydrofmu.__file__).parent
     copy = tmp_path / "src" / "hydrofmu"
     shutil.copytree(source, copy, ignore=shutil.ignore_patterns("__pycache__"))
@@ -28,10 +29,12 @@ def test_two_builds_side_by_side_each_run_their_own_code(tmp_path, fmu_paths):
         '__version__ = "', '__version__ = "9.9.9+patched-'))
     env = {**os.environ, "PYTHONPATH": str(copy.parent)}
     subprocess.run([sys.executable, "-c", "from hydrofmu.fmi.build import build_fmu; "
-                    f"build_fmu('turbine_inelastic', {str(tmp_path / 'other')!r})"],
+                    f"build_fmu('turbine_inelastic', {str(tmp_path / 'other')!r}, "
+                    "backend='python')"],
                    check=True, env=env, cwd=tmp_path, timeout=300)
     other = tmp_path / "other" / "HydroTurbineInelastic.fmu"
-    with CoSimulation({"ours": fmu_paths["turbine_inelastic"], "theirs": other}) as simulation:
+    with CoSimulation({"ours": python_fmu_paths["turbine_inelastic"],
+                       "theirs": other}) as simulation:
         result = simulation.run(1.0, 0.01)
     assert result["theirs.mech_power"][-1] == pytest.approx(result["ours.mech_power"][-1] + 0.001,
                                                             abs=1e-12)

@@ -6,7 +6,11 @@ A generated script (see :mod:`hydrofmu.fmi.build`) subclasses :class:`ModelSlave
 * variables come from :func:`~hydrofmu.fmi.variables.variable_table`, values live in one list
   indexed by value reference;
 * during initialisation mode the outputs follow the inputs through the model's steady state, so
-  a master can propagate values before ``fmi2ExitInitializationMode``;
+  a master can propagate values before ``fmi2ExitInitializationMode``; that mode ends with an
+  error if an input is not a plausible operating point (``Port.plausible``);
+* outputs are computed from the current state and the current inputs: after ``fmi2SetReal``
+  on an input, ``fmi2GetReal`` gives the outputs at the new inputs (direct feedthrough, as
+  the model description declares it);
 * ``do_step`` advances the model over the communication step with the inputs held;
 * nothing raises into pythonfmu (which would turn any exception into fmi2Fatal and free the
   instance). Problems are logged and recorded in ``fmu_status``; the FMU's binary
@@ -50,8 +54,12 @@ class ModelSlave(Fmi2Slave):
         self._table = variable_table(self.model_class, params)
         self._kind = [v.kind for v in self._table]
         self._name = [v.name for v in self._table]
-        self._start = [None if v.kind == "status" else v.start for v in self._table]
-        self._real_vrs = frozenset(v.vr for v in self._table if v.kind != "status")
+        self._start = [None if v.integer else v.start for v in self._table]
+        self._real_vrs = frozenset(v.vr for v in self._table if not v.integer)
+        self._integer_outputs = frozenset(v.vr for v in self._table
+                                          if v.integer and v.kind == "output")
+        self._plausible = [(v.name, v.vr, v.plausible, v.start, v.unit) for v in self._table
+                           if v.plausible is not None]
         self._vr = {kind: [v.vr for v in self._table if v.kind == kind]
                     for kind in ("parameter", "input", "output", "state", "setpoint")}
         self._input_vrs = self._vr["input"]
@@ -71,6 +79,7 @@ class ModelSlave(Fmi2Slave):
         self._status = OK
         self._failed = False
         self._stale = True  # the steady state needs computing from parameters and inputs
+        self._outputs_stale = False  # an input changed since the outputs were computed
 
     def _begin(self) -> bool:
         """Start an FMI call: clear the status unless the instance has failed."""
@@ -142,6 +151,19 @@ class ModelSlave(Fmi2Slave):
                                             for i in self._vr["input"]))
                     return
 
+    def _check_plausible_inputs(self) -> bool:
+        """At the end of initialisation: every input an operating point the model describes."""
+        for name, vr, (low, high), start, unit in self._plausible:
+            value = self._values[vr]
+            if not low <= value <= high:
+                self._error(f"fmi2ExitInitializationMode: input {name} = {value!r} {unit} is not "
+                            f"a plausible operating point (expected {low:g} to {high:g}): "
+                            f"connect {name} to the output that drives it, set it at the "
+                            f"operating point, or leave it unset (its start value is "
+                            f"{start:g} {unit})")
+                return False
+        return True
+
     def _steady_state(self) -> bool:
         """Initialise the model from the current parameters and inputs (init mode)."""
         u = self._inputs()
@@ -174,7 +196,7 @@ class ModelSlave(Fmi2Slave):
             self._error(f"fmi2ExitInitializationMode called in mode {self._mode!r}")
             return
         try:
-            if self._steady_state():
+            if self._check_plausible_inputs() and self._steady_state():
                 self._mode = "step"
         except Exception as exc:  # never let an exception reach pythonfmu (fmi2Fatal)
             self._internal_error("initialisation", exc)
@@ -189,6 +211,7 @@ class ModelSlave(Fmi2Slave):
             u = self._inputs()
             x = self._model.advance(self._x, u, step_size)
             self._time = current_time + step_size
+            self._outputs_stale = False
             return self._publish(x, u)
         except Exception as exc:  # never let an exception reach pythonfmu (fmi2Fatal)
             self._internal_error("fmi2DoStep", exc)
@@ -211,6 +234,17 @@ class ModelSlave(Fmi2Slave):
         if self._begin():
             self._mode = "terminated"
 
+    def _current(self, vrs) -> list:
+        """The values of ``vrs``, outputs brought up to date with the inputs first."""
+        if not self._failed:
+            if self._mode == "initialization" and self._stale:
+                self._steady_state()
+            elif self._outputs_stale and self._model is not None:
+                self._outputs_stale = False
+                self._publish(self._x, self._inputs())
+        values = self._values
+        return [values[vr] for vr in vrs]
+
     def get_real(self, vrs):
         try:
             if not self._real_vrs.issuperset(vrs):
@@ -218,10 +252,7 @@ class ModelSlave(Fmi2Slave):
                 self._begin()
                 self._error(f"fmi2GetReal: value reference(s) {bad} are not Real variables")
                 return [0.0] * len(vrs)
-            if self._mode == "initialization" and self._stale and not self._failed:
-                self._steady_state()
-            values = self._values
-            return [values[vr] for vr in vrs]
+            return self._current(vrs)
         except Exception as exc:
             self._internal_error("fmi2GetReal", exc)
             return [0.0] * len(vrs)
@@ -247,16 +278,25 @@ class ModelSlave(Fmi2Slave):
                     return
                 self._values[vr] = float(value)
                 self._stale = True
+                self._outputs_stale = True
         except Exception as exc:
             self._internal_error("fmi2SetReal", exc)
 
     def get_integer(self, vrs):
-        if all(vr == STATUS_VR for vr in vrs):
-            return [ERROR if self._failed else self._status] * len(vrs)
-        self._begin()
-        self._error(f"fmi2GetInteger: value references {list(vrs)}: only {STATUS_VR} "
-                    "(fmu_status) is an Integer")
-        return [0] * len(vrs)
+        """fmu_status (the status of the last call) and the integer outputs (limit_flag)."""
+        try:
+            if not all(vr == STATUS_VR or vr in self._integer_outputs for vr in vrs):
+                self._begin()
+                self._error(f"fmi2GetInteger: value references {list(vrs)} are not Integer "
+                            "variables")
+                return [0] * len(vrs)
+            flag_vrs = [vr for vr in vrs if vr != STATUS_VR]
+            flags = iter(self._current(flag_vrs) if flag_vrs else ())
+            status = ERROR if self._failed else self._status
+            return [status if vr == STATUS_VR else int(next(flags)) for vr in vrs]
+        except Exception as exc:
+            self._internal_error("fmi2GetInteger", exc)
+            return [0] * len(vrs)
 
     def _no_such(self, function: str, vrs) -> list:
         self._begin()

@@ -1,7 +1,18 @@
-"""Build FMUs from the registry: ``hydrofmu build [MODEL ...]``.
+"""Build FMUs from the registry: ``hydrofmu build [MODEL ...] [--backend native|python]``.
 
-Each FMU is a zip written here (not by pythonfmu's builder, which imports the script into the
-building process) with
+Two flavours share the variable table, the model description and the documentation:
+
+
+* ``native`` (:mod:`hydrofmu.native.build`): the model's C mirror compiled into the FMU, which
+  any FMI host loads with nothing else installed; co-simulation and model exchange;
+* ``python``: a pythonfmu FMU that runs the Python model itself (a team may change the model
+  code in Python), described below.
+
+``auto``, the default, builds the native FMU of every model that has a C implementation and
+the pythonfmu FMU of the others.
+
+Each pythonfmu FMU is a zip written here (not by pythonfmu's builder, which imports the script
+into the building process) with
 
 * ``modelDescription.xml`` from the model's variable table (units, ranges, initial, structure);
 * ``binaries/linux64/<identifier>.so``: the status shim (``shim.c``), compiled for this FMU's
@@ -75,13 +86,14 @@ def package_hash() -> str:
     return digest.hexdigest()[:12]
 
 
-def _fmi_headers() -> Path:
+def fmi_headers() -> Path:
     import fmpy  # the FMI 2.0 headers ship with fmpy, a hydrofmu requirement
 
     return Path(fmpy.__file__).resolve().parent / "c-code"
 
 
-def compile_shim(output: Path, *, last_real_vr: int, input_vrs: list[int]) -> None:
+def compile_shim(output: Path, *, last_real_vr: int, input_vrs: list[int],
+                 integer_output_vr: int = -1) -> None:
     """Compile the status shim for one FMU's variable layout."""
     compiler = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
     if compiler is None:
@@ -91,9 +103,11 @@ def compile_shim(output: Path, *, last_real_vr: int, input_vrs: list[int]) -> No
     if input_vrs and input_vrs != list(range(first, last + 1)):
         raise BuildError(f"input value references {input_vrs} are not contiguous")
     command = [compiler, "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Werror",
-               f"-I{_fmi_headers()}", f"-I{FMI_DIR}", f"-DHYDROFMU_STATUS_VR={STATUS_VR}",
+               f"-I{fmi_headers()}", f"-I{FMI_DIR}", f"-DHYDROFMU_STATUS_VR={STATUS_VR}",
                f"-DHYDROFMU_LAST_REAL_VR={last_real_vr}", f"-DHYDROFMU_FIRST_INPUT_VR={first}",
-               f"-DHYDROFMU_LAST_INPUT_VR={last}", str(FMI_DIR / "shim.c"), "-o", str(output),
+               f"-DHYDROFMU_LAST_INPUT_VR={last}",
+               f"-DHYDROFMU_INTEGER_OUTPUT_VR={integer_output_vr}", str(FMI_DIR / "shim.c"),
+               "-o", str(output),
                "-ldl", "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
@@ -126,9 +140,35 @@ def slave_script(*, identifier: str, package: str, model_module: str, model_clas
             f"    parameter_values = {{\n{values},\n    }}\n")
 
 
+BACKENDS = ("auto", "native", "python")
+
+
+def backend_of(key: str, backend: str = "auto") -> str:
+    """The flavour ``backend`` gives model ``key``: ``native`` or ``python``."""
+    from ..native.build import has_native
+
+    if backend not in BACKENDS:
+        raise BuildError(f"backend {backend!r}: expected one of {', '.join(BACKENDS)}")
+    if backend == "auto":
+        return "native" if has_native(key) else "python"
+    return backend
+
+
 def build_fmu(key: str, dest: str | Path = "fmus",
-              parameter_values: Mapping[str, float] | None = None) -> Path:
-    """Build the FMU of registry model ``key`` into ``dest``; returns the FMU's path.
+              parameter_values: Mapping[str, float] | None = None,
+              backend: str = "auto") -> Path:
+    """Build the FMU of registry model ``key`` into ``dest`` in the flavour ``backend`` gives
+    it; returns the FMU's path."""
+    if backend_of(key, backend) == "native":
+        from ..native.build import build_native_fmu
+
+        return build_native_fmu(key, dest, parameter_values)
+    return build_python_fmu(key, dest, parameter_values)
+
+
+def build_python_fmu(key: str, dest: str | Path = "fmus",
+                     parameter_values: Mapping[str, float] | None = None) -> Path:
+    """Build the pythonfmu FMU of registry model ``key`` into ``dest``; returns its path.
 
     ``parameter_values`` override the defaults (the Appendix plant) as start values; they are
     validated first, with the model's own errors.
@@ -151,28 +191,47 @@ def build_fmu(key: str, dest: str | Path = "fmus",
                     f"scipy on the importing machine (a pythonfmu FMU).",
         generation_tool=f"hydrofmu {__version__} (pythonfmu {pythonfmu.__version__})",
         step_size=DEFAULT_STEP, stop_time=DEFAULT_STOP)
-    dest = Path(dest)
-    dest.mkdir(parents=True, exist_ok=True)
     target = fmu_path(key, dest)
     with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
         shim = Path(temp) / f"{spec.identifier}.so"
         reals = [v.vr for v in table if v.kind != "status"]
+        integer_outputs = [v.vr for v in table if v.integer and v.kind == "output"]
+        if len(integer_outputs) > 1:
+            raise BuildError(f"{key}: the status shim handles one Integer output, not "
+                             f"{len(integer_outputs)}")
         compile_shim(shim, last_real_vr=max(reals),
-                     input_vrs=[v.vr for v in table if v.kind == "input"])
-        partial = Path(temp) / target.name
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
-            fmu.writestr("modelDescription.xml", xml)
-            fmu.writestr("documentation/index.html", documentation_html(spec, params))
-            fmu.write(shim, f"binaries/linux64/{spec.identifier}.so")
-            fmu.write(PYTHONFMU_BINARY, "binaries/linux64/pythonfmu-export.so")
-            fmu.writestr("resources/slavemodule.txt", module)
-            fmu.writestr(f"resources/{module}.py", script)
-            for path in sorted(PYTHONFMU_DIR.glob("*.py")):
-                fmu.write(path, f"resources/pythonfmu/{path.name}")
-            for path in _package_files():
-                fmu.write(path, f"resources/{package}/{path.relative_to(PACKAGE_DIR)}")
-        os.replace(shutil.copy2(partial, dest / f".{target.name}.partial"), target)
+                     input_vrs=[v.vr for v in table if v.kind == "input"],
+                     integer_output_vr=integer_outputs[0] if integer_outputs else -1)
+        write_fmu(target, [
+            ("modelDescription.xml", xml),
+            ("documentation/index.html", documentation_html(spec, params)),
+            (f"binaries/linux64/{spec.identifier}.so", shim),
+            ("binaries/linux64/pythonfmu-export.so", PYTHONFMU_BINARY),
+            ("resources/slavemodule.txt", module),
+            (f"resources/{module}.py", script),
+            *((f"resources/pythonfmu/{path.name}", path)
+              for path in sorted(PYTHONFMU_DIR.glob("*.py"))),
+            *((f"resources/{package}/{path.relative_to(PACKAGE_DIR)}", path)
+              for path in _package_files()),
+        ])
     return target
+
+
+def write_fmu(target: Path, members: Iterable[tuple[str, str | bytes | Path]]) -> None:
+    """Write the FMU zip ``target`` whole or not at all: each member is a name in the zip and
+    its content (text, bytes, or a file to copy)."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.parent / f".{target.name}.partial"
+    try:
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
+            for name, content in members:
+                if isinstance(content, Path):
+                    fmu.write(content, name)
+                else:
+                    fmu.writestr(name, content)
+        os.replace(partial, target)
+    finally:
+        partial.unlink(missing_ok=True)
 
 
 def fmu_path(key: str, folder: str | Path) -> Path:
@@ -180,12 +239,15 @@ def fmu_path(key: str, folder: str | Path) -> Path:
     return Path(folder) / f"{entry(key).identifier}.fmu"
 
 
-def build(keys: Iterable[str] | None = None, dest: str | Path = "fmus") -> list[Path]:
+def build(keys: Iterable[str] | None = None, dest: str | Path = "fmus",
+          backend: str = "auto") -> list[Path]:
     """Build the named FMUs (all registered ones by default)."""
-    return [build_fmu(key, dest) for key in (list(keys) if keys else list(REGISTRY))]
+    return [build_fmu(key, dest, backend=backend)
+            for key in (list(keys) if keys else list(REGISTRY))]
 
 
-def build_missing(keys: Iterable[str], dest: str | Path = "fmus") -> list[Path]:
+def build_missing(keys: Iterable[str], dest: str | Path = "fmus",
+                  backend: str = "auto") -> list[Path]:
     """Build those of the named FMUs that ``dest`` does not hold yet."""
     missing = sorted({key for key in keys if not fmu_path(key, dest).exists()})
-    return [build_fmu(key, dest) for key in missing]
+    return [build_fmu(key, dest, backend=backend) for key in missing]

@@ -14,6 +14,12 @@ from ..params import Parameters, parameter_table
 from ..registry import Entry
 
 
+_RUNNING_PYTHON = ("needs Python 3 with numpy and scipy on the importing machine (a pythonfmu "
+                   "FMU, Linux x86-64).")
+_RUNNING_NATIVE = ("needs nothing but this FMU: the model is compiled C in its binary (a native "
+                   "FMU).")
+
+
 def _table(header: list[str], rows: list[list[str]]) -> str:
     head = "".join(f"<th>{escape(h)}</th>" for h in header)
     body = "".join("<tr>" + "".join(f"<td>{escape(str(c))}</td>" for c in row) + "</tr>"
@@ -21,8 +27,8 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
-def documentation_html(entry: Entry, params: Parameters) -> str:
-    """The FMU's documentation page."""
+def documentation_html(entry: Entry, params: Parameters, native: bool = False) -> str:
+    """The FMU's documentation page (``native``: of the native FMU, else the pythonfmu one)."""
     model = entry.model
     equations = inspect.getdoc(inspect.getmodule(model)) or ""
     parameters = [[row["name"], row["unit"], f"{getattr(params, row['name']):.10g}",
@@ -41,8 +47,8 @@ pre{{background:#f4f4f4;padding:1em;white-space:pre-wrap}}</style></head><body>
 <p>{escape(entry.summary)}. Paper: IEEE Working Group, "Hydraulic Turbine and Turbine Control
 Models for System Dynamic Studies", IEEE Trans. Power Systems 7(1), 1992, {escape(model.figure)}.
 Built by hydrofmu {escape(__version__)} (model key <code>{escape(entry.key)}</code>).</p>
-<p><b>Running it</b> needs Python 3 with numpy and scipy on the importing machine (a pythonfmu
-FMU, Linux x86-64). All quantities are per unit on the plant's bases (head: static head;
+<p><b>Running it</b> {_RUNNING_NATIVE if native else _RUNNING_PYTHON}
+All quantities are per unit on the plant's bases (head: static head;
 flow: flow at full gate and base head; power: generator MVA) unless a unit says otherwise.</p>
 <h2>Equations</h2><pre>{escape(equations)}</pre>
 <h2>Ports</h2>{_table(["causality", "name", "unit", "start", "meaning"], ports)}

@@ -1,4 +1,4 @@
-"""Write an FMI 2.0 co-simulation ``modelDescription.xml`` from a model's variable table.
+"""Write an FMI 2.0 ``modelDescription.xml`` from a model's variable table.
 
 Written here rather than by pythonfmu, so that units (``UnitDefinitions``), ranges, ``initial``
 attributes, ``InitialUnknowns`` and the capability flags all come from the one variable table
@@ -27,17 +27,35 @@ def _number(value: float) -> str:
 
 def model_description(*, identifier: str, description: str, version: str, generation_tool: str,
                       guid: uuid.UUID, table: list[Variable], step_size: float,
-                      stop_time: float) -> bytes:
-    """The model description XML (UTF-8 bytes) of one FMU."""
+                      stop_time: float, native: bool = False,
+                      event_indicators: int = 0) -> bytes:
+    """The model description XML (UTF-8 bytes) of one FMU.
+
+    ``native``: the FMU carries its model as compiled code (no execution tool needed); it is a
+    Model Exchange FMU too when ``table`` has the states' derivatives, with ``event_indicators``
+    switching surfaces.
+    """
     now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    model_exchange = any(v.kind == "derivative" for v in table)
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": identifier, "guid": "{" + str(guid) + "}",
         "description": description, "author": "hydrofmu", "version": version,
         "generationTool": generation_tool, "generationDateAndTime": now,
-        "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
+        "variableNamingConvention": "structured" if model_exchange else "flat",
+        "numberOfEventIndicators": str(event_indicators)})
+    if model_exchange:
+        SubElement(root, "ModelExchange", {
+            "modelIdentifier": identifier,
+            "needsExecutionTool": "false",
+            "completedIntegratorStepNotNeeded": "false",
+            "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canNotUseMemoryManagementFunctions": "true",
+            "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true",
+            "providesDirectionalDerivative": "false"})
     SubElement(root, "CoSimulation", {
         "modelIdentifier": identifier,
-        "needsExecutionTool": "true",  # a Python with hydrofmu's requirements
+        "needsExecutionTool": "false" if native else "true",  # else: Python with numpy, scipy
         "canHandleVariableCommunicationStepSize": "true",
         "canInterpolateInputs": "false",
         "maxOutputDerivativeOrder": "0",
@@ -60,6 +78,7 @@ def model_description(*, identifier: str, description: str, version: str, genera
     SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": _number(stop_time),
                                            "stepSize": _number(step_size)})
     variables = SubElement(root, "ModelVariables")
+    index = {v.vr: i + 1 for i, v in enumerate(table)}  # 1-based ScalarVariable index
     for v in table:
         attributes = {"name": v.name, "valueReference": str(v.vr),
                       "description": v.description, "causality": v.causality,
@@ -67,10 +86,13 @@ def model_description(*, identifier: str, description: str, version: str, genera
         if v.initial is not None:
             attributes["initial"] = v.initial
         scalar = SubElement(variables, "ScalarVariable", attributes)
-        if v.kind == "status":
-            SubElement(scalar, "Integer", {"start": str(int(v.start))})
+        if v.integer:
+            typed = {} if v.kind == "output" else {"start": str(int(v.start))}
+            SubElement(scalar, "Integer", typed)
             continue
         typed = {"unit": v.unit}
+        if v.derivative_of is not None:
+            typed["derivative"] = str(index[v.derivative_of])
         if v.minimum is not None:
             typed["min"] = _number(v.minimum)
         if v.maximum is not None:
@@ -79,14 +101,28 @@ def model_description(*, identifier: str, description: str, version: str, genera
             typed["start"] = _number(v.start)
         SubElement(scalar, "Real", typed)
     structure = SubElement(root, "ModelStructure")
-    index = {v.vr: i + 1 for i, v in enumerate(table)}  # 1-based ScalarVariable index
     outputs = SubElement(structure, "Outputs")
     for v in table:
         if v.kind == "output":
-            SubElement(outputs, "Unknown", {"index": str(index[v.vr])})
+            SubElement(outputs, "Unknown", _unknown(index, v))
+    if model_exchange:
+        derivatives = SubElement(structure, "Derivatives")
+        for v in table:
+            if v.kind == "derivative":
+                SubElement(derivatives, "Unknown", {"index": str(index[v.vr])})
     initial = SubElement(structure, "InitialUnknowns")
     for v in table:
-        if v.kind in ("output", "setpoint"):
+        if v.kind in ("output", "setpoint") or (model_exchange and v.kind in ("state",
+                                                                              "derivative")):
             SubElement(initial, "Unknown", {"index": str(index[v.vr])})
     indent(root)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8") + b"\n"
+
+
+def _unknown(index: dict[int, int], v: Variable) -> dict[str, str]:
+    """An output's Unknown element: its direct dependencies where they are known (none: it
+    depends only on states), else the attribute is left out (it depends on every input)."""
+    attributes = {"index": str(index[v.vr])}
+    if v.dependencies is not None:
+        attributes["dependencies"] = " ".join(str(index[vr]) for vr in v.dependencies)
+    return attributes

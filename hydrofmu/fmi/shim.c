@@ -36,6 +36,9 @@
 #ifndef HYDROFMU_FIRST_INPUT_VR
 #error "HYDROFMU_FIRST_INPUT_VR and HYDROFMU_LAST_INPUT_VR (inputs, inclusive) must be defined"
 #endif
+#ifndef HYDROFMU_INTEGER_OUTPUT_VR
+#define HYDROFMU_INTEGER_OUTPUT_VR -1 /* an Integer output among the Real ones (limit_flag) */
+#endif
 #define INNER_LIBRARY "pythonfmu-export.so"
 
 typedef struct {
@@ -153,7 +156,8 @@ static fmi2Status settle(Shim *s, fmi2Status status) {
 static int all_in(const fmi2ValueReference vr[], size_t n, long first, long last) {
     size_t i;
     for (i = 0; i < n; i++)
-        if ((long)vr[i] < first || (long)vr[i] > last) return 0;
+        if ((long)vr[i] < first || (long)vr[i] > last
+            || (long)vr[i] == HYDROFMU_INTEGER_OUTPUT_VR) return 0;
     return 1;
 }
 

@@ -1,7 +1,10 @@
-"""The variable table of a model's FMU: one list feeds the model description and the slave.
+"""The variable table of a model's FMU: one list feeds the model description and both flavours
+of the FMU (the pythonfmu slave at run time, the native FMU's generated C header).
 
-Value reference 0 is the Integer ``fmu_status``, read by the FMU's binary after calls that can
-fail (see ``shim.c``); Real variables follow: parameters, inputs, outputs, states, setpoints.
+Value reference 0 is the Integer ``fmu_status`` (the pythonfmu FMU's binary reads it after calls
+that can fail, see ``shim.c``); parameters, inputs, outputs, states and setpoints follow, all
+Real but for integer outputs (``limit_flag``). A Model Exchange FMU has, last, the derivative of
+each state.
 """
 from __future__ import annotations
 
@@ -13,29 +16,39 @@ from ..units import check_unit
 
 STATUS_VR = 0
 
+_CAUSALITY = {"parameter": "parameter", "input": "input", "output": "output", "state": "local",
+              "setpoint": "calculatedParameter", "status": "local", "derivative": "local"}
+
 
 @dataclass(frozen=True)
 class Variable:
     name: str
     vr: int
     kind: str
-    """parameter, input, output, state, setpoint (all Real) or status (Integer)"""
+    """parameter, input, output, state, setpoint, derivative or status"""
     unit: str
     description: str
     start: float | None = None
     minimum: float | None = None
     maximum: float | None = None
+    integer: bool = False
+    """an Integer variable (fmu_status, limit_flag); all others are Real"""
+    dependencies: tuple[int, ...] | None = None
+    """an output's direct dependencies: the value references of the inputs it depends on"""
+    derivative_of: int | None = None
+    """a derivative's state (value reference)"""
+    plausible: tuple[float, float] | None = None
+    """an input's plausible values at initialisation"""
 
     @property
     def causality(self) -> str:
-        return {"parameter": "parameter", "input": "input", "output": "output",
-                "state": "local", "setpoint": "calculatedParameter",
-                "status": "local"}[self.kind]
+        return _CAUSALITY[self.kind]
 
     @property
     def variability(self) -> str:
-        return {"parameter": "fixed", "setpoint": "fixed", "status": "discrete"}.get(
-            self.kind, "continuous")
+        if self.kind in ("parameter", "setpoint"):
+            return "fixed"
+        return "discrete" if self.integer else "continuous"
 
     @property
     def initial(self) -> str | None:
@@ -43,12 +56,39 @@ class Variable:
                                                                            "calculated")
 
 
-def variable_table(model: type[Model], params: Parameters) -> list[Variable]:
-    """All variables of ``model``'s FMU with start values from ``params``, in vr order."""
+def own(model: type[Model], attribute: str):
+    """A class attribute the model declares itself (never inherited: a subclass with other
+    ports or equations must not borrow its parent's feedthrough or C file)."""
+    return model.__dict__.get(attribute)
+
+
+def feedthrough(model: type[Model]) -> dict[str, tuple[str, ...]] | None:
+    """The model's direct dependencies, checked against its ports; None where the model does
+    not declare them (the model description then says every output depends on every input)."""
+    declared = own(model, "feedthrough")
+    if declared is None:
+        return None
+    inputs = {port.name for port in model.inputs}
+    outputs = [port.name for port in model.outputs]
+    if set(declared) != set(outputs):
+        raise ValueError(f"{model.__name__}.feedthrough names {sorted(declared)}; its outputs "
+                         f"are {outputs}")
+    for output, names in declared.items():
+        unknown = set(names) - inputs
+        if unknown:
+            raise ValueError(f"{model.__name__}.feedthrough[{output!r}]: no inputs "
+                             f"{sorted(unknown)}")
+    return declared
+
+
+def variable_table(model: type[Model], params: Parameters,
+                   model_exchange: bool = False) -> list[Variable]:
+    """All variables of ``model``'s FMU with start values from ``params``, in vr order;
+    ``model_exchange`` adds the states' derivatives."""
     table = [Variable("fmu_status", STATUS_VR, "status", "1",
                       "FMI status: 3 (error) once the instance has failed, else that of the last "
                       "call: 0 OK, 1 warning, 2 discard",
-                      start=0)]
+                      start=0, integer=True)]
 
     def add(name, kind, unit, description, **extra):
         check_unit(unit, f"{model.__name__}.{name}")
@@ -57,16 +97,33 @@ def variable_table(model: type[Model], params: Parameters) -> list[Variable]:
     for f, info in params.fields():
         add(f.name, "parameter", info.unit, info.description, start=getattr(params, f.name),
             minimum=info.minimum, maximum=info.maximum)
+    input_vr = {}
     for port in model.inputs:
-        add(port.name, "input", port.unit, port.description, start=port.start)
+        input_vr[port.name] = len(table)
+        add(port.name, "input", port.unit, port.description, start=port.start,
+            plausible=port.plausible)
+    depends = feedthrough(model)
     for port in model.outputs:
-        add(port.name, "output", port.unit, port.description)
+        add(port.name, "output", port.unit, port.description, integer=port.integer,
+            dependencies=None if depends is None
+            else tuple(sorted(input_vr[name] for name in depends[port.name])))
+    state_vr = {}
     for state in model.states:
+        state_vr[state.name] = len(table)
         add(state.name, "state", state.unit, state.description)
     for setpoint in model.setpoints:
         add(setpoint.name, "setpoint", setpoint.unit, setpoint.description)
+    if model_exchange:
+        for state in model.states:
+            add(f"der({state.name})", "derivative", _derivative_unit(state.unit),
+                f"time derivative of {state.name}", derivative_of=state_vr[state.name])
     names = [v.name for v in table]
     duplicates = {n for n in names if names.count(n) > 1}
     if duplicates:
         raise ValueError(f"{model.__name__}: variable names used twice: {sorted(duplicates)}")
     return table
+
+
+def _derivative_unit(unit: str) -> str:
+    """The unit of a state's time derivative."""
+    return {"pu": "pu/s", "1": "1/s", "pu/s": "pu/s2", "s": "1"}[unit]

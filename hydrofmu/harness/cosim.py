@@ -93,6 +93,9 @@ class _Component:
     parameters: dict[str, int]
     out_vrs: ctypes.Array
     out_values: ctypes.Array
+    """every output as a double: the Real ones, then the Integer ones (a limit_flag)"""
+    int_vrs: ctypes.Array
+    int_values: ctypes.Array
 
 
 class CoSimulation:
@@ -165,12 +168,17 @@ class CoSimulation:
         for v in description.modelVariables:
             if v.type == "Real" and v.causality in by_causality:
                 by_causality[v.causality][v.name] = v.valueReference
-        outputs = by_causality["output"]
+        integers = {v.name: v.valueReference for v in description.modelVariables
+                    if v.type == "Integer" and v.causality == "output"}
+        outputs = {**by_causality["output"], **integers}
         component = _Component(
             name=name, fmu=fmu, unzip_dir=unzip_dir, inputs=by_causality["input"],
             outputs=outputs, parameters=by_causality["parameter"],
-            out_vrs=(ctypes.c_uint * len(outputs))(*outputs.values()),
-            out_values=(ctypes.c_double * len(outputs))())
+            out_vrs=(ctypes.c_uint * len(by_causality["output"]))(
+                *by_causality["output"].values()),
+            out_values=(ctypes.c_double * len(outputs))(),
+            int_vrs=(ctypes.c_uint * len(integers))(*integers.values()),
+            int_values=(ctypes.c_int * len(integers))())
         try:
             fmu.instantiate(callbacks=self._callbacks, loggingOn=debug_logging)
         except Exception:
@@ -200,8 +208,13 @@ class CoSimulation:
 
     # ------------------------------------------------------------------ running
     def _read_outputs(self, component: _Component) -> None:
-        component.fmu.fmi2GetReal(component.fmu.component, component.out_vrs,
-                                  len(component.out_vrs), component.out_values)
+        fmu, n_real = component.fmu, len(component.out_vrs)
+        fmu.fmi2GetReal(fmu.component, component.out_vrs, n_real, component.out_values)
+        if component.int_vrs:
+            fmu.fmi2GetInteger(fmu.component, component.int_vrs, len(component.int_vrs),
+                               component.int_values)
+            for i, value in enumerate(component.int_values):
+                component.out_values[n_real + i] = value
 
     def _plan_transfers(self):
         """For each target component: (input vrs, list of (source, output index))."""

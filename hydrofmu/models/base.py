@@ -12,7 +12,14 @@ A model is a class with
 * ``advance(x, u, h)``: the state after ``h`` seconds with the inputs held (zero-order hold, as
   in co-simulation). The default integrates ``derivatives`` with classical Runge-Kutta (RK4) in
   equal sub-steps no longer than ``max_step(u)``, projecting onto the limits after each; a model
-  with an exact solution overrides it.
+  with an exact solution overrides it;
+* ``feedthrough``: for each output, the inputs it depends on at the same instant (the FMU's
+  model structure declares exactly these, and computes outputs from the current inputs);
+* ``switches`` and ``event_indicators(x, u)``: where ``derivatives`` switches (a rate limit, a
+  gate on its limit): each switching surface is an event indicator of the Model Exchange FMU,
+  which projects the state with ``limit`` at every event;
+* ``native``: the model's C file in ``hydrofmu/native/c/models`` (its C mirror, for the native
+  FMU), or "" where there is none.
 
 The state ``x`` starts with the named ``states`` (published by the FMU). A model with memory
 beyond them (the delay history of a travelling wave, a characteristics lattice) keeps it after
@@ -33,15 +40,28 @@ from ..params import Parameters
 
 Vector = tuple[float, ...]
 
+PLAUSIBLE_SPEED = (0.5, 1.5)
+"""Speeds [pu] at which the per-unit equations (power at rated speed, a damping term for the
+deviation) describe a unit at an operating point: where an input speed must lie at
+initialisation."""
+
 
 @dataclass(frozen=True)
 class Port:
-    """An input or output of a model. ``start`` is an input's value when nothing drives it."""
+    """An input or output of a model. ``start`` is an input's value when nothing drives it.
+
+    ``plausible`` bounds an input's value at initialisation: outside it the inputs are not an
+    operating point the model describes (a speed of 0 from a master that gives every input 0
+    during initialisation), and the FMU refuses to start rather than start there. ``integer``
+    marks an output that is a whole number (a bit mask), an Integer variable of the FMU.
+    """
 
     name: str
     unit: str
     description: str
     start: float = 0.0
+    plausible: tuple[float, float] | None = None
+    integer: bool = False
 
 
 @dataclass(frozen=True)
@@ -67,6 +87,12 @@ class Model(ABC):
     """Bits of a ``limit_flag`` output and their meaning (physical limits passed)."""
     has_ode: ClassVar[bool] = True
     """Whether ``derivatives`` describes the whole state (the monolithic reference needs it)."""
+    feedthrough: ClassVar[dict[str, tuple[str, ...]]]
+    """Output name -> the inputs it depends on directly (at the same instant)."""
+    switches: ClassVar[tuple[str, ...]] = ()
+    """The switching surfaces of ``derivatives``, one per event indicator (Model Exchange)."""
+    native: ClassVar[str] = ""
+    """Stem of the model's C file in ``hydrofmu/native/c/models`` ("" where there is none)."""
 
     def __init__(self, params: Parameters | None = None):
         self.p = params if params is not None else self.Parameters()
@@ -94,6 +120,10 @@ class Model(ABC):
     def limit(self, x: Vector, u: Sequence[float]) -> Vector:
         """Project a state onto its admissible set (position limits); identity by default."""
         return x
+
+    def event_indicators(self, x: Sequence[float], u: Sequence[float]) -> Vector:
+        """The value of each switching surface of ``switches`` (zero on it); none by default."""
+        return ()
 
     def max_step(self, u: Sequence[float]) -> float:
         """Longest internal integration step [s] that keeps RK4 accurate with inputs ``u``."""

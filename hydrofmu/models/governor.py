@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant
-from .base import Model, Port, State
+from .base import PLAUSIBLE_SPEED, Model, Port, State
 from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, demand_flag
 
 _SHEET = appendix_plant()
@@ -94,8 +94,8 @@ class MechanicalHydraulicGovernor(Model):
     Parameters = MechanicalHydraulicGovernorParameters
     figure = "Fig. 13, sec. 3.1"
     inputs = (
-        Port("speed", "pu", "rotor speed (1 = rated)", start=1.0),
-        Port("speed_ref", "pu", "speed reference", start=1.0),
+        Port("speed", "pu", "rotor speed (1 = rated)", start=1.0, plausible=PLAUSIBLE_SPEED),
+        Port("speed_ref", "pu", "speed reference", start=1.0, plausible=PLAUSIBLE_SPEED),
         Port("load_ref_change", "pu", "change of the load reference (gate at reference speed)",
              start=0.0),
     )
@@ -107,6 +107,12 @@ class MechanicalHydraulicGovernor(Model):
         State("dashpot_gate", "pu", "gate position through the dashpot lag TR"),
     )
     setpoints = (State("gate_ref", "pu", "load reference: gate opening at reference speed"),)
+    feedthrough = {"gate": (), "limit_flag": ()}
+    switches = ("pilot velocity at the opening rate limit MXGTOR",
+                "pilot velocity at the closing rate limit MXGTCR",
+                "pilot velocity changing sign (the gate leaves a limit)",
+                "gate at GMAX", "gate at GMIN")
+    native = "governor_mechanical"
 
     def __init__(self, params=None):
         super().__init__(params)
@@ -138,6 +144,11 @@ class MechanicalHydraulicGovernor(Model):
         v, gate, z = x
         GMAX, GMIN = self._coefficients[7:]
         return (v, GMAX if gate > GMAX else GMIN if gate < GMIN else gate, z)
+
+    def event_indicators(self, x, u):
+        v, gate, _ = x
+        p = self.p
+        return (v - p.MXGTOR, v - p.MXGTCR, v, gate - p.GMAX, gate - p.GMIN)
 
     def output(self, x, u):
         return (x[1], demand_flag(x[1], x[0], self.p.GMIN, self.p.GMAX))

@@ -18,7 +18,7 @@ LIMIT_FLAGS = {TANK_EMPTY: "the surge tank is empty (level below tank_bottom)",
 LIMIT_FLAG_PORT = Port("limit_flag", "1", "physical limits passed, a sum of: 1 surge tank "
                                           "empty, 2 overflowing, 4 negative head at the "
                                           "turbine, 8 gate input outside [0, 1], 16 gate "
-                                          "demanded beyond GMIN/GMAX")
+                                          "demanded beyond GMIN/GMAX", integer=True)
 
 
 def demand_flag(gate: float, push: float, low: float, high: float) -> float:

@@ -51,7 +51,7 @@ class RotorIsolatedLoad(Model):
         Port("load_change", "pu", "change of the electrical load from its initial value",
              start=0.0),
         Port("breaker", "pu", "generator breaker: 1 closed, 0 open (total load rejection)",
-             start=1.0),
+             start=1.0, plausible=(0.0, 1.0)),
     )
     outputs = (
         Port("speed", "pu", "rotor speed (1 = rated)"),
@@ -59,6 +59,8 @@ class RotorIsolatedLoad(Model):
     )
     states = (State("rotor_speed", "pu", "rotor speed"),)
     setpoints = (State("load_0", "pu", "electrical load at initialisation and rated speed"),)
+    feedthrough = {"speed": (), "elec_power": ("load_change", "breaker")}
+    native = "rotor_isolated"
 
     def initialize(self, u):
         mech_power, load_change, breaker = u

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 from ..params import Parameters, parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
-from .base import Model, Port, State
+from .base import PLAUSIBLE_SPEED, Model, Port, State
 from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
 
 GATE_CLOSED = 1e-6
@@ -49,7 +49,7 @@ _APPENDIX = _plant_values(appendix_per_unit())
 
 TURBINE_INPUTS = (
     Port("gate", "pu", "gate opening (1 = fully open)", start=appendix_per_unit().gate_rated),
-    Port("speed", "pu", "rotor speed (1 = rated)", start=1.0),
+    Port("speed", "pu", "rotor speed (1 = rated)", start=1.0, plausible=PLAUSIBLE_SPEED),
 )
 """The inputs every turbine-conduit model has."""
 DEVICE_INPUTS = (
@@ -111,6 +111,10 @@ class InelasticTurbine(Model):
     outputs = TURBINE_OUTPUTS + (LIMIT_FLAG_PORT,)
     limit_flags = LIMIT_FLAGS
     states = (State("q_penstock", "pu", "flow in the penstock"),)
+    feedthrough = {"mech_power": ("gate", "speed", "relief_valve", "deflector"),
+                   "flow": ("gate", "relief_valve", "deflector"),
+                   "head": ("gate", "relief_valve"), "limit_flag": ("gate", "relief_valve")}
+    native = "turbine_inelastic"
 
     def initialize(self, u):
         g = max(u[0] + u[2], GATE_CLOSED)  # the penstock discharges through gate and valve

@@ -1,0 +1,142 @@
+"""Build native FMUs: the model's C mirror compiled into the FMU's binary, no Python inside.
+
+Each FMU is a zip with
+
+* ``modelDescription.xml`` from the model's variable table, as for the pythonfmu flavour, with
+  Model Exchange beside Co-Simulation for every model with an ODE form;
+* ``binaries/linux64/<identifier>.so``: the generic FMI layer (``c/fmi2Functions.c``), the
+  model's C file (``c/models/<native>.c``) and the shared helpers (``c/base.c``), compiled
+  with the generated ``config.h`` and ``variables.h`` (:mod:`hydrofmu.native.config`). It
+  depends on the C library and libm only;
+* ``documentation/index.html``.
+
+Building needs a C compiler (``cc``, or ``CC``); the importing machine needs nothing but the FMU.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import uuid
+from pathlib import Path
+from typing import Mapping
+
+from .. import __version__
+from ..fmi.build import BuildError, DEFAULT_STEP, DEFAULT_STOP, fmi_headers, fmu_path, write_fmu
+from ..fmi.documentation import documentation_html
+from ..fmi.model_description import model_description
+from ..fmi.variables import own, variable_table
+from ..registry import Entry, entry
+from .config import config_header, parameter_infos, variables_header
+
+C_DIR = Path(__file__).resolve().parent / "c"
+MODELS_DIR = C_DIR / "models"
+LIBRARY_SOURCES = ("fmi2Functions.c", "base.c")
+"""The C files every native FMU compiles besides its model file."""
+C_FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off",
+           "-fno-builtin-pow", "-Wall", "-Wextra", "-Werror")
+"""So that the C arithmetic rounds as Python's does: no fused multiply-add (-ffp-contract=off),
+and ``pow(x, 2.0)`` (Python's ``x ** 2``) is the C library's pow, as in CPython, not ``x * x``
+(-fno-builtin-pow)."""
+
+
+def native_source(spec: Entry) -> Path:
+    """The model's C file; a BuildError if the model has none."""
+    stem = own(spec.model, "native")
+    if not stem:
+        raise BuildError(f"{spec.key}: the model has no native (C) implementation yet; build it "
+                         "with --backend python")
+    path = MODELS_DIR / f"{stem}.c"
+    if not path.exists():
+        raise BuildError(f"{spec.key}: its C file {path} is missing")
+    return path
+
+
+def has_native(key: str) -> bool:
+    """Whether the model of registry key ``key`` has a C implementation."""
+    return bool(own(entry(key).model, "native"))
+
+
+def compiler() -> str:
+    """The C compiler to use: ``CC``, else ``cc``, else ``gcc``."""
+    found = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+    if found is None:
+        raise BuildError("no C compiler found (set CC, or install gcc): a native FMU's binary is "
+                         "compiled at build time")
+    return found
+
+
+def sources(spec: Entry) -> list[Path]:
+    """The C files compiled into the model's binary."""
+    return [C_DIR / name for name in LIBRARY_SOURCES] + [native_source(spec)]
+
+
+def generated_headers(spec: Entry, params, guid: uuid.UUID) -> tuple[dict[str, str], list]:
+    """(``config.h`` and ``variables.h`` texts, the variable table) for one FMU."""
+    model = spec.model
+    table = variable_table(model, params, model_exchange=model.has_ode)
+    token = "{" + str(guid) + "}"
+    headers = {
+        "config.h": config_header(identifier=spec.identifier, token=token, model=model,
+                                  label=model.Parameters.label, table=table,
+                                  model_exchange=model.has_ode),
+        "variables.h": variables_header(identifier=spec.identifier, model=model, table=table,
+                                        infos=parameter_infos(params)),
+    }
+    return headers, table
+
+
+def compile_binary(spec: Entry, headers: Mapping[str, str], output: Path) -> None:
+    """Compile the model's binary with its generated headers."""
+    with tempfile.TemporaryDirectory(prefix="hydrofmu_native_") as temp:
+        for name, text in headers.items():
+            Path(temp, name).write_text(text)
+        command = [compiler(), *C_FLAGS, f"-I{temp}", f"-I{C_DIR}", f"-I{MODELS_DIR}",
+                   f"-I{fmi_headers()}", *map(str, sources(spec)), "-o", str(output), "-lm"]
+        result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise BuildError(f"{spec.key}: compiling the native FMU failed:\n{' '.join(command)}\n"
+                         f"{result.stderr}")
+
+
+def _guid(spec: Entry, params, headers_seed: str) -> uuid.UUID:
+    """A GUID that changes with the sources, the parameters and the version."""
+    digest = hashlib.sha256(f"{__version__}:{spec.identifier}:{params!r}:{headers_seed}".encode())
+    for path in sources(spec) + sorted(C_DIR.glob("*.h")) + sorted(MODELS_DIR.glob("*.h")):
+        digest.update(path.read_bytes())
+    return uuid.uuid5(uuid.NAMESPACE_URL, f"hydrofmu-native:{digest.hexdigest()}")
+
+
+def build_native_fmu(key: str, dest: str | Path = "fmus",
+                     parameter_values: Mapping[str, float] | None = None) -> Path:
+    """Build the native FMU of registry model ``key`` into ``dest``; returns its path.
+
+    ``parameter_values`` override the defaults (the Appendix plant) as start values; they are
+    validated first, with the model's own errors.
+    """
+    spec = entry(key)
+    model = spec.model
+    params = model.Parameters(**dict(parameter_values or {}))
+    native_source(spec)
+    guid = _guid(spec, params, "fmi2")
+    headers, table = generated_headers(spec, params, guid)
+    kinds = "co-simulation and model exchange" if model.has_ode else "co-simulation only"
+    xml = model_description(
+        identifier=spec.identifier, guid=guid, table=table, version=__version__,
+        description=f"{spec.summary}; paper: {model.figure}. A native FMU ({kinds}): compiled "
+                    "C, needs nothing on the importing machine.",
+        generation_tool=f"hydrofmu {__version__} (native C)", step_size=DEFAULT_STEP,
+        stop_time=DEFAULT_STOP, native=True,
+        event_indicators=len(model.switches) if model.has_ode else 0)
+    target = fmu_path(key, dest)
+    with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
+        binary = Path(temp) / f"{spec.identifier}.so"
+        compile_binary(spec, headers, binary)
+        write_fmu(target, [
+            ("modelDescription.xml", xml),
+            ("documentation/index.html", documentation_html(spec, params, native=True)),
+            (f"binaries/linux64/{spec.identifier}.so", binary),
+        ])
+    return target

@@ -1,0 +1,105 @@
+/*
+ * Mechanical-hydraulic governor with transient droop (the paper's Fig. 13, sec. 3.1); the C
+ * mirror of hydrofmu/models/governor.py (MechanicalHydraulicGovernor):
+ *
+ *   error   e = (speed_ref - speed) - Rp (G - G_ref - dG_ref) - Rt (G - z)
+ *   pilot   Tp dv/dt = e / Tg - v
+ *   gate    dG/dt = min(max(v, MXGTCR), MXGTOR), zero while on GMIN/GMAX pushing out
+ *   dashpot TR dz/dt = G - z
+ *
+ * Co-simulation: RK4 sub-steps, the gate projected onto [GMIN, GMAX] after each. Model Exchange:
+ * the same derivatives; event indicators at every switch in them (the rate limits, the gate
+ * limits, the sign of the rate), and the same projection at each event.
+ */
+#include "base.h"
+#include "config.h"
+#include "governor.h"
+#include "limits.h"
+
+struct ModelData {
+    double Rp, Rt, TR, Tp, Tg, MXGTOR, MXGTCR, GMAX, GMIN, gate_0;
+    double max_step;
+    double gate_ref; /* setpoint */
+};
+
+size_t model_data_size(void) { return sizeof(ModelData); }
+
+int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+    m->Rp = p[P_Rp];
+    m->Rt = p[P_Rt];
+    m->TR = p[P_TR];
+    m->Tp = p[P_Tp];
+    m->Tg = p[P_Tg];
+    m->MXGTOR = p[P_MXGTOR];
+    m->MXGTCR = p[P_MXGTCR];
+    m->GMAX = p[P_GMAX];
+    m->GMIN = p[P_GMIN];
+    m->gate_0 = p[P_gate_0];
+    /* RK4 resolves the pilot mode (-1/Tp) and the servo loop (-(Rp + Rt)/Tg) at half their
+     * time constants. */
+    m->max_step = 0.5 * hf_min(hf_min(m->Tp, m->TR), m->Tg / hf_max(m->Rp + m->Rt, 1e-12));
+    return hf_check_gate_limits(instance, m->GMIN, m->GMAX, m->gate_0, "gate_0");
+}
+
+void model_release(ModelData *m) { (void)m; }
+
+int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
+    (void)instance;
+    m->gate_ref = hf_gate_reference(m->gate_0, m->Rp, u[U_speed], u[U_speed_ref],
+                                    u[U_load_ref_change]);
+    x[X_pilot_velocity] = 0.0;
+    x[X_gate_position] = m->gate_0;
+    x[X_dashpot_gate] = m->gate_0;
+    return 0;
+}
+
+void model_setpoints(const ModelData *m, double *s) { s[S_gate_ref] = m->gate_ref; }
+
+void model_restore_setpoints(ModelData *m, const double *s) { m->gate_ref = s[S_gate_ref]; }
+
+HF_NO_MEMORY
+
+static double rate_limited(const ModelData *m, double v) {
+    return v > m->MXGTOR ? m->MXGTOR : v < m->MXGTCR ? m->MXGTCR : v;
+}
+
+void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
+    double v = x[X_pilot_velocity], gate = x[X_gate_position], z = x[X_dashpot_gate];
+    double error = (u[U_speed_ref] - u[U_speed])
+                   - m->Rp * (gate - m->gate_ref - u[U_load_ref_change]) - m->Rt * (gate - z);
+    double rate = rate_limited(m, v);
+    if ((gate >= m->GMAX && rate > 0.0) || (gate <= m->GMIN && rate < 0.0)) rate = 0.0;
+    dx[X_pilot_velocity] = (error / m->Tg - v) / m->Tp;
+    dx[X_gate_position] = rate;
+    dx[X_dashpot_gate] = (gate - z) / m->TR;
+}
+
+void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
+    double v = x[X_pilot_velocity], gate = x[X_gate_position];
+    (void)u;
+    z[0] = v - m->MXGTOR;
+    z[1] = v - m->MXGTCR;
+    z[2] = v;
+    z[3] = gate - m->GMAX;
+    z[4] = gate - m->GMIN;
+}
+
+int model_limit(const ModelData *m, double *x, const double *u) {
+    double gate = x[X_gate_position];
+    double held = gate > m->GMAX ? m->GMAX : gate < m->GMIN ? m->GMIN : gate;
+    (void)u;
+    x[X_gate_position] = held;
+    return held != gate;
+}
+
+void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    (void)u;
+    y[Y_gate] = x[X_gate_position];
+    y[Y_limit_flag] = hf_demand_flag(x[X_gate_position], x[X_pilot_velocity], m->GMIN, m->GMAX);
+}
+
+int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
+    (void)instance;
+    hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h, m->max_step);
+    return 0;
+}
