@@ -1,0 +1,174 @@
+"""The native FMUs compute what the Python models compute: the test that holds the two together.
+
+Every model with a C implementation is driven side by side, as the Python model (the reference
+implementation, through its own initialize/advance/output) and as its native FMU (through fmpy),
+on the same random input sequences: operating points, input changes between steps (gates closed
+to zero, limits hit and left, relief valve and deflector, breaker opened), communication steps
+from 1e-5 s to 1 s, outputs read after each input change (direct feedthrough) and after each
+step, an FMU state saved mid-run and restored into a fresh instance, and fmi2Reset between
+examples.
+
+Bound: 1e-12 relative (to max(1, |value|); per-unit values are of order 1). The C mirrors the
+Python arithmetic operation for operation, compiled without fused multiply-add and with the C
+library's pow as CPython uses it, so the two agree to the last bit today; the bound leaves room
+only for a compiler that rounds a libm call differently. A model whose arithmetic genuinely
+differs gets its own bound below, with the reason.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hydrofmu.native.build import has_native
+from hydrofmu.params import ParameterError
+from hydrofmu.registry import REGISTRY
+
+NATIVE = [key for key in REGISTRY if has_native(key)]
+
+RELATIVE = 1e-12
+BOUNDS: dict[str, float] = {}
+"""Model key -> a bound other than RELATIVE, with its reason (none needed so far)."""
+
+INPUT_RANGES = {
+    "gate": (0.0, 1.0), "speed": (0.9, 1.1), "relief_valve": (0.0, 0.3),
+    "deflector": (0.0, 1.0), "speed_ref": (0.95, 1.05), "load_ref_change": (-0.3, 0.3),
+    "mech_power": (0.0, 1.2), "load_change": (-0.5, 0.5), "elec_power": (0.0, 1.2),
+}
+"""Values an input takes in the tests, by port name (without a unit number ``_i``): operating
+ranges and beyond, so that gates close, governors hit their limits and tanks swing."""
+
+
+def _stem(name: str) -> str:
+    return re.sub(r"_\d+$", "", name)
+
+
+def _input_value(name: str):
+    stem = _stem(name)
+    if stem == "breaker":
+        return st.sampled_from([0.0, 1.0])
+    low, high = INPUT_RANGES[stem]
+    special = [low, high] + ([0.0] if stem == "gate" else [])
+    return st.one_of(st.sampled_from(special), st.floats(low, high))
+
+
+def _initial_value(name: str, start: float):
+    """An operating point: the start value, or a value near it (gates anywhere open)."""
+    if _stem(name) == "gate":
+        return st.one_of(st.just(start), st.floats(0.05, 1.0))
+    if _stem(name) in ("speed", "speed_ref", "breaker"):
+        return st.just(start)
+    return st.one_of(st.just(start), _input_value(name))
+
+
+STEP = st.one_of(st.sampled_from([1e-5, 0.01, 1.0]),
+                 st.floats(-5.0, 0.0).map(lambda e: 10.0 ** e))
+
+
+class _Native:
+    """A native FMU through fmpy, its variables by name."""
+
+    def __init__(self, path, name):
+        md = read_model_description(str(path))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), instanceName=name,
+                             modelIdentifier=md.coSimulation.modelIdentifier)
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.integer = {v.name for v in md.modelVariables if v.type == "Integer"}
+        self.fmu.instantiate()
+
+    def get(self, names):
+        return [self.fmu.getInteger([self.vr[n]])[0] if n in self.integer
+                else self.fmu.getReal([self.vr[n]])[0] for n in names]
+
+    def set(self, values: dict[str, float]):
+        if values:
+            self.fmu.setReal([self.vr[n] for n in values], list(values.values()))
+
+    def start(self, inputs: dict[str, float]):
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.set(inputs)
+        self.fmu.exitInitializationMode()
+
+
+_INSTANCES: dict[tuple[str, str], _Native] = {}
+
+
+def _instance(paths, key, name) -> _Native:
+    """One instance per model and role for the whole session, reset before each example."""
+    if (key, name) not in _INSTANCES:
+        _INSTANCES[(key, name)] = _Native(paths[key], name)
+    native = _INSTANCES[(key, name)]
+    native.fmu.reset()
+    return native
+
+
+def _agree(native, python, names, key, where):
+    bound = BOUNDS.get(key, RELATIVE)
+    for name, a, b in zip(names, native, python):
+        assert math.isfinite(a), (where, name, a)
+        assert abs(a - b) <= bound * max(1.0, abs(a), abs(b)), (where, name, a, b)
+
+
+@st.composite
+def scenarios(draw, key):
+    model = REGISTRY[key].model
+    initial = {p.name: draw(_initial_value(p.name, p.start)) for p in model.inputs}
+    steps = []
+    for _ in range(draw(st.integers(1, 25))):
+        changed = draw(st.lists(st.sampled_from([p.name for p in model.inputs]), max_size=2,
+                                unique=True))
+        steps.append(({name: draw(_input_value(name)) for name in changed}, draw(STEP)))
+    save_at = draw(st.integers(0, len(steps) - 1))
+    return initial, steps, save_at
+
+
+@pytest.mark.parametrize("key", NATIVE)
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_the_native_fmu_computes_what_the_python_model_computes(fmu_paths, key, data):
+    initial, steps, save_at = data.draw(scenarios(key))
+    model_class = REGISTRY[key].model
+    outputs = [p.name for p in model_class.outputs]
+    model = model_class()
+    native = _instance(fmu_paths, key, "a")
+    u = dict(initial)
+    try:
+        x = model.initialize(tuple(u.values()))
+    except ParameterError:  # no steady state here: the FMU must refuse to start as well
+        with pytest.raises(FMICallException):
+            native.start(u)
+        return
+    native.start(u)
+    _agree(native.get(outputs), model.output(x, tuple(u.values())), outputs, key, "initial")
+    t, saved, trajectory = 0.0, None, []
+    for n, (changes, h) in enumerate(steps):
+        if n == save_at:
+            saved = native.fmu.serializeFMUstate(native.fmu.getFMUstate())
+        u.update(changes)
+        native.set(changes)
+        values = tuple(u.values())
+        _agree(native.get(outputs), model.output(x, values), outputs, key, f"set {n}")
+        x = model.advance(x, values, h)
+        native.fmu.doStep(t, h)
+        t += h
+        result = native.get(outputs)
+        _agree(result, model.output(x, values), outputs, key, f"step {n}, h = {h}")
+        trajectory.append(result)
+    # The state saved before step save_at, restored into another instance, replays the rest.
+    other = _instance(fmu_paths, key, "b")
+    other.start(initial)
+    other.fmu.setFMUstate(other.fmu.deSerializeFMUstate(saved))
+    t = sum(h for _, h in steps[:save_at])
+    for n in range(save_at, len(steps)):
+        changes, h = steps[n]
+        other.set(changes)
+        other.fmu.doStep(t, h)
+        t += h
+        assert other.get(outputs) == trajectory[n], (key, "restored", n)
