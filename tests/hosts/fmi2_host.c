@@ -1,0 +1,311 @@
+/*
+ * A plain FMI 2.0 co-simulation master in C, for the tests: no Python in the process.
+ *
+ * It loads FMUs that are already unzipped (dlopen of binaries/linux64/<identifier>.so),
+ * co-simulates them as hydrofmu's master does (values passed along the connections during
+ * initialisation until they settle; steps at t0 + n h; Jacobi exchange; events applied at the
+ * first communication point at or after their time) and writes every recorded output as CSV
+ * with 17 significant digits.
+ *
+ *   fmi2_host PLAN OUT.csv            one run, as the plan says
+ *   fmi2_host PLAN OUT.csv threads N  the same run N times at once in N threads, every
+ *                                     instance its own; each thread's result must be equal
+ *                                     (exit status 3 otherwise), the first is written
+ *
+ * The plan is a text file, one item per line:
+ *   fmu NAME UNZIPPED_DIR IDENTIFIER GUID
+ *   real NAME VR VALUE                 a start value (parameter or input) set in initialisation
+ *   link SOURCE VR TARGET VR           an output connected to an input
+ *   event TIME NAME VR VALUE           a scheduled input change
+ *   record NAME VR COLUMN              an output to record (Real)
+ *   stop STOP_TIME STEP
+ * Exit status: 0 done, 1 an FMI call failed (its messages are on stderr), 2 a bad plan.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+#define MAX_FMUS 16
+#define MAX_ITEMS 256
+
+typedef struct {
+    char name[64], dir[1024], identifier[128], guid[128];
+    void *library;
+    fmi2InstantiateTYPE *instantiate;
+    fmi2FreeInstanceTYPE *free_instance;
+    fmi2SetupExperimentTYPE *setup;
+    fmi2EnterInitializationModeTYPE *enter_init;
+    fmi2ExitInitializationModeTYPE *exit_init;
+    fmi2GetRealTYPE *get_real;
+    fmi2SetRealTYPE *set_real;
+    fmi2DoStepTYPE *do_step;
+    fmi2TerminateTYPE *terminate;
+} Fmu;
+
+typedef struct { int fmu; fmi2ValueReference vr; double value; double time; } Setting;
+typedef struct { int source; fmi2ValueReference source_vr; int target; fmi2ValueReference target_vr; } Link;
+typedef struct { int fmu; fmi2ValueReference vr; char column[128]; } Record;
+
+typedef struct {
+    Fmu fmus[MAX_FMUS];
+    int n_fmus;
+    Setting starts[MAX_ITEMS], events[MAX_ITEMS];
+    int n_starts, n_events;
+    Link links[MAX_ITEMS];
+    int n_links;
+    Record records[MAX_ITEMS];
+    int n_records;
+    double stop, step;
+} Plan;
+
+typedef struct {
+    const Plan *plan;
+    double *data; /* (steps + 1) x (1 + records) */
+    int status;
+} Run;
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
+                   fmi2String category, fmi2String message, ...) {
+    va_list args;
+    (void)env;
+    va_start(args, message);
+    fprintf(stderr, "[%d] %s (%s): ", (int)status, name ? name : "?", category ? category : "?");
+    vfprintf(stderr, message, args);
+    fputc('\n', stderr);
+    va_end(args);
+}
+
+static int find_fmu(const Plan *plan, const char *name) {
+    int i;
+    for (i = 0; i < plan->n_fmus; i++)
+        if (strcmp(plan->fmus[i].name, name) == 0) return i;
+    fprintf(stderr, "plan: no fmu named %s\n", name);
+    exit(2);
+}
+
+static void *symbol(Fmu *fmu, const char *name) {
+    void *f = dlsym(fmu->library, name);
+    if (!f) {
+        fprintf(stderr, "%s: no symbol %s\n", fmu->identifier, name);
+        exit(2);
+    }
+    return f;
+}
+
+static void load(Fmu *fmu) {
+    char path[1400];
+    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", fmu->dir, fmu->identifier);
+    fmu->library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!fmu->library) {
+        fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
+        exit(2);
+    }
+    fmu->instantiate = (fmi2InstantiateTYPE *)symbol(fmu, "fmi2Instantiate");
+    fmu->free_instance = (fmi2FreeInstanceTYPE *)symbol(fmu, "fmi2FreeInstance");
+    fmu->setup = (fmi2SetupExperimentTYPE *)symbol(fmu, "fmi2SetupExperiment");
+    fmu->enter_init = (fmi2EnterInitializationModeTYPE *)symbol(fmu, "fmi2EnterInitializationMode");
+    fmu->exit_init = (fmi2ExitInitializationModeTYPE *)symbol(fmu, "fmi2ExitInitializationMode");
+    fmu->get_real = (fmi2GetRealTYPE *)symbol(fmu, "fmi2GetReal");
+    fmu->set_real = (fmi2SetRealTYPE *)symbol(fmu, "fmi2SetReal");
+    fmu->do_step = (fmi2DoStepTYPE *)symbol(fmu, "fmi2DoStep");
+    fmu->terminate = (fmi2TerminateTYPE *)symbol(fmu, "fmi2Terminate");
+}
+
+static void read_plan(const char *file, Plan *plan) {
+    char line[2048], word[32];
+    FILE *in = fopen(file, "r");
+    if (!in) {
+        fprintf(stderr, "cannot read %s\n", file);
+        exit(2);
+    }
+    memset(plan, 0, sizeof *plan);
+    while (fgets(line, sizeof line, in)) {
+        char a[1024], b[1024];
+        unsigned vr, vr2;
+        double value, time;
+        if (sscanf(line, "%31s", word) != 1) continue;
+        if (strcmp(word, "fmu") == 0 && plan->n_fmus < MAX_FMUS) {
+            Fmu *f = &plan->fmus[plan->n_fmus++];
+            if (sscanf(line, "fmu %63s %1023s %127s %127s", f->name, f->dir, f->identifier,
+                       f->guid) != 4) goto bad;
+        } else if (strcmp(word, "real") == 0 && plan->n_starts < MAX_ITEMS) {
+            Setting *s = &plan->starts[plan->n_starts++];
+            if (sscanf(line, "real %1023s %u %lf", a, &vr, &value) != 3) goto bad;
+            s->fmu = find_fmu(plan, a);
+            s->vr = vr;
+            s->value = value;
+        } else if (strcmp(word, "link") == 0 && plan->n_links < MAX_ITEMS) {
+            Link *l = &plan->links[plan->n_links++];
+            if (sscanf(line, "link %1023s %u %1023s %u", a, &vr, b, &vr2) != 4) goto bad;
+            l->source = find_fmu(plan, a);
+            l->source_vr = vr;
+            l->target = find_fmu(plan, b);
+            l->target_vr = vr2;
+        } else if (strcmp(word, "event") == 0 && plan->n_events < MAX_ITEMS) {
+            Setting *s = &plan->events[plan->n_events++];
+            if (sscanf(line, "event %lf %1023s %u %lf", &time, a, &vr, &value) != 4) goto bad;
+            s->time = time;
+            s->fmu = find_fmu(plan, a);
+            s->vr = vr;
+            s->value = value;
+        } else if (strcmp(word, "record") == 0 && plan->n_records < MAX_ITEMS) {
+            Record *r = &plan->records[plan->n_records++];
+            if (sscanf(line, "record %1023s %u %127s", a, &vr, r->column) != 3) goto bad;
+            r->fmu = find_fmu(plan, a);
+            r->vr = vr;
+        } else if (strcmp(word, "stop") == 0) {
+            if (sscanf(line, "stop %lf %lf", &plan->stop, &plan->step) != 2) goto bad;
+        } else {
+            goto bad;
+        }
+        continue;
+    bad:
+        fprintf(stderr, "plan: cannot read line: %s", line);
+        exit(2);
+    }
+    fclose(in);
+}
+
+#define CHECK(call, what)                                                                 \
+    if ((call) > fmi2Warning) {                                                           \
+        fprintf(stderr, "%s failed\n", what);                                             \
+        run->status = 1;                                                                  \
+        goto done;                                                                        \
+    }
+
+/* The connected outputs, read after a step (before any event), as hydrofmu's master does. */
+static void collect(const Plan *plan, fmi2Component *c, double *values, Run *run) {
+    int i;
+    for (i = 0; i < plan->n_links && !run->status; i++) {
+        const Link *l = &plan->links[i];
+        if (plan->fmus[l->source].get_real(c[l->source], &l->source_vr, 1, &values[i])
+            > fmi2Warning)
+            run->status = 1;
+    }
+}
+
+static void deliver(const Plan *plan, fmi2Component *c, const double *values, Run *run) {
+    int i;
+    for (i = 0; i < plan->n_links && !run->status; i++) {
+        const Link *l = &plan->links[i];
+        if (plan->fmus[l->target].set_real(c[l->target], &l->target_vr, 1, &values[i])
+            > fmi2Warning)
+            run->status = 1;
+    }
+}
+
+static void *simulate(void *argument) {
+    Run *run = (Run *)argument;
+    const Plan *plan = run->plan;
+    fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+    fmi2Component c[MAX_FMUS] = {0};
+    double linked[MAX_ITEMS];
+    long n_steps = (long)(plan->stop / plan->step + 0.5), n;
+    int i, k, pass, next_event = 0, columns = 1 + plan->n_records;
+    char resources[1200];
+    for (i = 0; i < plan->n_fmus; i++) {
+        const Fmu *f = &plan->fmus[i];
+        snprintf(resources, sizeof resources, "file://%s/resources", f->dir);
+        c[i] = f->instantiate(f->name, fmi2CoSimulation, f->guid, resources, &callbacks,
+                              fmi2False, fmi2False);
+        if (!c[i]) {
+            fprintf(stderr, "%s: fmi2Instantiate failed\n", f->name);
+            run->status = 1;
+            goto done;
+        }
+        CHECK(f->setup(c[i], fmi2False, 0.0, 0.0, fmi2True, plan->stop), "fmi2SetupExperiment");
+        CHECK(f->enter_init(c[i]), "fmi2EnterInitializationMode");
+    }
+    for (k = 0; k < plan->n_starts; k++) {
+        const Setting *s = &plan->starts[k];
+        CHECK(plan->fmus[s->fmu].set_real(c[s->fmu], &s->vr, 1, &s->value), "start value");
+    }
+    for (pass = 0; pass < 50 && !run->status; pass++) {
+        collect(plan, c, linked, run);
+        deliver(plan, c, linked, run);
+    }
+    if (run->status) goto done;
+    for (i = 0; i < plan->n_fmus; i++)
+        CHECK(plan->fmus[i].exit_init(c[i]), "fmi2ExitInitializationMode");
+    for (n = 0; n <= n_steps; n++) {
+        double t = n * plan->step;
+        double *row = run->data + n * columns;
+        row[0] = t;
+        for (k = 0; k < plan->n_records; k++) {
+            const Record *r = &plan->records[k];
+            CHECK(plan->fmus[r->fmu].get_real(c[r->fmu], &r->vr, 1, &row[1 + k]), "fmi2GetReal");
+        }
+        if (n == n_steps) break;
+        collect(plan, c, linked, run);
+        while (next_event < plan->n_events
+               && plan->events[next_event].time <= t + 1e-9 * (plan->stop > 1 ? plan->stop : 1)) {
+            const Setting *s = &plan->events[next_event++];
+            CHECK(plan->fmus[s->fmu].set_real(c[s->fmu], &s->vr, 1, &s->value), "event");
+        }
+        deliver(plan, c, linked, run);
+        if (run->status) goto done;
+        for (i = 0; i < plan->n_fmus; i++)
+            CHECK(plan->fmus[i].do_step(c[i], t, plan->step, fmi2True), "fmi2DoStep");
+    }
+    for (i = 0; i < plan->n_fmus; i++) plan->fmus[i].terminate(c[i]);
+done:
+    for (i = 0; i < plan->n_fmus; i++)
+        if (c[i]) plan->fmus[i].free_instance(c[i]);
+    return NULL;
+}
+
+int main(int argc, char **argv) {
+    static Plan plan;
+    Run runs[8];
+    int threads = 1, i, k, columns;
+    long n_steps, n;
+    FILE *out;
+    if (argc != 3 && !(argc == 5 && strcmp(argv[3], "threads") == 0)) {
+        fprintf(stderr, "usage: fmi2_host PLAN OUT.csv [threads N]\n");
+        return 2;
+    }
+    if (argc == 5) threads = atoi(argv[4]);
+    if (threads < 1 || threads > 8) return 2;
+    read_plan(argv[1], &plan);
+    for (i = 0; i < plan.n_fmus; i++) load(&plan.fmus[i]);
+    n_steps = (long)(plan.stop / plan.step + 0.5);
+    columns = 1 + plan.n_records;
+    for (k = 0; k < threads; k++) {
+        runs[k].plan = &plan;
+        runs[k].status = 0;
+        runs[k].data = (double *)calloc((size_t)(n_steps + 1) * columns, sizeof(double));
+        if (!runs[k].data) return 1;
+    }
+    if (threads == 1) {
+        simulate(&runs[0]);
+    } else {
+        pthread_t ids[8];
+        for (k = 0; k < threads; k++) pthread_create(&ids[k], NULL, simulate, &runs[k]);
+        for (k = 0; k < threads; k++) pthread_join(ids[k], NULL);
+    }
+    for (k = 0; k < threads; k++)
+        if (runs[k].status) return runs[k].status;
+    for (k = 1; k < threads; k++)
+        if (memcmp(runs[k].data, runs[0].data, (size_t)(n_steps + 1) * columns * sizeof(double)))
+            return 3;
+    out = fopen(argv[2], "w");
+    if (!out) return 2;
+    fprintf(out, "time");
+    for (i = 0; i < plan.n_records; i++) fprintf(out, ",%s", plan.records[i].column);
+    fputc('\n', out);
+    for (n = 0; n <= n_steps; n++) {
+        for (i = 0; i < columns; i++)
+            fprintf(out, "%s%.17g", i ? "," : "", runs[0].data[n * columns + i]);
+        fputc('\n', out);
+    }
+    fclose(out);
+    for (k = 0; k < threads; k++) free(runs[k].data);
+    for (i = 0; i < plan.n_fmus; i++) dlclose(plan.fmus[i].library);
+    return 0;
+}

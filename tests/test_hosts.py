@@ -1,0 +1,206 @@
+"""The native FMUs in hosts we did not write, the way their users run them.
+
+* a plain C program (tests/hosts/fmi2_host.c, compiled here), run with an empty environment:
+  no Python in the process, nothing but the FMUs' own binaries;
+* fmpy as co-simulation and as model exchange (``simulate_fmu``);
+* libcosim (libcosimpy), the co-simulation engine of the Open Simulation Platform.
+
+The closed loop governor + turbine + rotor of the load increase scenario reproduces
+hydrofmu's master: to 1e-12 in co-simulation at the same step (the hosts make the same calls,
+so in practice bit for bit), and each model-exchange FMU, fed the inputs it saw in the
+co-simulated loop, follows its co-simulated outputs within the solver's tolerance.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+
+from hydrofmu.fmi.build import fmi_headers
+from hydrofmu.harness.run import co_simulate, scenario_fmus
+from hydrofmu.harness.scenario import load_scenario
+from hydrofmu.harness.wiring import connect_by_name
+from hydrofmu.native.build import has_native
+from hydrofmu.registry import REGISTRY
+
+HERE = Path(__file__).parent
+LOOP = load_scenario("load_increase")
+NATIVE = [key for key in REGISTRY if has_native(key)]
+
+
+@pytest.fixture(scope="module")
+def c_host(tmp_path_factory) -> Path:
+    """The plain C master, compiled with the system compiler."""
+    binary = tmp_path_factory.mktemp("host") / "fmi2_host"
+    subprocess.run([shutil.which("cc") or "gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
+                    f"-I{fmi_headers()}", str(HERE / "hosts" / "fmi2_host.c"), "-o", str(binary),
+                    "-ldl", "-lpthread"], check=True, capture_output=True)
+    return binary
+
+
+def _plan(scenario, fmu_dir: Path, unzip_root: Path) -> tuple[str, list[str]]:
+    """The C host's plan for a scenario, and the recorded columns (hydrofmu's names)."""
+    paths = scenario_fmus(scenario, fmu_dir)
+    descriptions = {name: read_model_description(str(path)) for name, path in paths.items()}
+    lines, columns, vrs = [], [], {}
+    for name, path in paths.items():
+        md = descriptions[name]
+        folder = unzip_root / name
+        zipfile.ZipFile(path).extractall(folder)
+        lines.append(f"fmu {name} {folder} {md.coSimulation.modelIdentifier} {md.guid}")
+        vrs[name] = {v.name: v for v in md.modelVariables}
+    ports = {name: ([v.name for v in md.modelVariables if v.causality == "input"],
+                    [v.name for v in md.modelVariables if v.causality == "output"])
+             for name, md in descriptions.items()}
+    for link in connect_by_name(ports):
+        lines.append(f"link {link.source} {vrs[link.source][link.port].valueReference} "
+                     f"{link.target} {vrs[link.target][link.port].valueReference}")
+    for name, values in scenario.start_values().items():
+        for key, value in values.items():
+            lines.append(f"real {name} {vrs[name][key].valueReference} {value!r}")
+    for event in scenario.events:
+        lines.append(f"event {event.time!r} {event.component} "
+                     f"{vrs[event.component][event.input].valueReference} {event.value!r}")
+    for name, md in descriptions.items():
+        for v in md.modelVariables:
+            if v.causality == "output" and v.type == "Real":
+                lines.append(f"record {name} {v.valueReference} {name}.{v.name}")
+                columns.append(f"{name}.{v.name}")
+    lines.append(f"stop {scenario.stop_time!r} {scenario.step!r}")
+    return "\n".join(lines) + "\n", columns
+
+
+def _run_c_host(c_host, fmu_dir, tmp_path, *extra) -> tuple[np.ndarray, list[str]]:
+    plan, columns = _plan(LOOP, fmu_dir, tmp_path / "unzipped")
+    (tmp_path / "plan.txt").write_text(plan)
+    out = tmp_path / "out.csv"
+    run = subprocess.run([str(c_host), str(tmp_path / "plan.txt"), str(out), *extra], env={},
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    return np.loadtxt(out, delimiter=",", skiprows=1), columns
+
+
+def test_the_closed_loop_runs_in_a_plain_c_host_as_in_hydrofmus_master(c_host, fmu_dir,
+                                                                        tmp_path):
+    data, columns = _run_c_host(c_host, fmu_dir, tmp_path)
+    ours = co_simulate(LOOP, fmu_dir)
+    assert data.shape == (len(ours.time), 1 + len(columns))
+    for i, column in enumerate(columns):
+        np.testing.assert_allclose(data[:, 1 + i], ours[column], rtol=1e-12, atol=1e-12,
+                                   err_msg=column)
+
+
+def test_instances_in_several_threads_give_the_same_result_as_one(c_host, fmu_dir, tmp_path):
+    """Four closed loops at once in four threads of one process: no shared state."""
+    single, _ = _run_c_host(c_host, fmu_dir, tmp_path / "one")
+    parallel, _ = _run_c_host(c_host, fmu_dir, tmp_path / "four", "threads", "4")
+    assert np.array_equal(single, parallel)
+
+
+@pytest.mark.parametrize("key", NATIVE)
+def test_the_native_binary_needs_only_the_c_library(fmu_paths, key, tmp_path):
+    """No interpreter, no C++ runtime: the binary links against libc and libm only, and
+    exports the FMI functions and nothing else."""
+    identifier = REGISTRY[key].identifier
+    zipfile.ZipFile(fmu_paths[key]).extractall(tmp_path)
+    binary = tmp_path / "binaries" / "linux64" / f"{identifier}.so"
+    dynamic = subprocess.run(["objdump", "-p", str(binary)], capture_output=True, text=True,
+                             check=True).stdout
+    needed = {line.split()[1] for line in dynamic.splitlines() if "NEEDED" in line}
+    assert needed <= {"libc.so.6", "libm.so.6"}, needed
+    symbols = subprocess.run(["nm", "-D", "--defined-only", str(binary)], capture_output=True,
+                             text=True, check=True).stdout.split()
+    exported = {s for s in symbols if s.startswith("fmi2") or s.startswith("model_")}
+    assert exported and all(s.startswith("fmi2") for s in exported), exported
+
+
+def _loop_inputs(result, name: str, inputs: list[str]) -> np.ndarray:
+    """The inputs component ``name`` saw in the co-simulated loop, as fmpy's input array:
+    each connected input holds over each step the value its source output had at the step's
+    start (zero-order hold: a repeated time in the array is a step in fmpy's input)."""
+    sources = {"speed": "rotor.speed", "gate": "governor.gate",
+               "mech_power": "turbine.mech_power"}
+    held = [(port, result[sources[port]]) for port in inputs if port in sources]
+    if name == "rotor":
+        held.append(("load_change", np.where(result.time >= 1.0 - 1e-9, 0.1, 0.0)))
+    signal = np.zeros(2 * len(result.time) - 1,
+                      dtype=[("time", float)] + [(port, float) for port, _ in held])
+    signal["time"][0::2] = result.time
+    signal["time"][1::2] = result.time[1:]
+    for port, values in held:
+        signal[port][0::2] = values
+        signal[port][1::2] = values[:-1]
+    return signal
+
+
+@pytest.mark.parametrize("name", ["governor", "turbine", "rotor"])
+def test_each_model_exchange_fmu_follows_the_co_simulated_loop(fmu_paths, name):
+    """Each FMU of the loop as model exchange in fmpy (CVode, relative tolerance 1e-10), fed the
+    inputs it saw in the co-simulated loop (held over each 10 ms step, as in co-simulation),
+    gives its co-simulated outputs at every communication point. Bound: 1e-6 pu, the solver's tolerance with room for the
+    event location of the gate limits; a model with a wrong switch or a missing event is off
+    by orders of magnitude more."""
+    key = LOOP.components[name]
+    loop = co_simulate(LOOP, Path(fmu_paths[key]).parent)
+    md = read_model_description(str(fmu_paths[key]))
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    signal = _loop_inputs(loop, name, inputs)
+    outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    result = simulate_fmu(str(fmu_paths[key]), fmi_type="ModelExchange", relative_tolerance=1e-10,
+                          stop_time=LOOP.stop_time, output_interval=LOOP.step, input=signal,
+                          start_values=LOOP.start_values().get(name, {}), output=outputs)
+    # fmpy records both sides of each input step; the side before it is what co-simulation
+    # records at a communication point (the outputs at the inputs held over the step).
+    before = np.searchsorted(result["time"], loop.time - 1e-9)
+    for output in outputs:
+        error = np.max(np.abs(result[output][before] - loop[f"{name}.{output}"]))
+        assert error < 1e-6, (output, error)
+
+
+def test_the_closed_loop_runs_in_libcosim_as_in_hydrofmus_master(fmu_dir):
+    libcosim = pytest.importorskip("libcosimpy.CosimExecution")
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.WARNING)
+
+    paths = scenario_fmus(LOOP, fmu_dir)
+    execution = libcosim.CosimExecution.from_step_size(step_size=int(LOOP.step * 1e9))
+    index, variables, slaves = {}, {}, []
+    for name, path in paths.items():
+        slaves.append(CosimLocalSlave(fmu_path=str(path), instance_name=name))
+        index[name] = execution.add_local_slave(slaves[-1])
+        variables[name] = {v.name: v for v in read_model_description(str(path)).modelVariables}
+    ports = {name: ([n for n, v in vs.items() if v.causality == "input"],
+                    [n for n, v in vs.items() if v.causality == "output"])
+             for name, vs in variables.items()}
+    for link in connect_by_name(ports):
+        assert execution.connect_real_variables(
+            index[link.source], variables[link.source][link.port].valueReference,
+            index[link.target], variables[link.target][link.port].valueReference) == 0
+    for name, values in LOOP.start_values().items():
+        for key, value in values.items():
+            assert execution.real_initial_value(index[name], variables[name][key].valueReference,
+                                                value)
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator)
+    ours = co_simulate(LOOP, fmu_dir)
+    speed_vr = variables["rotor"]["speed"].valueReference
+    load_vr = variables["rotor"]["load_change"].valueReference
+    speeds = []
+    for n in range(int(round(LOOP.stop_time / LOOP.step))):
+        if n == int(round(1.0 / LOOP.step)):
+            manipulator.slave_real_values(index["rotor"], [load_vr], [0.1])
+        execution.step()
+        speeds.append(observer.last_real_values(index["rotor"], [speed_vr])[0])
+    np.testing.assert_allclose(speeds, ours["rotor.speed"][1:], rtol=1e-12, atol=1e-12)
