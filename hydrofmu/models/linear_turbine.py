@@ -55,6 +55,9 @@ class LinearTurbine(InelasticTurbine):
         State("head_0", "pu", "head at the operating point"),
         State("power_0", "pu", "mechanical power at the operating point (rated speed)"),
     )
+    feedthrough = {"mech_power": ("gate", "speed"), "flow": (), "head": ("gate",)}
+    native = "turbine_linear"
+    native_constants = {"HF_MIN_OPERATING_GATE": MIN_OPERATING_GATE}
 
     def initialize(self, u):
         gate, _ = u
@@ -113,6 +116,8 @@ class ClassicalLinearTurbine(LinearTurbine):
 
     Parameters = ClassicalLinearTurbineParameters
     figure = "eq. 8"
+    feedthrough = {"mech_power": ("gate",), "flow": (), "head": ("gate",)}  # no speed term
+    native = "turbine_linear_classical"
 
     def initialize(self, u):
         gate, _ = u

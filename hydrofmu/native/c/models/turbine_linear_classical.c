@@ -1,0 +1,88 @@
+/*
+ * Classical linear turbine (the paper's eq. 8); the C mirror of
+ * hydrofmu/models/linear_turbine.py (ClassicalLinearTurbine): the ideal lossless turbine (no
+ * friction, no no-load flow, no damping) about the gate G0 given at initialisation,
+ *
+ *   dPm / dG = At (1 - G0 Tw s) / (1 + G0 Tw s / 2)
+ *
+ * as Fig. 3's flow lag dq = dG / (1 + T s), T = G0 Tw / 2 (steady state h0 = 1, q0 = G0,
+ * Pm0 = At G0), head dh = -Tw s dq and power dPm = At (dq + G0 dh). advance() is the exact
+ * solution of the flow lag with the gate held.
+ */
+#include "base.h"
+#include "config.h"
+#include "linear_turbine.h"
+
+struct ModelData {
+    double Tw, At;
+    double gate_0, flow_0, head_0, power_0; /* setpoints: the operating point */
+    double gain, lag;                       /* K and T, from the setpoints */
+};
+
+size_t model_data_size(void) { return sizeof(ModelData); }
+
+int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+    (void)instance;
+    m->Tw = p[P_Tw];
+    m->At = p[P_At];
+    return 0;
+}
+
+void model_release(ModelData *m) { (void)m; }
+
+static void setpoints_changed(ModelData *m) {
+    m->gain = 1.0;
+    m->lag = m->gate_0 * m->Tw / 2.0;
+}
+
+int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
+    double gate = u[U_gate];
+    if (hf_check_operating_gate(instance, gate) != 0) return -1;
+    /* The ideal turbine at h0 = 1: q0 = G0, Pm0 = At G0. */
+    m->gate_0 = gate;
+    m->flow_0 = gate;
+    m->head_0 = 1.0;
+    m->power_0 = m->At * gate;
+    setpoints_changed(m);
+    x[X_dq_penstock] = 0.0;
+    return 0;
+}
+
+void model_setpoints(const ModelData *m, double *s) {
+    s[S_gate_0] = m->gate_0;
+    s[S_flow_0] = m->flow_0;
+    s[S_head_0] = m->head_0;
+    s[S_power_0] = m->power_0;
+}
+
+void model_restore_setpoints(ModelData *m, const double *s) {
+    m->gate_0 = s[S_gate_0];
+    m->flow_0 = s[S_flow_0];
+    m->head_0 = s[S_head_0];
+    m->power_0 = s[S_power_0];
+    setpoints_changed(m);
+}
+
+HF_NO_MEMORY
+
+void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
+    dx[X_dq_penstock] = hf_flow_lag_rate(m->gain, m->lag, m->gate_0, u[U_gate],
+                                         x[X_dq_penstock]);
+}
+
+HF_NO_SWITCHES
+
+int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
+    (void)instance;
+    x[X_dq_penstock] = hf_flow_lag_advance(m->gain, m->lag, m->gate_0, u[U_gate],
+                                           x[X_dq_penstock], h);
+    return 0;
+}
+
+void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    double dq = x[X_dq_penstock];
+    double dh = -m->Tw * (u[U_gate] - m->gate_0 - dq) / m->lag;
+    y[Y_mech_power] = m->power_0 + m->At * (dq + m->gate_0 * dh);
+    y[Y_flow] = m->gate_0 + dq;
+    y[Y_head] = 1.0 + dh;
+}
