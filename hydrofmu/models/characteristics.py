@@ -126,6 +126,14 @@ class Characteristics(Model):
         State("penstock_Te_lattice", "s", "penstock travel time on the lattice (wave speed "
                                           "adjusted)"),
     )
+    feedthrough = {"mech_power": ("gate", "speed", "relief_valve", "deflector"),
+                   "flow": ("gate", "relief_valve", "deflector"),
+                   "head": (), "tank_level": (), "tunnel_flow": (), "tank_inflow": (),
+                   "penstock_flow": (), "relief_flow": ("gate", "relief_valve"),
+                   **{f"head_penstock_{round(100 * s)}": () for s in STATIONS},
+                   "limit_flag": ("gate",)}
+    native = "turbine_characteristics"
+    native_constants = {f"HF_STATION_{round(100 * s)}": s for s in STATIONS}
 
     def __init__(self, params=None):
         super().__init__(params)
