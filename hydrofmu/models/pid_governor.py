@@ -101,6 +101,13 @@ class PIDGovernor(Model):
     )
     setpoints = (State("droop_ref", "pu", "droop reference: gate, or power, at reference "
                                           "speed"),)
+    feedthrough = {"gate": (), "limit_flag": ()}
+    switches = ("gate rate demand at the opening rate limit MXGTOR",
+                "gate rate demand at the closing rate limit MXGTCR",
+                "gate rate demand changing sign (the gate leaves a limit)",
+                "gate at GMAX", "gate at GMIN",
+                "speed error changing sign (the integrator resumes on a limit)")
+    native = "governor_pid"
 
     def __init__(self, params=None):
         super().__init__(params)
@@ -139,6 +146,13 @@ class PIDGovernor(Model):
     def limit(self, x, u):
         p = self.p
         return (*x[:4], min(max(x[4], p.GMIN), p.GMAX))
+
+    def event_indicators(self, x, u):
+        _, _, _, servo, gate = x
+        p = self.p
+        rate = (servo - gate) / p.Tg
+        return (rate - p.MXGTOR, rate - p.MXGTCR, rate, gate - p.GMAX, gate - p.GMIN,
+                self._error(gate, u))
 
     def output(self, x, u):
         return (x[4], demand_flag(x[4], x[3] - x[4], self.p.GMIN, self.p.GMAX))

@@ -50,6 +50,9 @@ class ProportionalGovernor(Model):
     limit_flags = MechanicalHydraulicGovernor.limit_flags
     states = ()
     setpoints = MechanicalHydraulicGovernor.setpoints
+    feedthrough = {"gate": ("speed", "speed_ref", "load_ref_change"),
+                   "limit_flag": ("speed", "speed_ref", "load_ref_change")}
+    native = "governor_proportional"
 
     def initialize(self, u):
         speed, speed_ref, load_ref_change = u
