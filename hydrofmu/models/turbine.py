@@ -113,7 +113,7 @@ class InelasticTurbine(Model):
     states = (State("q_penstock", "pu", "flow in the penstock"),)
     feedthrough = {"mech_power": ("gate", "speed", "relief_valve", "deflector"),
                    "flow": ("gate", "relief_valve", "deflector"),
-                   "head": ("gate", "relief_valve"), "limit_flag": ("gate", "relief_valve")}
+                   "head": ("gate", "relief_valve"), "limit_flag": ("gate",)}
     native = "turbine_inelastic"
 
     def initialize(self, u):
