@@ -1,5 +1,6 @@
-"""Benchmark suite: every FMU kind against the pythonfmu floor, the method of characteristics'
-cost against its segments, the long lattice study, and peak memory.
+"""Benchmark suite: every FMU kind, native and pythonfmu, against do-nothing floors of both
+flavours; the method of characteristics' cost against its segments; its lattice alone; the
+long lattice study; peak memory.
 
     python tools/bench.py [--seconds 60] [--repeats 5] [--json out/bench.json] [--quick]
 
@@ -8,7 +9,8 @@ t = 1 s with the governor at G0 = 0.762 pu (as the load_increase scenario). ``--
 repeat of 5 s (a smoke run). Prints a table and writes the figures, the machine and the command
 line as JSON (atomically; default ``out/bench.json``).
 
-1. Every FMU kind: each turbine/conduit FMU with single-unit ports in the loop
+1. Every FMU kind, as native FMUs (``hydrofmu build``, C) and as pythonfmu FMUs (``--backend
+   python``) under the same master: each turbine/conduit FMU with single-unit ports in the loop
    governor_mechanical + FMU + rotor_isolated; each governor in the loop governor +
    turbine_inelastic + rotor_isolated (governor_mechanical's loop is turbine_inelastic's,
    measured twice: the two rows show the run-to-run noise); hygov, at its default operating
@@ -16,10 +18,13 @@ line as JSON (atomically; default ``out/bench.json``).
    not wire by name to a single-unit governor), inputs held at their start values.
    Figures: simulated seconds per wall second and wall microseconds per communication step
    of ``simulation.run`` (after a warm-up run; loading and instantiation excluded),
-   ``--seconds`` simulated. The floor: the same master stepping do-nothing pythonfmu FMUs with
-   the same ports (same wiring) for the same steps, the cost of pythonfmu and fmpy themselves.
-   The ratio to the floor: floor and FMU runs alternate within each repeat, so both see the
-   same machine state; the figure is the median of the per-repeat ratios. Peak memory: in a
+   ``--seconds`` simulated. The floors: the same master stepping do-nothing FMUs with the same
+   ports (same wiring) for the same steps: native ones (tools/floor/do_nothing.c behind the
+   generic FMI layer: the cost of the FMI calls and the master) and pythonfmu ones (the cost of
+   pythonfmu and fmpy). Ratios: the pythonfmu FMU's time over the native one's (the speed-up),
+   and each flavour's time over its own floor; all four runs alternate within each repeat, so
+   they see the same machine state; each figure is the median of the per-repeat ratios.
+   Peak memory (native FMUs): in a
    separate untimed run with tracemalloc on, the peak of the Python memory allocated during
    ``simulation.run`` (the FMUs' Python code runs in this process and numpy arrays are
    traced), the result array the master returns included (its size is in the JSON), in MiB.
@@ -30,11 +35,15 @@ line as JSON (atomically; default ``out/bench.json``).
    fixed cost of a communication step (the other FMUs, the master, the turbine node of the
    lattice step ahead that the outputs interpolate to), which dominates at coarse lattices, so
    it falls towards the marginal cost of a node as the segments grow.
-3. The long lattice study: the whole Appendix plant (tunnel, surge chamber and penstock) by the
+3. The lattice alone: the native method-of-characteristics FMU at its default resolution,
+   400 simulated seconds in one fmi2DoStep (no master, no exchange) and at 10 ms steps in the
+   plain C host of the tests (tests/hosts/fmi2_host.c): simulated seconds per wall second
+   (target: at least 10,000x real time).
+4. The long lattice study: the whole Appendix plant (tunnel, surge chamber and penstock) by the
    method of characteristics at its default resolution, 400 simulated seconds of the closed
-   loop: wall time and simulated seconds per wall second (target: at least 100x real time,
-   under 4 s wall).
-4. The process's peak resident set size at the end (ru_maxrss, KiB on Linux).
+   loop under hydrofmu's master, native and pythonfmu: wall time, simulated seconds per wall
+   second, and the native loop's time over the native floor's (target: within 1.5x).
+5. The process's peak resident set size at the end (ru_maxrss, KiB on Linux).
 
 Times are medians of ``--repeats`` runs; every ratio is taken within one repeat.
 """
@@ -45,12 +54,15 @@ import json
 import os
 import platform
 import resource
+import shutil
 import statistics
+import subprocess
 import sys
 import tempfile
 import textwrap
 import time
 import tracemalloc
+import zipfile
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -58,15 +70,20 @@ from pathlib import Path
 import fmpy
 import numpy
 import pythonfmu
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
 from pythonfmu import FmuBuilder
 
 from hydrofmu import __version__
-from hydrofmu.fmi.build import build, fmu_path
+from hydrofmu.fmi.build import build, fmi_headers, fmu_path
 from hydrofmu.harness.cosim import CoSimulation
 from hydrofmu.harness.results import atomic_path
 from hydrofmu.harness.scenario import Event
+from hydrofmu.models.base import Model
 from hydrofmu.models.characteristics import Characteristics, CharacteristicsParameters
-from hydrofmu.registry import REGISTRY
+from hydrofmu.native.build import write_native_fmu
+from hydrofmu.params import Parameters
+from hydrofmu.registry import REGISTRY, Entry
 
 STEP = 0.01
 WARM_UP_STEPS = 10
@@ -74,11 +91,14 @@ LOAD_STEP = (Event(1.0, "rotor", "load_change", 0.1),)
 GATE_0 = 0.762
 SEGMENTS = (10, 20, 50, 100)
 LONG_SECONDS = 400.0
-LONG_TARGET_SPEED = 100.0
-"""simulated seconds per wall second the long lattice study should reach at least"""
-LONG_TARGET_WALL = 4.0
-"""wall seconds it should stay under"""
+LONG_TARGET_RATIO = 1.5
+"""the native long study's time over its do-nothing floor's should stay under this"""
+LATTICE_TARGET = 10_000.0
+"""simulated seconds per wall second the native lattice alone should reach at least"""
 MIB = 2 ** 20
+FLOOR_SOURCE = Path(__file__).parent / "floor" / "do_nothing.c"
+HOST_SOURCE = Path(__file__).parent.parent / "tests" / "hosts" / "fmi2_host.c"
+FLAVOURS = ("native", "python")
 
 TRIVIAL = '''
 from pythonfmu import Fmi2Slave, Real
@@ -142,26 +162,51 @@ def kinds() -> list[Kind]:
                    {"penstocks": k}) for k in penstocks)]
 
 
+@dataclass(frozen=True)
+class FloorParameters(Parameters):
+    label = "do-nothing floor"
+
+
+def floor_entry(key: str, identifier: str) -> Entry:
+    """A made-up model with the ports of ``key`` that computes nothing (C: do_nothing.c)."""
+    model = REGISTRY[key].model
+    namespace = {"Parameters": FloorParameters, "inputs": model.inputs,
+                 "outputs": model.outputs, "states": (), "has_ode": False,
+                 "figure": "none (a benchmark floor)",
+                 "feedthrough": {port.name: () for port in model.outputs},
+                 "initialize": lambda self, u: (), "derivatives": lambda self, x, u: (),
+                 "output": lambda self, x, u: tuple(1.0 for _ in model.outputs)}
+    return Entry(f"floor_{key}", type(identifier, (Model,), namespace), identifier,
+                 f"Does nothing, with the ports of {key}")
+
+
 class Floor:
-    """Do-nothing pythonfmu FMUs with a model's ports, built once per port signature."""
+    """Do-nothing FMUs with a model's ports, native and pythonfmu, built once per port
+    signature and flavour."""
 
     def __init__(self, folder: Path):
         self.folder = folder
-        self.built: dict[tuple[tuple[str, ...], tuple[str, ...]], Path] = {}
+        self.built: dict[tuple, Path] = {}
 
-    def fmu(self, key: str) -> Path:
+    def fmu(self, key: str, flavour: str) -> Path:
         model = REGISTRY[key].model
         signature = (tuple(p.name for p in model.inputs), tuple(p.name for p in model.outputs))
-        if signature not in self.built:
-            identifier = f"Trivial{len(self.built)}"
-            script = self.folder / f"{identifier}.py"
-            script.write_text(TRIVIAL.format(name=identifier, inputs=list(signature[0]),
-                                             outputs=list(signature[1])))
-            self.built[signature] = FmuBuilder.build_FMU(script, dest=self.folder)
-        return self.built[signature]
+        if (signature, flavour) not in self.built:
+            identifier = f"Floor{flavour.title()}{len(self.built)}"
+            if flavour == "native":
+                target = self.folder / f"{identifier}.fmu"
+                write_native_fmu(floor_entry(key, identifier), FloorParameters(), FLOOR_SOURCE,
+                                 target)
+            else:
+                script = self.folder / f"{identifier}.py"
+                script.write_text(TRIVIAL.format(name=identifier, inputs=list(signature[0]),
+                                                 outputs=list(signature[1])))
+                target = FmuBuilder.build_FMU(script, dest=self.folder)
+            self.built[(signature, flavour)] = target
+        return self.built[(signature, flavour)]
 
-    def fmus(self, kind: Kind) -> dict[str, Path]:
-        return {name: self.fmu(key) for name, key in kind.components.items()}
+    def fmus(self, kind: Kind, flavour: str) -> dict[str, Path]:
+        return {name: self.fmu(key, flavour) for name, key in kind.components.items()}
 
 
 def hydro_fmus(folder: Path, kind: Kind) -> dict[str, Path]:
@@ -190,19 +235,30 @@ def traced_peak(fmus, start_values, seconds: float, events) -> tuple[float, floa
     return peak / MIB, result.data.nbytes / MIB
 
 
-def measure_kind(kind: Kind, hydro: Path, floor: Floor, seconds: float, repeats: int) -> dict:
-    """Speed against the floor (alternating runs) and peak memory of one kind."""
-    fmus, trivial = hydro_fmus(hydro, kind), floor.fmus(kind)
-    floor_times, times = [], []
+def _ratio(numerators: list[float], denominators: list[float]) -> float:
+    """The median of the per-repeat ratios (each taken within one repeat)."""
+    return statistics.median(a / b for a, b in zip(numerators, denominators))
+
+
+def measure_kind(kind: Kind, hydro: dict[str, Path], floor: Floor, seconds: float,
+                 repeats: int) -> dict:
+    """Both flavours and both floors (alternating runs), and peak memory, of one kind."""
+    runs = {**{flavour: (hydro_fmus(hydro[flavour], kind), kind.start_values)
+               for flavour in FLAVOURS},
+            **{f"{flavour}_floor": (floor.fmus(kind, flavour), {}) for flavour in FLAVOURS}}
+    times: dict[str, list[float]] = {name: [] for name in runs}
     for _ in range(repeats):
-        floor_times.append(timed_run(trivial, {}, seconds, kind.events))
-        times.append(timed_run(fmus, kind.start_values, seconds, kind.events))
-    peak, result = traced_peak(fmus, kind.start_values, seconds, kind.events)
-    wall, steps = statistics.median(times), seconds / STEP
+        for name, (fmus, start_values) in runs.items():
+            times[name].append(timed_run(fmus, start_values, seconds, kind.events))
+    peak, result = traced_peak(runs["native"][0], kind.start_values, seconds, kind.events)
+    wall, steps = statistics.median(times["native"]), seconds / STEP
     return {"wiring": "alone" if kind.alone else "closed loop", "components": kind.components,
-            "simulated_s_per_wall_s": seconds / wall, "us_per_step": wall / steps * 1e6,
-            "floor_us_per_step": statistics.median(floor_times) / steps * 1e6,
-            "ratio_to_floor": statistics.median(t / f for t, f in zip(times, floor_times)),
+            "simulated_s_per_wall_s": seconds / wall,
+            **{f"{name}_us_per_step": statistics.median(t) / steps * 1e6
+               for name, t in times.items()},
+            "speed_up": _ratio(times["python"], times["native"]),
+            "native_to_floor": _ratio(times["native"], times["native_floor"]),
+            "python_to_floor": _ratio(times["python"], times["python_floor"]),
             "peak_traced_mib": peak, "result_array_mib": result}
 
 
@@ -236,17 +292,71 @@ def default_resolution() -> tuple[int, str]:
                       "segments (hydrofmu/models/characteristics.py)")
 
 
-def long_lattice(hydro: Path, repeats: int) -> dict:
-    """400 simulated seconds of the closed loop with the Appendix plant's lattices."""
+def long_lattice(hydro: dict[str, Path], floor: Floor, repeats: int) -> dict:
+    """400 simulated seconds of the closed loop with the Appendix plant's lattices, both
+    flavours and the native floor, alternating."""
     segments, why = default_resolution()
     lattice = Characteristics().lattice
-    wall = median_wall(hydro, characteristics_loop(segments), LONG_SECONDS, repeats)
+    kind = characteristics_loop(segments)
+    runs = {"native": hydro_fmus(hydro["native"], kind),
+            "python": hydro_fmus(hydro["python"], kind),
+            "native_floor": floor.fmus(kind, "native")}
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, fmus in runs.items():
+            values = {} if name.endswith("floor") else kind.start_values
+            times[name].append(timed_run(fmus, values, LONG_SECONDS, kind.events))
+    wall = statistics.median(times["native"])
+    ratio = _ratio(times["native"], times["native_floor"])
     return {"simulated_s": LONG_SECONDS, "segments": segments, "resolution": why,
             "tunnel_nodes": lattice.n_tunnel + 1, "penstock_nodes": lattice.n_penstock + 1,
             "lattice_dt_s": lattice.dt, "wall_s": wall,
             "simulated_s_per_wall_s": LONG_SECONDS / wall,
-            "target": f"at least {LONG_TARGET_SPEED:g}x real time, under {LONG_TARGET_WALL:g} s",
-            "target_met": LONG_SECONDS / wall >= LONG_TARGET_SPEED and wall < LONG_TARGET_WALL}
+            "python_wall_s": statistics.median(times["python"]),
+            "native_floor_wall_s": statistics.median(times["native_floor"]),
+            "native_to_floor": ratio,
+            "target": f"within {LONG_TARGET_RATIO:g}x of the native floor",
+            "target_met": ratio <= LONG_TARGET_RATIO}
+
+
+def lattice_alone(hydro: Path, folder: Path, repeats: int) -> dict:
+    """The native lattice at its default resolution without a master: 400 s in one fmi2DoStep,
+    and at 10 ms steps in the plain C host."""
+    path = fmu_path("turbine_characteristics", hydro)
+    md = read_model_description(str(path))
+    one_step = []
+    for _ in range(repeats):
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), instanceName="lattice",
+                        modelIdentifier=md.coSimulation.modelIdentifier)
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        begin = time.perf_counter()
+        fmu.doStep(0.0, LONG_SECONDS)
+        one_step.append(time.perf_counter() - begin)
+        fmu.terminate()
+        fmu.freeInstance()
+    host = folder / "fmi2_host"
+    subprocess.run([shutil.which("cc") or "gcc", "-std=c99", "-O2", f"-I{fmi_headers()}",
+                    str(HOST_SOURCE), "-o", str(host), "-ldl", "-lpthread"], check=True)
+    unzipped = folder / "lattice"
+    zipfile.ZipFile(path).extractall(unzipped)
+    plan = folder / "lattice_plan.txt"
+    plan.write_text(f"fmu m {unzipped} {md.coSimulation.modelIdentifier} {md.guid}\n"
+                    f"stop {LONG_SECONDS!r} {STEP!r}\n")
+    stepped = []
+    for _ in range(repeats):
+        begin = time.perf_counter()
+        subprocess.run([str(host), str(plan), str(folder / "lattice.csv")], check=True, env={})
+        stepped.append(time.perf_counter() - begin)
+    one, at_steps = statistics.median(one_step), statistics.median(stepped)
+    return {"simulated_s": LONG_SECONDS, "one_step_wall_s": one,
+            "one_step_simulated_s_per_wall_s": LONG_SECONDS / one,
+            "c_host_10ms_wall_s": at_steps,
+            "c_host_10ms_simulated_s_per_wall_s": LONG_SECONDS / at_steps,
+            "target": f"at least {LATTICE_TARGET:g}x real time",
+            "target_met": LONG_SECONDS / at_steps >= LATTICE_TARGET}
 
 
 def machine() -> dict:
@@ -257,16 +367,18 @@ def machine() -> dict:
 
 
 def print_kind(label: str, row: dict) -> None:
-    print(f"  {label:28s} {row['simulated_s_per_wall_s']:9.1f} {row['us_per_step']:9.1f} "
-          f"{row['floor_us_per_step']:9.1f} {row['ratio_to_floor']:7.2f} "
-          f"{row['peak_traced_mib']:9.2f}", flush=True)
+    print(f"  {label:28s} {row['native_us_per_step']:8.1f} {row['python_us_per_step']:8.1f} "
+          f"{row['native_floor_us_per_step']:8.1f} {row['python_floor_us_per_step']:8.1f} "
+          f"{row['speed_up']:7.2f} {row['native_to_floor']:7.2f} {row['python_to_floor']:7.2f} "
+          f"{row['peak_traced_mib']:8.2f}", flush=True)
 
 
-def run_kinds(hydro: Path, floor: Floor, seconds: float, repeats: int) -> dict:
+def run_kinds(hydro: dict[str, Path], floor: Floor, seconds: float, repeats: int) -> dict:
     print(f"every FMU kind, {STEP * 1e3:g} ms step, {seconds:g} simulated s, "
-          f"median of {repeats}:")
-    print(f"  {'':28s} {'sim s/s':>9s} {'us/step':>9s} {'floor us':>9s} {'ratio':>7s} "
-          f"{'peak MiB':>9s}")
+          f"median of {repeats}: microseconds per step, native (C) and pythonfmu FMUs and "
+          "their do-nothing floors, the speed-up, each flavour over its floor, peak MiB:")
+    print(f"  {'':28s} {'native':>8s} {'python':>8s} {'floor C':>8s} {'floor py':>8s} "
+          f"{'speedup':>7s} {'C/floor':>7s} {'py/flr':>7s} {'peak':>8s}")
     figures, group = {}, None
     for kind in kinds():
         if kind.group != group:
@@ -278,8 +390,8 @@ def run_kinds(hydro: Path, floor: Floor, seconds: float, repeats: int) -> dict:
 
 
 def run_segments(hydro: Path, seconds: float, repeats: int) -> dict:
-    print(f"method of characteristics in the closed loop, by segments, {seconds:g} simulated s, "
-          f"median of {repeats}:")
+    print(f"method of characteristics (native) in the closed loop, by segments, {seconds:g} "
+          f"simulated s, median of {repeats}:")
     figures = {}
     for segments in SEGMENTS:
         row = figures[segments] = characteristics_cost(hydro, segments, seconds, repeats)
@@ -290,17 +402,31 @@ def run_segments(hydro: Path, seconds: float, repeats: int) -> dict:
     return figures
 
 
-def run_long(hydro: Path, repeats: int) -> dict:
-    study = long_lattice(hydro, repeats)
+def run_long(hydro: dict[str, Path], floor: Floor, repeats: int) -> dict:
+    study = long_lattice(hydro, floor, repeats)
     print(f"long lattice study: Appendix plant by the method of characteristics, closed loop, "
           f"{LONG_SECONDS:g} simulated s, median of {repeats}:")
     print(textwrap.fill(study["resolution"], 100, initial_indent="  resolution: ",
                         subsequent_indent="    "))
     print(f"  lattice: tunnel {study['tunnel_nodes']} nodes, penstock {study['penstock_nodes']} "
           f"nodes, dt {study['lattice_dt_s'] * 1e3:.2f} ms")
-    print(f"  wall {study['wall_s']:.2f} s, {study['simulated_s_per_wall_s']:.1f}x real time "
-          f"(target: {study['target']}): {'met' if study['target_met'] else 'NOT met'}")
+    print(f"  native: wall {study['wall_s']:.3f} s, {study['simulated_s_per_wall_s']:.0f}x real "
+          f"time; native floor {study['native_floor_wall_s']:.3f} s; ratio "
+          f"{study['native_to_floor']:.2f} (target: {study['target']}): "
+          f"{'met' if study['target_met'] else 'NOT met'}; pythonfmu: wall "
+          f"{study['python_wall_s']:.2f} s")
     return study
+
+
+def run_lattice_alone(hydro: Path, folder: Path, repeats: int) -> dict:
+    alone = lattice_alone(hydro, folder, repeats)
+    print(f"the native lattice alone, {LONG_SECONDS:g} simulated s, median of {repeats}: one "
+          f"fmi2DoStep {alone['one_step_wall_s'] * 1e3:.2f} ms "
+          f"({alone['one_step_simulated_s_per_wall_s']:.0f}x real time); 10 ms steps in the C "
+          f"host {alone['c_host_10ms_wall_s'] * 1e3:.2f} ms "
+          f"({alone['c_host_10ms_simulated_s_per_wall_s']:.0f}x real time, target: "
+          f"{alone['target']}): {'met' if alone['target_met'] else 'NOT met'}")
+    return alone
 
 
 def main() -> int:
@@ -320,11 +446,16 @@ def main() -> int:
     print("machine: {cpu_count} CPUs, {platform}, Python {python}; fmpy {fmpy}, pythonfmu "
           "{pythonfmu}, numpy {numpy}".format(**figures["machine"]))
     with tempfile.TemporaryDirectory() as temp:
-        hydro, floor = Path(temp) / "hydrofmu", Floor(Path(temp))
-        build(sorted({key for kind in kinds() for key in kind.components.values()}), hydro)
+        hydro = {flavour: Path(temp) / flavour for flavour in FLAVOURS}
+        floor = Floor(Path(temp))
+        keys = sorted({key for kind in kinds() for key in kind.components.values()})
+        for flavour in FLAVOURS:
+            build(keys, hydro[flavour], backend=flavour)
         figures["kinds"] = run_kinds(hydro, floor, args.seconds, args.repeats)
-        figures["characteristics_by_segments"] = run_segments(hydro, args.seconds, args.repeats)
-        figures["long_lattice"] = run_long(hydro, args.repeats)
+        figures["characteristics_by_segments"] = run_segments(hydro["native"], args.seconds,
+                                                              args.repeats)
+        figures["lattice_alone"] = run_lattice_alone(hydro["native"], Path(temp), args.repeats)
+        figures["long_lattice"] = run_long(hydro, floor, args.repeats)
     figures["peak_rss_kib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(f"peak resident set size of the process: {figures['peak_rss_kib']} KiB "
           f"({figures['peak_rss_kib'] / 1024:.1f} MiB)")

@@ -68,9 +68,9 @@ def compiler() -> str:
     return found
 
 
-def sources(spec: Entry) -> list[Path]:
-    """The C files compiled into the model's binary."""
-    return [C_DIR / name for name in LIBRARY_SOURCES] + [native_source(spec)]
+def sources(model_file: Path) -> list[Path]:
+    """The C files compiled into a model's binary."""
+    return [C_DIR / name for name in LIBRARY_SOURCES] + [model_file]
 
 
 def generated_headers(spec: Entry, params, guid: uuid.UUID) -> tuple[dict[str, str], list]:
@@ -88,23 +88,25 @@ def generated_headers(spec: Entry, params, guid: uuid.UUID) -> tuple[dict[str, s
     return headers, table
 
 
-def compile_binary(spec: Entry, headers: Mapping[str, str], output: Path) -> None:
+def compile_binary(spec: Entry, model_file: Path, headers: Mapping[str, str],
+                   output: Path) -> None:
     """Compile the model's binary with its generated headers."""
     with tempfile.TemporaryDirectory(prefix="hydrofmu_native_") as temp:
         for name, text in headers.items():
             Path(temp, name).write_text(text)
         command = [compiler(), *C_FLAGS, f"-I{temp}", f"-I{C_DIR}", f"-I{MODELS_DIR}",
-                   f"-I{fmi_headers()}", *map(str, sources(spec)), "-o", str(output), "-lm"]
+                   f"-I{fmi_headers()}", *map(str, sources(model_file)), "-o", str(output),
+                   "-lm"]
         result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(f"{spec.key}: compiling the native FMU failed:\n{' '.join(command)}\n"
                          f"{result.stderr}")
 
 
-def _guid(spec: Entry, params, headers_seed: str) -> uuid.UUID:
+def _guid(spec: Entry, params, model_file: Path) -> uuid.UUID:
     """A GUID that changes with the sources, the parameters and the version."""
-    digest = hashlib.sha256(f"{__version__}:{spec.identifier}:{params!r}:{headers_seed}".encode())
-    for path in sources(spec) + sorted(C_DIR.glob("*.h")) + sorted(MODELS_DIR.glob("*.h")):
+    digest = hashlib.sha256(f"{__version__}:{spec.identifier}:{params!r}".encode())
+    for path in sources(model_file) + sorted(C_DIR.glob("*.h")) + sorted(MODELS_DIR.glob("*.h")):
         digest.update(path.read_bytes())
     return uuid.uuid5(uuid.NAMESPACE_URL, f"hydrofmu-native:{digest.hexdigest()}")
 
@@ -117,10 +119,17 @@ def build_native_fmu(key: str, dest: str | Path = "fmus",
     validated first, with the model's own errors.
     """
     spec = entry(key)
+    params = spec.model.Parameters(**dict(parameter_values or {}))
+    target = fmu_path(key, dest)
+    write_native_fmu(spec, params, native_source(spec), target)
+    return target
+
+
+def write_native_fmu(spec: Entry, params, model_file: Path, target: Path) -> None:
+    """Write the native FMU of a model (a registry entry, or one made up as the benchmark's
+    do-nothing floor) whose C file is ``model_file``."""
     model = spec.model
-    params = model.Parameters(**dict(parameter_values or {}))
-    native_source(spec)
-    guid = _guid(spec, params, "fmi2")
+    guid = _guid(spec, params, model_file)
     headers, table = generated_headers(spec, params, guid)
     kinds = "co-simulation and model exchange" if model.has_ode else "co-simulation only"
     xml = model_description(
@@ -130,13 +139,11 @@ def build_native_fmu(key: str, dest: str | Path = "fmus",
         generation_tool=f"hydrofmu {__version__} (native C)", step_size=DEFAULT_STEP,
         stop_time=DEFAULT_STOP, native=True,
         event_indicators=len(model.switches) if model.has_ode else 0)
-    target = fmu_path(key, dest)
     with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
         binary = Path(temp) / f"{spec.identifier}.so"
-        compile_binary(spec, headers, binary)
+        compile_binary(spec, model_file, headers, binary)
         write_fmu(target, [
             ("modelDescription.xml", xml),
             ("documentation/index.html", documentation_html(spec, params, native=True)),
             (f"binaries/linux64/{spec.identifier}.so", binary),
         ])
-    return target

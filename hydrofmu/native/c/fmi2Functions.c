@@ -992,7 +992,7 @@ fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n
 
 static fmi2Status get_state_vector(fmi2Component c, const char *function, fmi2Real values[],
                                    size_t n, int what) {
-    double dx[AT_LEAST_ONE(HF_N_STATES)];
+    double dx[AT_LEAST_ONE(HF_N_STATES)] = {0};
     size_t i;
     INSTANCE(c);
     if (!model_exchange(in, function)) return fmi2Error;
