@@ -109,6 +109,22 @@ class EnhancedGovernor(Model):
         State("deflector_position", "pu", "jet deflector position"),
     )
     setpoints = MechanicalHydraulicGovernor.setpoints
+    feedthrough = {"gate": (), "relief_valve": (), "deflector": (), "limit_flag": ()}
+    switches = ("pilot velocity at the opening rate limit MXGTOR",
+                "pilot velocity at the closing rate limit MXGTCR",
+                "pilot velocity at the buffered opening rate limit MXBGOR",
+                "pilot velocity at the buffered closing rate limit MXBGCR",
+                "pilot velocity changing sign (gate, relief valve or deflector leaves a limit; "
+                "the relief valve stops following the closing gate)",
+                "gate at the buffer opening GBUF", "gate at GMAX", "gate at GMIN",
+                "relief valve at RVLMAX (with a relief valve)",
+                "relief valve closed (with a relief valve)",
+                "pilot velocity at the deflector opening rate limit MXJDOR (with a deflector)",
+                "pilot velocity at the deflector closing rate limit MXJDCR (with a deflector)",
+                "deflector at GMAX (with a deflector)", "deflector at GMIN (with a deflector)",
+                "deflector at the gate: the runner's opening switches between them (with a "
+                "deflector)")
+    native = "governor_enhanced"
 
     def __init__(self, params=None):
         super().__init__(params)
@@ -159,6 +175,16 @@ class EnhancedGovernor(Model):
         p = self.p
         return (v, min(max(gate, p.GMIN), p.GMAX), z, min(max(relief, 0.0), p.RVLMAX),
                 min(max(deflector, p.GMIN), p.GMAX))
+
+    def event_indicators(self, x, u):
+        """One value per switch; a device's switches are 1.0 (never zero) without it."""
+        v, gate, _, relief, deflector = x
+        p = self.p
+        valve = (relief - p.RVLMAX, relief) if p.RVLMAX > 0.0 else (1.0, 1.0)
+        jet = (v - p.MXJDOR, v - p.MXJDCR, deflector - p.GMAX, deflector - p.GMIN,
+               gate - deflector) if p.JDEF else (1.0, 1.0, 1.0, 1.0, 1.0)
+        return (v - p.MXGTOR, v - p.MXGTCR, v - p.MXBGOR, v - p.MXBGCR, v, gate - p.GBUF,
+                gate - p.GMAX, gate - p.GMIN, *valve, *jet)
 
     def output(self, x, u):
         return (x[1], x[3], x[4], demand_flag(x[1], x[0], self.p.GMIN, self.p.GMAX))
