@@ -1,6 +1,6 @@
 """Plant data sheets in physical units, and their conversion to the paper's per-unit system.
 
-The per-unit system is that of sec. 2.1 of the report (shared/MODELS.md, section 1):
+The per-unit system is that of sec. 2.1 of the report:
 
 * head base ``h_base`` = static head = lake level - tail level [m];
 * flow base ``q_base`` = turbine flow with the gate fully open (G = 1) at head ``h_base`` [m3/s];
@@ -185,7 +185,7 @@ def data_sheet_table(sheet: PlantDataSheet) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class ConduitPerUnit:
-    """Per-unit constants of one conduit (MODELS.md section 1)."""
+    """Per-unit constants of one conduit (sec. 2.1)."""
 
     Tw: float
     """water starting time [s] (eq. 3)"""

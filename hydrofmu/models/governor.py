@@ -1,7 +1,7 @@
 """Mechanical-hydraulic governor with transient droop (the paper's Fig. 13, sec. 3.1).
 
 A two-stage hydraulic position servo moves the gate. In the standard reading of Fig. 13 (as in
-PSS/E IEEEG3 and PSLF HYGOV4, shared/MODELS.md section 4)::
+PSS/E IEEEG3 and PSLF HYGOV4)::
 
     error  e  = (speed_ref - speed) - Rp (G - G_ref) - Rt (G - z)
     pilot     Tp dv/dt = e / Tg - v                 (pilot valve and servomotor, Tp; servo Tg)

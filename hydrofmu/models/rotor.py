@@ -1,6 +1,6 @@
 """Rotor of the generating unit with an isolated load (the test harness's other side).
 
-Not in the report's scope, but every study of it needs one (shared/MODELS.md section 5): the
+Not in the report's scope, but every study of it needs one (the paper's examples use it): the
 swing equation in torque form and a load with frequency sensitivity::
 
     2 H d(speed)/dt = (Pm - Pe) / speed
@@ -44,7 +44,7 @@ class RotorIsolatedLoad(Model):
     """Swing equation of the unit feeding an isolated load."""
 
     Parameters = RotorIsolatedLoadParameters
-    figure = "sec. 3.0 (Fig. 10), shared/MODELS.md section 5"
+    figure = "sec. 3.0 (Fig. 10)"
     inputs = (
         Port("mech_power", "pu", "mechanical power on the generator MVA base",
              start=appendix_operating_point().mech_power),
