@@ -154,6 +154,24 @@ class InelasticPenstocks(_Penstocks):
 
     figure = "Figs. 7-8, sec. 2.6"
 
+    def __init_subclass__(cls, **kwargs):
+        """Each N's class (:func:`penstock_family`) gets, as its own attributes, its C file, its
+        direct feedthrough and its switches, one per unit."""
+        super().__init_subclass__(**kwargs)
+        units = range(1, cls.n_units + 1)
+        gates = tuple(f"gate_{i}" for i in units)
+        # Every gate moves the manifold head, and so a unit's head below G_quasi_steady (the
+        # manifold head's share); above it the head is (q_i / G_i)^2.
+        feedthrough = {}
+        for i in units:
+            feedthrough.update({f"mech_power_{i}": (*gates, f"speed_{i}"), f"flow_{i}": (),
+                                f"head_{i}": gates})
+        cls.feedthrough = {**feedthrough, "manifold_head": gates, "tunnel_flow": (),
+                           "limit_flag": gates}
+        cls.switches = tuple(f"gate_{i} at G_quasi_steady (below it penstock {i}'s flow is "
+                             "solved as steady state)" for i in units)
+        cls.native = "penstocks_inelastic"
+
     def __init__(self, params=None):
         super().__init__(params)
         for i, row in enumerate(self.starting_times(), start=1):
@@ -193,6 +211,9 @@ class InelasticPenstocks(_Penstocks):
 
     def derivatives(self, x, u):
         return tuple(self._accelerations(x, u)[0])
+
+    def event_indicators(self, x, u):
+        return tuple(gate - self.p.G_quasi_steady for gate in self._gates(u))
 
     def limit(self, x, u):
         p = self.p

@@ -106,6 +106,12 @@ class SurgeTankTurbine(Model):
         State("h_surge", "pu", "surge tank level"),
         State("q_penstock", "pu", "penstock flow"),
     )
+    feedthrough = {"mech_power": ("gate", "speed"), "flow": (), "head": ("gate",),
+                   "tank_level": (), "tunnel_flow": (), "tank_inflow": (),
+                   "limit_flag": ("gate",)}
+    switches = ("gate at G_quasi_steady (below it the penstock flow is solved as steady "
+                "state)",)
+    native = "turbine_surge_tank"
 
     def initialize(self, u):
         p = self.p
@@ -142,6 +148,9 @@ class SurgeTankTurbine(Model):
             h = (q_p / gate) ** 2
             dq_p = (h_j - h - p.f_p * q_p * abs(q_p)) / p.Tw_p
         return (dq_t, q_s / p.Cs, dq_p)
+
+    def event_indicators(self, x, u):
+        return (u[0] - self.p.G_quasi_steady,)
 
     def limit(self, x, u):
         if u[0] < self.p.G_quasi_steady:
