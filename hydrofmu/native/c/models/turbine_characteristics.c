@@ -254,7 +254,7 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
     while (lag >= dt * (1.0 - 1e-9)) {
         double *next;
         step(m, u);
-        next = m->ahead; /* committed: the old lattice's buffer takes the next step */
+        next = m->ahead; /* committed; the old lattice's buffer takes the next step */
         m->ahead = m->committed;
         m->committed = next;
         m->conduit_step = 0;
