@@ -719,13 +719,16 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     SavedState *saved;
     INSTANCE(c);
     if (!bytes || !state) return fail(in, "fmi2DeSerializeFMUstate: NULL argument");
-    if (size < header + sizeof(Values) + sizeof(uint64_t)
-        || memcmp(at, STATE_MAGIC, sizeof STATE_MAGIC) != 0)
+    if (size < sizeof STATE_MAGIC || memcmp(at, STATE_MAGIC, sizeof STATE_MAGIC) != 0)
         return fail(in, "fmi2DeSerializeFMUstate: the %zu bytes are not a serialised state of "
                         "a hydrofmu FMU", size);
-    if (memcmp(at + sizeof STATE_MAGIC, HF_TOKEN, sizeof HF_TOKEN) != 0)
+    if (size < sizeof STATE_MAGIC + sizeof HF_TOKEN
+        || memcmp(at + sizeof STATE_MAGIC, HF_TOKEN, sizeof HF_TOKEN) != 0)
         return fail(in, "fmi2DeSerializeFMUstate: the state was saved by another FMU (its "
                         "GUID is not " HF_TOKEN ")");
+    if (size < header + sizeof(Values) + sizeof(uint64_t))
+        return fail(in, "fmi2DeSerializeFMUstate: %zu bytes do not match the state's size",
+                    size);
     memcpy(&values_size, at + sizeof STATE_MAGIC + sizeof HF_TOKEN, sizeof values_size);
     if (values_size != sizeof(Values))
         return fail(in, "fmi2DeSerializeFMUstate: the state was saved by a binary of another "

@@ -1,0 +1,173 @@
+"""The FMI contract of the native FMUs, call by call: what a host that calls in the wrong order,
+with wrong values or for the wrong interface gets (fmi2Error and a message with a category,
+never fmi2Fatal, never a crash), and what model exchange adds (states, derivatives, events).
+
+The contract both flavours share (bad parameters, non-finite inputs, state get/set/serialise,
+any communication step, reset) is tested in test_fmu.py on both.
+"""
+from __future__ import annotations
+
+import ctypes
+
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                       fmi2CallbackLoggerTYPE, fmi2EventInfo)
+from fmpy.logging import addLoggerProxy
+
+from hydrofmu.native.build import has_native
+from hydrofmu.registry import REGISTRY
+
+_LIBC = ctypes.CDLL(None)
+_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(_LIBC.calloc)
+_FREE = fmi2CallbackFreeMemoryTYPE(_LIBC.free)
+
+
+class Log:
+    """The FMU's log: (status, category, message) of every message."""
+
+    def __init__(self):
+        self.messages: list[tuple[int, str, str]] = []
+        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = _ALLOCATE
+        self.callbacks.freeMemory = _FREE
+        addLoggerProxy(ctypes.byref(self.callbacks))
+
+    def _log(self, environment, name, status, category, message):
+        self.messages.append((status, (category or b"").decode(), (message or b"").decode()))
+
+    def text(self) -> str:
+        return "\n".join(m for _, _, m in self.messages)
+
+
+def _open(path, model_exchange=False, guid=None):
+    md = read_model_description(str(path))
+    kind = FMU2Model if model_exchange else FMU2Slave
+    fmu = kind(guid=guid or md.guid, unzipDirectory=extract(str(path)), instanceName="c",
+               modelIdentifier=md.coSimulation.modelIdentifier)
+    return fmu, {v.name: v.valueReference for v in md.modelVariables}, md
+
+
+@pytest.fixture
+def turbine(fmu_paths):
+    log = Log()
+    fmu, vrs, _ = _open(fmu_paths["turbine_inelastic"])
+    fmu.instantiate(callbacks=log.callbacks)
+    yield fmu, vrs, log
+    fmu.freeInstance()
+
+
+def test_a_wrong_guid_or_interface_gives_no_instance_and_a_message_with_its_category(fmu_paths):
+    log = Log()
+    fmu, _, _ = _open(fmu_paths["turbine_inelastic"], guid="{not-this-fmu}")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        fmu.instantiate(callbacks=log.callbacks)
+    assert log.messages[-1][:2] == (3, "logStatusError") and "GUID" in log.messages[-1][2]
+    co_simulation_only = next(k for k, e in REGISTRY.items() if has_native(k)
+                              and not e.model.has_ode)
+    fmu, _, _ = _open(fmu_paths[co_simulation_only], model_exchange=True)
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        fmu.instantiate(callbacks=log.callbacks)
+    assert "supports co-simulation only" in log.messages[-1][2]
+    fmu.freeLibrary()
+
+
+def test_outputs_before_initialisation_are_an_error_not_a_crash(turbine):
+    fmu, vrs, log = turbine
+    assert fmu.getReal([vrs["gate"]]) == [pytest.approx(0.9)]  # an input's start value is known
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.getReal([vrs["head"]])
+    assert "has no value before fmi2EnterInitializationMode" in log.text()
+    assert all(status != 4 for status, _, _ in log.messages)  # never fmi2Fatal
+
+
+def test_calls_out_of_order_or_of_the_wrong_kind_are_errors_and_the_instance_stays_failed(
+        turbine):
+    fmu, vrs, log = turbine
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.doStep(0.0, 0.01)
+    assert "fmi2DoStep called in mode 'instantiated'" in log.text()
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.setupExperiment(startTime=0.0)  # refused: the instance failed
+    assert "in error state after an earlier error; call fmi2Reset" in log.text()
+    fmu.reset()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    for call, message in [(lambda: fmu.setReal([vrs["head"]], [1.0]), "output head cannot be set"),
+                          (lambda: fmu.getReal([vrs["limit_flag"]]), "is not a Real variable"),
+                          (lambda: fmu.getReal([10 ** 6]), "value reference 1000000"),
+                          (lambda: fmu.setReal([vrs["Tw"]], [2.0]), "parameter Tw is fixed"),
+                          (lambda: fmu.doStep(0.5, 0.01), "does not match the end"),
+                          (lambda: fmu.setDebugLogging(True, ["logNothing"]),
+                           "unknown log category 'logNothing'")]:
+        fmu.reset()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        with pytest.raises(FMICallException, match="status 3"):
+            call()
+        assert message in log.messages[-1][2], (message, log.messages[-1])
+        assert log.messages[-1][1] == "logStatusError"
+
+
+def test_a_state_serialised_by_another_fmu_is_refused(fmu_paths, turbine):
+    fmu, _, log = turbine
+    other, _, _ = _open(fmu_paths["rotor_isolated"])
+    other.instantiate()
+    other.setupExperiment(startTime=0.0)
+    other.enterInitializationMode()
+    other.exitInitializationMode()
+    foreign = other.serializeFMUstate(other.getFMUstate())
+    other.freeInstance()
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.deSerializeFMUstate(foreign)
+    assert "saved by another FMU" in log.text() or "do not match" in log.text()
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.deSerializeFMUstate(b"\0" * 64)
+
+
+def test_model_exchange_states_derivatives_and_the_gate_limit_event(fmu_paths):
+    """The governor as model exchange: states and derivatives are the Python model's; with the
+    speed far below reference the gate runs into GMAX: the indicator gate - GMAX changes sign,
+    and at the event the FMU puts the gate back on the limit and says the states changed."""
+    from hydrofmu.models.governor import MechanicalHydraulicGovernor
+
+    log = Log()
+    fmu, vrs, md = _open(fmu_paths["governor_mechanical"], model_exchange=True)
+    fmu.instantiate(callbacks=log.callbacks)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    info = fmi2EventInfo()
+    fmu.fmi2NewDiscreteStates(fmu.component, ctypes.byref(info))
+    fmu.enterContinuousTimeMode()
+    model = MechanicalHydraulicGovernor()
+    u = (0.95, 1.0, 0.0)
+    x0 = model.initialize(model.default_inputs())
+    fmu.setReal([vrs["speed"]], [u[0]])
+    x = (ctypes.c_double * 3)()
+    dx = (ctypes.c_double * 3)()
+    fmu.fmi2GetContinuousStates(fmu.component, x, 3)
+    fmu.fmi2GetDerivatives(fmu.component, dx, 3)
+    assert tuple(x) == x0 and tuple(dx) == model.derivatives(x0, u)
+    above = (x0[0], model.p.GMAX + 1e-3, x0[2])  # an integrator overshot the limit
+    fmu.fmi2SetContinuousStates(fmu.component, (ctypes.c_double * 3)(*above), 3)
+    z = (ctypes.c_double * len(model.switches))()
+    fmu.fmi2GetEventIndicators(fmu.component, z, len(z))
+    assert tuple(z) == model.event_indicators(above, u) and z[3] > 0.0
+    assert md.numberOfEventIndicators == len(model.switches)
+    fmu.enterEventMode()
+    fmu.fmi2NewDiscreteStates(fmu.component, ctypes.byref(info))
+    assert info.valuesOfContinuousStatesChanged
+    fmu.fmi2GetContinuousStates(fmu.component, x, 3)
+    assert tuple(x) == model.limit(above, u) and x[1] == model.p.GMAX
+    do_step = fmu.dll.fmi2DoStep  # a co-simulation function, called on a model-exchange instance
+    do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+    assert do_step(fmu.component, 0.0, 0.01, 1) == 3
+    assert "model-exchange instance" in log.text()
+    fmu.freeInstance()
