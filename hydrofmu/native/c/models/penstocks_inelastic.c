@@ -164,13 +164,15 @@ int model_limit(const ModelData *m, double *x, const double *u) {
 }
 
 /* step_bound: each penstock's mode, -2 |q_i| / (G_i^2 Tw_i), follows the state (fast after a
- * sudden closure); resolved at half its time constant. */
+ * sudden closure); resolved at half its time constant. 0 where Python's step_bound divides by
+ * G_i^2 = 0 (a closed gate not below G_quasi_steady = 0). */
 static double step_bound(const ModelData *m, const double *x, const double *u) {
     double rate = 0.0;
     int i, n_rates = 0;
     for (i = 0; i < N_UNITS; i++) {
         double q = x[X_q_penstock_1 + i], g = gate_of(u, i), unit_rate;
         if (!(g >= m->G_quasi_steady)) continue;
+        if (g * g == 0.0) return 0.0;
         unit_rate = (2.0 * fabs(q) / (g * g) + 2.0 * m->f[i] * fabs(q)) / m->tw[i];
         rate = n_rates++ ? hf_max(rate, unit_rate) : unit_rate;
     }
@@ -178,9 +180,16 @@ static double step_bound(const ModelData *m, const double *x, const double *u) {
 }
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    (void)instance;
-    hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                   step_bound(m, x, u));
+    double bound = step_bound(m, x, u);
+    if (bound == 0.0) { /* Python: ZeroDivisionError, in step_bound or in h / bound */
+        char threshold[HF_REPR_SIZE];
+        hf_repr(m->G_quasi_steady, threshold);
+        return hf_error(instance, "%s: no RK4 step resolves a penstock whose gate is at or near 0 "
+                                  "(float division by zero): the gate is not below "
+                                  "G_quasi_steady = %s pu, where a penstock flow is solved as "
+                                  "steady state", HF_LABEL, threshold);
+    }
+    hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h, bound);
     return 0;
 }
 

@@ -105,10 +105,12 @@ int model_limit(const ModelData *m, double *x, const double *u) {
 }
 
 /* step_bound: the penstock mode, -(2 |q_p| / G^2 + 2 f_p |q_p| + 2 f_o |q_s|) / Tw_p, resolved
- * at half its time constant; the tunnel and tank are far slower. */
+ * at half its time constant; the tunnel and tank are far slower. 0 where Python's step_bound
+ * divides by G^2 = 0 (a closed gate not below G_quasi_steady = 0). */
 static double step_bound(const ModelData *m, const double *x, const double *u) {
     double gate = u[U_gate], q_p, q_s, rate;
     if (gate < m->G_quasi_steady) return 0.1;
+    if (gate * gate == 0.0) return 0.0;
     q_p = fabs(x[X_q_penstock]);
     q_s = fabs(x[X_q_tunnel] - x[X_q_penstock]);
     rate = (2.0 * q_p / (gate * gate) + 2.0 * m->f_p * q_p + 2.0 * m->f_o * q_s) / m->Tw_p;
@@ -116,9 +118,17 @@ static double step_bound(const ModelData *m, const double *x, const double *u) {
 }
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    (void)instance;
-    hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                   step_bound(m, x, u));
+    double bound = step_bound(m, x, u);
+    if (bound == 0.0) { /* Python: ZeroDivisionError, in step_bound or in h / bound */
+        char gate[HF_REPR_SIZE], threshold[HF_REPR_SIZE];
+        hf_repr(u[U_gate], gate);
+        hf_repr(m->G_quasi_steady, threshold);
+        return hf_error(instance, "%s: no RK4 step resolves the penstock at gate = %s pu (float "
+                                  "division by zero): the gate is not below G_quasi_steady = %s "
+                                  "pu, where the penstock flow is solved as steady state",
+                        HF_LABEL, gate, threshold);
+    }
+    hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h, bound);
     return 0;
 }
 
