@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 from ..params import ParameterError, Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant, per_unit
-from .base import Model, Port, State
+from .base import PLAUSIBLE_SPEED, Model, Port, State
 from .governor import MechanicalHydraulicGovernorParameters, check_gate_limits
 from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, demand_flag
 from .turbine import TURBINE_OUTPUTS
@@ -94,7 +94,7 @@ class Hygov(Model):
     Parameters = HygovParameters
     figure = "PSS/E HYGOV: Fig. 2 turbine with a Fig. 13-type governor in PI form"
     inputs = (
-        Port("speed", "pu", "rotor speed (1 = rated)", start=1.0),
+        Port("speed", "pu", "rotor speed (1 = rated)", start=1.0, plausible=PLAUSIBLE_SPEED),
         Port("load_ref_change", "pu", "change of the load reference Pref", start=0.0),
     )
     outputs = TURBINE_OUTPUTS + (Port("gate", "pu", "gate opening"), LIMIT_FLAG_PORT)
@@ -106,6 +106,15 @@ class Hygov(Model):
         State("q_penstock", "pu", "penstock flow"),
     )
     setpoints = (State("Pref", "pu", "load reference holding Pm_0 at rated speed"),)
+    feedthrough = {"mech_power": ("speed",), "flow": (), "head": (), "gate": (),
+                   "limit_flag": ("speed", "load_ref_change")}
+    switches = ("desired gate rate demanded by the PI at the velocity limit VELM",
+                "desired gate rate demanded by the PI at the velocity limit -VELM",
+                "desired gate rate demanded by the PI changing sign (the desired gate leaves a "
+                "limit)",
+                "desired gate at GMAX", "desired gate at GMIN",
+                "gate at the turbine's closed-gate guard 1e-6")
+    native = "hygov"
 
     def initialize(self, u):
         p = self.p
@@ -140,6 +149,13 @@ class Hygov(Model):
     def limit(self, x, u):
         p = self.p
         return (x[0], min(max(x[1], p.GMIN), p.GMAX), x[2], x[3])
+
+    def event_indicators(self, x, u):
+        filtered, desired, gate, _ = x
+        p = self.p
+        rate = self._demand(filtered, desired, u)[1]
+        return (rate - p.VELM, rate + p.VELM, rate, desired - p.GMAX, desired - p.GMIN,
+                gate - 1e-6)
 
     def advance(self, x, u, h):
         """The governor states by RK4 (they do not depend on the flow), the flow by the exact
