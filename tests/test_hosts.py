@@ -23,6 +23,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 
 from hydrofmu.fmi.build import fmi_headers
+from hydrofmu.harness.cosim import CoSimulation
 from hydrofmu.harness.run import co_simulate, scenario_fmus
 from hydrofmu.harness.scenario import load_scenario
 from hydrofmu.harness.wiring import connect_by_name
@@ -160,6 +161,53 @@ def test_each_model_exchange_fmu_follows_the_co_simulated_loop(fmu_paths, name):
     before = np.searchsorted(result["time"], loop.time - 1e-9)
     for output in outputs:
         error = np.max(np.abs(result[output][before] - loop[f"{name}.{output}"]))
+        assert error < 1e-6, (output, error)
+
+
+def _held(times: np.ndarray, values: dict[str, np.ndarray]) -> np.ndarray:
+    """fmpy's input array for inputs held over each step (a repeated time is a step)."""
+    signal = np.zeros(2 * len(times) - 1, dtype=[("time", float)] + [(n, float) for n in values])
+    signal["time"][0::2] = times
+    signal["time"][1::2] = times[1:]
+    for name, series in values.items():
+        signal[name][0::2] = series
+        signal[name][1::2] = series[:-1]
+    return signal
+
+
+ODE_MODELS = [key for key in NATIVE if REGISTRY[key].model.has_ode]
+
+
+@pytest.mark.parametrize("key", ODE_MODELS)
+def test_every_model_exchange_fmu_follows_its_co_simulation(fmu_paths, key):
+    """Each model-exchange FMU alone, every input moved at 1 s halfway to the end of its test
+    range and back at 10 s (gates close, governors run onto their limits and off), against the
+    same FMU in co-simulation at 10 ms with the same held inputs: within 1e-6 at every
+    communication point (CVode at a relative tolerance of 1e-10)."""
+    from test_native_equivalence import INPUT_RANGES, _stem
+
+    model = REGISTRY[key].model
+    stop, step = 20.0, 0.01
+    moved = {}
+    for port in model.inputs:
+        if _stem(port.name) == "breaker":
+            continue
+        low, high = INPUT_RANGES[_stem(port.name)]
+        moved[port.name] = port.start + 0.5 * ((high if port.start < high else low) - port.start)
+    signals = {f"m.{name}": (lambda t, a=port_start, b=value: b if 1.0 <= t < 10.0 else a)
+               for name, value, port_start in ((n, v, next(p.start for p in model.inputs
+                                                          if p.name == n))
+                                              for n, v in moved.items())}
+    with CoSimulation({"m": fmu_paths[key]}) as simulation:
+        co = simulation.run(stop, step, signals=signals)
+    held = _held(co.time, {name: np.array([signals[f"m.{name}"](t) for t in co.time])
+                           for name in moved})
+    outputs = [p.name for p in model.outputs if not p.integer]
+    me = simulate_fmu(str(fmu_paths[key]), fmi_type="ModelExchange", relative_tolerance=1e-10,
+                      stop_time=stop, output_interval=step, input=held, output=outputs)
+    before = np.searchsorted(me["time"], co.time - 1e-9)
+    for output in outputs:
+        error = np.max(np.abs(me[output][before] - co[f"m.{output}"]))
         assert error < 1e-6, (output, error)
 
 

@@ -35,12 +35,16 @@ def _probes(name: str) -> list[float]:
 
 
 def _operating_points(model, count: int = 4) -> list[dict[str, float]]:
-    """The defaults, then points drawn (seeded) from the inputs' ranges."""
+    """The defaults, points drawn (seeded) from the inputs' ranges, and the defaults with each
+    gate in turn nearly closed (below which some models solve a unit's flow as steady state,
+    and other units' gates then move its head)."""
     rng = random.Random(1992)
-    points = [{p.name: p.start for p in model.inputs}]
+    defaults = {p.name: p.start for p in model.inputs}
+    points = [defaults]
     for _ in range(count - 1):
         points.append({p.name: rng.choice(_probes(p.name)[:2]) if _stem(p.name) == "breaker"
                        else rng.uniform(*INPUT_RANGES[_stem(p.name)]) for p in model.inputs})
+    points += [{**defaults, name: 0.01} for name in defaults if _stem(name) == "gate"]
     return points
 
 

@@ -25,20 +25,27 @@ _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(_LIBC.calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(_LIBC.free)
 
 
+def _log(environment, name, status, category, message):
+    _MESSAGES.append((status, (category or b"").decode(), (message or b"").decode()))
+
+
+_MESSAGES: list[tuple[int, str, str]] = []
+_LOGGER = fmi2CallbackLoggerTYPE(_log)
+"""fmpy's logger proxy forwards every FMU's messages to the last callback registered, for the
+rest of the process: the callback must live as long as the process (as the harness's does)."""
+
+
 class Log:
-    """The FMU's log: (status, category, message) of every message."""
+    """The FMU's log: (status, category, message) of every message since it was made."""
 
     def __init__(self):
-        self.messages: list[tuple[int, str, str]] = []
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        _MESSAGES.clear()
+        self.messages = _MESSAGES
         self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
+        self.callbacks.logger = _LOGGER
         self.callbacks.allocateMemory = _ALLOCATE
         self.callbacks.freeMemory = _FREE
         addLoggerProxy(ctypes.byref(self.callbacks))
-
-    def _log(self, environment, name, status, category, message):
-        self.messages.append((status, (category or b"").decode(), (message or b"").decode()))
 
     def text(self) -> str:
         return "\n".join(m for _, _, m in self.messages)

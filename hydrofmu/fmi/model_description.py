@@ -27,16 +27,15 @@ def _number(value: float) -> str:
 
 def model_description(*, identifier: str, description: str, version: str, generation_tool: str,
                       guid: uuid.UUID, table: list[Variable], step_size: float,
-                      stop_time: float, native: bool = False,
+                      stop_time: float, native: bool = False, model_exchange: bool = False,
                       event_indicators: int = 0) -> bytes:
     """The model description XML (UTF-8 bytes) of one FMU.
 
-    ``native``: the FMU carries its model as compiled code (no execution tool needed); it is a
-    Model Exchange FMU too when ``table`` has the states' derivatives, with ``event_indicators``
-    switching surfaces.
+    ``native``: the FMU carries its model as compiled code (no execution tool needed);
+    ``model_exchange``: it is a Model Exchange FMU too (``table`` then has the states'
+    derivatives), with ``event_indicators`` switching surfaces.
     """
     now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-    model_exchange = any(v.kind == "derivative" for v in table)
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": identifier, "guid": "{" + str(guid) + "}",
         "description": description, "author": "hydrofmu", "version": version,
@@ -105,7 +104,7 @@ def model_description(*, identifier: str, description: str, version: str, genera
     for v in table:
         if v.kind == "output":
             SubElement(outputs, "Unknown", _unknown(index, v))
-    if model_exchange:
+    if any(v.kind == "derivative" for v in table):  # none for a model without states
         derivatives = SubElement(structure, "Derivatives")
         for v in table:
             if v.kind == "derivative":

@@ -137,7 +137,7 @@ def write_native_fmu(spec: Entry, params, model_file: Path, target: Path) -> Non
         description=f"{spec.summary}; paper: {model.figure}. A native FMU ({kinds}): compiled "
                     "C, needs nothing on the importing machine.",
         generation_tool=f"hydrofmu {__version__} (native C)", step_size=DEFAULT_STEP,
-        stop_time=DEFAULT_STOP, native=True,
+        stop_time=DEFAULT_STOP, native=True, model_exchange=model.has_ode,
         event_indicators=len(model.switches) if model.has_ode else 0)
     with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
         binary = Path(temp) / f"{spec.identifier}.so"

@@ -61,6 +61,7 @@ typedef struct {
 #define AT_LEAST_ONE(n) ((n) > 0 ? (n) : 1)
 
 static int project_state(HfInstance *in);
+static int would_project(HfInstance *in);
 static void derivatives(HfInstance *in, double *dx);
 static void event_indicators(HfInstance *in, double *z);
 
@@ -886,6 +887,17 @@ static int project_state(HfInstance *in) {
 #endif
 }
 
+static int would_project(HfInstance *in) {
+#if HF_HAS_ODE
+    double x[AT_LEAST_ONE(HF_N_STATES)];
+    memcpy(x, in->v.x, sizeof x);
+    return model_limit(in->model, x, in->v.u);
+#else
+    (void)in;
+    return 0;
+#endif
+}
+
 static void derivatives(HfInstance *in, double *dx) {
 #if HF_HAS_ODE
     model_derivatives(in->model, in->v.x, in->v.u, dx);
@@ -962,9 +974,11 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean no_set_prior
     if (!in_modes(in, "fmi2CompletedIntegratorStep", 0, 1)) return fmi2Error;
     if (!enter_event_mode || !terminate_simulation)
         return fail(in, "fmi2CompletedIntegratorStep: NULL argument");
-    *enter_event_mode = fmi2False;
     *terminate_simulation = fmi2False;
     if (!update_outputs(in)) return fmi2Error; /* checks the state, reports limits */
+    /* A state the projection would move (a flow solved as steady state below a small gate,
+     * a gate past its limit) asks for an event, where fmi2NewDiscreteStates projects it. */
+    *enter_event_mode = would_project(in) ? fmi2True : fmi2False;
     return call_status(in);
 }
 
