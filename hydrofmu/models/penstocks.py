@@ -248,6 +248,21 @@ class ElasticPenstocks(_Penstocks):
     figure = "Fig. 9, sec. 2.7"
     has_ode = False
 
+    def __init_subclass__(cls, **kwargs):
+        """Each N's class (:func:`penstock_family`) gets, as its own attributes, its C file (one
+        for every N) and its direct feedthrough."""
+        super().__init_subclass__(**kwargs)
+        units = range(1, cls.n_units + 1)
+        # The outputs come from the state, but for a unit's gate and speed in its power (the
+        # damping term) and every gate in the flag.
+        feedthrough = {}
+        for i in units:
+            feedthrough.update({f"mech_power_{i}": (f"gate_{i}", f"speed_{i}"), f"flow_{i}": (),
+                                f"head_{i}": ()})
+        cls.feedthrough = {**feedthrough, "manifold_head": (), "tunnel_flow": (),
+                           "limit_flag": tuple(f"gate_{i}" for i in units)}
+        cls.native = "penstocks_elastic"
+
     def __init__(self, params=None):
         super().__init__(params)
         p, n = self.p, self.n_units

@@ -62,6 +62,9 @@ class SurgeTankElasticTurbine(Model):
         State("h_wave", "pu", "head at the penstock's lower end before friction"),
         State("q_tank", "pu", "flow into the surge tank"),
     )
+    feedthrough = {"mech_power": ("gate", "speed"), "flow": (), "head": (), "tank_level": (),
+                   "tunnel_flow": (), "tank_inflow": (), "limit_flag": ("gate",)}
+    native = "turbine_surge_tank_elastic"
 
     def __init__(self, params=None):
         super().__init__(params)

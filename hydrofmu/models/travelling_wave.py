@@ -72,6 +72,9 @@ class TravellingWaveTurbine(Model):
     limit_flags = LIMIT_FLAGS
     states = (State("q_turbine", "pu", "flow through the turbine"),
               State("h_wave", "pu", "head at the penstock's lower end before friction"))
+    feedthrough = {"mech_power": ("gate", "speed"), "flow": (), "head": (),
+                   "limit_flag": ("gate",)}
+    native = "turbine_travelling_wave"
 
     def __init__(self, params=None):
         super().__init__(params)
