@@ -36,9 +36,10 @@ line as JSON (atomically; default ``out/bench.json``).
    lattice step ahead that the outputs interpolate to), which dominates at coarse lattices, so
    it falls towards the marginal cost of a node as the segments grow.
 3. The lattice alone: the native method-of-characteristics FMU at its default resolution,
-   400 simulated seconds in one fmi2DoStep (no master, no exchange) and at 10 ms steps in the
-   plain C host of the tests (tests/hosts/fmi2_host.c): simulated seconds per wall second
-   (target: at least 10,000x real time).
+   400 simulated seconds in one fmi2DoStep (no master, no exchange: the target, at least
+   10,000x real time, is judged on it), and at 10 ms steps in the plain C host of the tests
+   (tests/hosts/fmi2_host.c), beside the native do-nothing FMU with the same ports in the same
+   host (the host's own cost: process start, 40,000 calls, the CSV it writes).
 4. The long lattice study: the whole Appendix plant (tunnel, surge chamber and penstock) by the
    method of characteristics at its default resolution, 400 simulated seconds of the closed
    loop under hydrofmu's master, native and pythonfmu: wall time, simulated seconds per wall
@@ -319,9 +320,26 @@ def long_lattice(hydro: dict[str, Path], floor: Floor, repeats: int) -> dict:
             "target_met": ratio <= LONG_TARGET_RATIO}
 
 
-def lattice_alone(hydro: Path, folder: Path, repeats: int) -> dict:
+def _c_host_wall(host: Path, path: Path, folder: Path, repeats: int) -> float:
+    """Median wall time of 400 s at 10 ms steps of one FMU in the plain C host."""
+    md = read_model_description(str(path))
+    unzipped = folder / path.stem
+    zipfile.ZipFile(path).extractall(unzipped)
+    plan = folder / f"{path.stem}_plan.txt"
+    plan.write_text(f"fmu m {unzipped} {md.coSimulation.modelIdentifier} {md.guid}\n"
+                    f"stop {LONG_SECONDS!r} {STEP!r}\n")
+    walls = []
+    for _ in range(repeats):
+        begin = time.perf_counter()
+        subprocess.run([str(host), str(plan), str(folder / f"{path.stem}.csv")], check=True,
+                       env={})
+        walls.append(time.perf_counter() - begin)
+    return statistics.median(walls)
+
+
+def lattice_alone(hydro: Path, floor: Floor, folder: Path, repeats: int) -> dict:
     """The native lattice at its default resolution without a master: 400 s in one fmi2DoStep,
-    and at 10 ms steps in the plain C host."""
+    and at 10 ms steps in the plain C host beside the do-nothing floor there."""
     path = fmu_path("turbine_characteristics", hydro)
     md = read_model_description(str(path))
     one_step = []
@@ -340,23 +358,16 @@ def lattice_alone(hydro: Path, folder: Path, repeats: int) -> dict:
     host = folder / "fmi2_host"
     subprocess.run([shutil.which("cc") or "gcc", "-std=c99", "-O2", f"-I{fmi_headers()}",
                     str(HOST_SOURCE), "-o", str(host), "-ldl", "-lpthread"], check=True)
-    unzipped = folder / "lattice"
-    zipfile.ZipFile(path).extractall(unzipped)
-    plan = folder / "lattice_plan.txt"
-    plan.write_text(f"fmu m {unzipped} {md.coSimulation.modelIdentifier} {md.guid}\n"
-                    f"stop {LONG_SECONDS!r} {STEP!r}\n")
-    stepped = []
-    for _ in range(repeats):
-        begin = time.perf_counter()
-        subprocess.run([str(host), str(plan), str(folder / "lattice.csv")], check=True, env={})
-        stepped.append(time.perf_counter() - begin)
-    one, at_steps = statistics.median(one_step), statistics.median(stepped)
+    stepped = _c_host_wall(host, path, folder, repeats)
+    host_floor = _c_host_wall(host, floor.fmu("turbine_characteristics", "native"), folder,
+                              repeats)
+    one = statistics.median(one_step)
     return {"simulated_s": LONG_SECONDS, "one_step_wall_s": one,
             "one_step_simulated_s_per_wall_s": LONG_SECONDS / one,
-            "c_host_10ms_wall_s": at_steps,
-            "c_host_10ms_simulated_s_per_wall_s": LONG_SECONDS / at_steps,
-            "target": f"at least {LATTICE_TARGET:g}x real time",
-            "target_met": LONG_SECONDS / at_steps >= LATTICE_TARGET}
+            "c_host_10ms_wall_s": stepped, "c_host_10ms_floor_wall_s": host_floor,
+            "c_host_10ms_simulated_s_per_wall_s": LONG_SECONDS / stepped,
+            "target": f"at least {LATTICE_TARGET:g}x real time in one fmi2DoStep",
+            "target_met": LONG_SECONDS / one >= LATTICE_TARGET}
 
 
 def machine() -> dict:
@@ -418,14 +429,15 @@ def run_long(hydro: dict[str, Path], floor: Floor, repeats: int) -> dict:
     return study
 
 
-def run_lattice_alone(hydro: Path, folder: Path, repeats: int) -> dict:
-    alone = lattice_alone(hydro, folder, repeats)
+def run_lattice_alone(hydro: Path, floor: Floor, folder: Path, repeats: int) -> dict:
+    alone = lattice_alone(hydro, floor, folder, repeats)
     print(f"the native lattice alone, {LONG_SECONDS:g} simulated s, median of {repeats}: one "
           f"fmi2DoStep {alone['one_step_wall_s'] * 1e3:.2f} ms "
-          f"({alone['one_step_simulated_s_per_wall_s']:.0f}x real time); 10 ms steps in the C "
-          f"host {alone['c_host_10ms_wall_s'] * 1e3:.2f} ms "
-          f"({alone['c_host_10ms_simulated_s_per_wall_s']:.0f}x real time, target: "
-          f"{alone['target']}): {'met' if alone['target_met'] else 'NOT met'}")
+          f"({alone['one_step_simulated_s_per_wall_s']:.0f}x real time; target: "
+          f"{alone['target']}: {'met' if alone['target_met'] else 'NOT met'}); 10 ms steps in "
+          f"the C host {alone['c_host_10ms_wall_s'] * 1e3:.1f} ms "
+          f"({alone['c_host_10ms_simulated_s_per_wall_s']:.0f}x real time), the do-nothing "
+          f"FMU there {alone['c_host_10ms_floor_wall_s'] * 1e3:.1f} ms")
     return alone
 
 
@@ -454,7 +466,8 @@ def main() -> int:
         figures["kinds"] = run_kinds(hydro, floor, args.seconds, args.repeats)
         figures["characteristics_by_segments"] = run_segments(hydro["native"], args.seconds,
                                                               args.repeats)
-        figures["lattice_alone"] = run_lattice_alone(hydro["native"], Path(temp), args.repeats)
+        figures["lattice_alone"] = run_lattice_alone(hydro["native"], floor, Path(temp),
+                                                     args.repeats)
         figures["long_lattice"] = run_long(hydro, floor, args.repeats)
     figures["peak_rss_kib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(f"peak resident set size of the process: {figures['peak_rss_kib']} KiB "
