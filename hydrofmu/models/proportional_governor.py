@@ -52,6 +52,8 @@ class ProportionalGovernor(Model):
     setpoints = MechanicalHydraulicGovernor.setpoints
     feedthrough = {"gate": ("speed", "speed_ref", "load_ref_change"),
                    "limit_flag": ("speed", "speed_ref", "load_ref_change")}
+    switches = ("gate demand at GMAX (the gate stops following it; limit_flag changes)",
+                "gate demand at GMIN (the gate stops following it; limit_flag changes)")
     native = "governor_proportional"
 
     def initialize(self, u):
@@ -68,3 +70,9 @@ class ProportionalGovernor(Model):
         demand = self.gate_ref + p.K * (speed_ref - speed) + load_ref_change
         gate = min(max(demand, p.GMIN), p.GMAX)
         return (gate, demand_flag(gate, demand - gate, p.GMIN, p.GMAX))
+
+    def event_indicators(self, x, u):
+        speed, speed_ref, load_ref_change = u
+        p = self.p
+        demand = self.gate_ref + p.K * (speed_ref - speed) + load_ref_change
+        return (demand - p.GMAX, demand - p.GMIN)

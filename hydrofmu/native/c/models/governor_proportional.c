@@ -5,9 +5,9 @@
  *   demand  G_d = G_ref + K (speed_ref - speed) + load_ref_change
  *   gate    G = min(max(G_d, GMIN), GMAX)
  *
- * No dynamics and no states: the gate follows the inputs at once (direct feedthrough). With
- * no states there is nothing to integrate (the FMU is co-simulation only: the model description
- * has Model Exchange only for models with states).
+ * No dynamics and no states: the gate follows the inputs at once (direct feedthrough), and
+ * there is nothing to integrate. Model Exchange (no states): event indicators where the demand
+ * reaches GMAX or GMIN, so that limit_flag changes at events.
  */
 #include "base.h"
 #include "config.h"
@@ -51,7 +51,21 @@ void model_derivatives(const ModelData *m, const double *x, const double *u, dou
     (void)dx;
 }
 
-HF_NO_SWITCHES
+/* The gate demand's limits: no switch in the (empty) derivatives, but where the gate output
+ * stops following the demand and limit_flag, a discrete output, changes. Nothing to project. */
+void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
+    double demand = m->gate_ref + m->K * (u[U_speed_ref] - u[U_speed]) + u[U_load_ref_change];
+    (void)x;
+    z[0] = demand - m->GMAX;
+    z[1] = demand - m->GMIN;
+}
+
+int model_limit(const ModelData *m, double *x, const double *u) {
+    (void)m;
+    (void)x;
+    (void)u;
+    return 0;
+}
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     double demand = m->gate_ref + m->K * (u[U_speed_ref] - u[U_speed]) + u[U_load_ref_change];
