@@ -34,10 +34,15 @@ def _probes(name: str) -> list[float]:
     return [low, high, 0.5 * (low + high)] + ([-0.05, 1.1] if _stem(name) == "gate" else [])
 
 
+SETTLE_FIRST = 30.0
+"""Seconds a point with a load reference change is held before probing: governors reach their
+gate limit, where limit_flag depends on the demand."""
+
+
 def _operating_points(model, count: int = 4) -> list[dict[str, float]]:
-    """The defaults, points drawn (seeded) from the inputs' ranges, and the defaults with each
+    """The defaults, points drawn (seeded) from the inputs' ranges, the defaults with each
     gate in turn nearly closed (below which some models solve a unit's flow as steady state,
-    and other units' gates then move its head)."""
+    and other units' gates then move its head), and a governor driven onto its gate limit."""
     rng = random.Random(1992)
     defaults = {p.name: p.start for p in model.inputs}
     points = [defaults]
@@ -45,6 +50,8 @@ def _operating_points(model, count: int = 4) -> list[dict[str, float]]:
         points.append({p.name: rng.choice(_probes(p.name)[:2]) if _stem(p.name) == "breaker"
                        else rng.uniform(*INPUT_RANGES[_stem(p.name)]) for p in model.inputs})
     points += [{**defaults, name: 0.01} for name in defaults if _stem(name) == "gate"]
+    if "load_ref_change" in defaults:
+        points.append({**defaults, "load_ref_change": INPUT_RANGES["load_ref_change"][1]})
     return points
 
 
@@ -78,6 +85,9 @@ def test_declared_direct_dependencies_are_the_fmus_behaviour(flavour_paths, key)
         fmu.exitInitializationMode()
         fmu.doStep(0.0, 0.01)
         fmu.setReal([vr[n] for n in point], list(point.values()))
+        if point.get("load_ref_change"):
+            for n in range(int(SETTLE_FIRST)):
+                fmu.doStep(0.01 + n, 1.0)
         before = outputs()
         for v in inputs:
             for probe in _probes(v.name):
