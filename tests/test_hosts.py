@@ -12,7 +12,6 @@ co-simulated loop, follows its co-simulated outputs within the solver's toleranc
 """
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import zipfile
@@ -121,32 +120,37 @@ def test_the_native_binary_needs_only_the_c_library(fmu_paths, key, tmp_path):
     assert exported and all(s.startswith("fmi2") for s in exported), exported
 
 
+def _held(times: np.ndarray, values: dict[str, np.ndarray]) -> np.ndarray:
+    """fmpy's input array for inputs held over each step (zero-order hold, as in
+    co-simulation): a repeated time in the array is a step in fmpy's input."""
+    signal = np.zeros(2 * len(times) - 1, dtype=[("time", float)] + [(n, float) for n in values])
+    signal["time"][0::2] = times
+    signal["time"][1::2] = times[1:]
+    for name, series in values.items():
+        signal[name][0::2] = series
+        signal[name][1::2] = series[:-1]
+    return signal
+
+
 def _loop_inputs(result, name: str, inputs: list[str]) -> np.ndarray:
-    """The inputs component ``name`` saw in the co-simulated loop, as fmpy's input array:
-    each connected input holds over each step the value its source output had at the step's
-    start (zero-order hold: a repeated time in the array is a step in fmpy's input)."""
+    """The inputs component ``name`` saw in the co-simulated loop: each connected input holds
+    over each step the value its source output had at the step's start."""
     sources = {"speed": "rotor.speed", "gate": "governor.gate",
                "mech_power": "turbine.mech_power"}
-    held = [(port, result[sources[port]]) for port in inputs if port in sources]
+    values = {port: result[sources[port]] for port in inputs if port in sources}
     if name == "rotor":
-        held.append(("load_change", np.where(result.time >= 1.0 - 1e-9, 0.1, 0.0)))
-    signal = np.zeros(2 * len(result.time) - 1,
-                      dtype=[("time", float)] + [(port, float) for port, _ in held])
-    signal["time"][0::2] = result.time
-    signal["time"][1::2] = result.time[1:]
-    for port, values in held:
-        signal[port][0::2] = values
-        signal[port][1::2] = values[:-1]
-    return signal
+        values["load_change"] = np.where(result.time >= 1.0 - 1e-9, 0.1, 0.0)
+    return _held(result.time, values)
 
 
 @pytest.mark.parametrize("name", ["governor", "turbine", "rotor"])
 def test_each_model_exchange_fmu_follows_the_co_simulated_loop(fmu_paths, name):
     """Each FMU of the loop as model exchange in fmpy (CVode, relative tolerance 1e-10), fed the
     inputs it saw in the co-simulated loop (held over each 10 ms step, as in co-simulation),
-    gives its co-simulated outputs at every communication point. Bound: 1e-6 pu, the solver's tolerance with room for the
-    event location of the gate limits; a model with a wrong switch or a missing event is off
-    by orders of magnitude more."""
+    gives its co-simulated outputs at every communication point. Bound: 1e-6 pu, the solver's
+    tolerance with room for the event location of the gate limits (measured: 8e-9 governor,
+    6e-8 turbine, 3e-7 rotor); a model with a wrong switch or a missing event is off by orders
+    of magnitude more."""
     key = LOOP.components[name]
     loop = co_simulate(LOOP, Path(fmu_paths[key]).parent)
     md = read_model_description(str(fmu_paths[key]))
@@ -162,17 +166,6 @@ def test_each_model_exchange_fmu_follows_the_co_simulated_loop(fmu_paths, name):
     for output in outputs:
         error = np.max(np.abs(result[output][before] - loop[f"{name}.{output}"]))
         assert error < 1e-6, (output, error)
-
-
-def _held(times: np.ndarray, values: dict[str, np.ndarray]) -> np.ndarray:
-    """fmpy's input array for inputs held over each step (a repeated time is a step)."""
-    signal = np.zeros(2 * len(times) - 1, dtype=[("time", float)] + [(n, float) for n in values])
-    signal["time"][0::2] = times
-    signal["time"][1::2] = times[1:]
-    for name, series in values.items():
-        signal[name][0::2] = series
-        signal[name][1::2] = series[:-1]
-    return signal
 
 
 ODE_MODELS = [key for key in NATIVE if REGISTRY[key].model.has_ode]
@@ -194,14 +187,12 @@ def test_every_model_exchange_fmu_follows_its_co_simulation(fmu_paths, key):
     stop, step = 20.0, 0.01
     moved = {}
     for port in model.inputs:
-        if _stem(port.name) == "breaker":
-            continue
-        low, high = INPUT_RANGES[_stem(port.name)]
-        moved[port.name] = port.start + 0.5 * ((high if port.start < high else low) - port.start)
-    signals = {f"m.{name}": (lambda t, a=port_start, b=value: b if 1.0 <= t < 10.0 else a)
-               for name, value, port_start in ((n, v, next(p.start for p in model.inputs
-                                                          if p.name == n))
-                                              for n, v in moved.items())}
+        if _stem(port.name) != "breaker":
+            low, high = INPUT_RANGES[_stem(port.name)]
+            end = high if port.start < high else low
+            moved[port.name] = (port.start, port.start + 0.5 * (end - port.start))
+    signals = {f"m.{name}": (lambda t, a=start, b=value: b if 1.0 <= t < 10.0 else a)
+               for name, (start, value) in moved.items()}
     with CoSimulation({"m": fmu_paths[key]}) as simulation:
         co = simulation.run(stop, step, signals=signals)
     held = _held(co.time, {name: np.array([signals[f"m.{name}"](t) for t in co.time])

@@ -1,7 +1,7 @@
 """Turbine, penstock, surge tank and tunnel, inelastic water columns (the paper's Fig. 5, sec. 2.4).
 
 A tunnel brings water from the reservoir (head 1 pu) to a surge tank with an orifice; a
-penstock takes it on to the turbine (shared/MODELS.md, section 3)::
+penstock takes it on to the turbine (Fig. 5)::
 
     tunnel    Tw_t dq_t/dt = 1 - h_j - f_t q_t |q_t|
     orifice   h_j = h_s + f_o q_s |q_s|,   q_s = q_t - q_p   (flow into the tank, may reverse)

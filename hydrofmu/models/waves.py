@@ -14,7 +14,7 @@ Eliminating the upstream flow gives, with everything before ``t`` known from the
 
 so each end's boundary condition closes an algebraic equation at each instant. With a constant
 upstream head 1 the first is ``dh(t) + dh(t - 2Te) = -Zo (dq(t) - dq(t - 2Te))``, the delay
-form of ``tanh(Te s) = (1 - exp(-2 Te s)) / (1 + exp(-2 Te s))`` (shared/MODELS.md, Fig. 4).
+form of ``tanh(Te s) = (1 - exp(-2 Te s)) / (1 + exp(-2 Te s))`` (Fig. 4).
 
 :class:`WaveLine` keeps the history of ``H_u``, ``H_d`` and ``Q_d`` as samples at the times the
 model was evaluated and interpolates linearly between them. A boundary value that jumps (an

@@ -20,15 +20,25 @@ void hf_repr(double value, char text[HF_REPR_SIZE]) {
     if (!strpbrk(text, ".e")) strncat(text, ".0", HF_REPR_SIZE - strlen(text) - 1);
 }
 
-void hf_rk4_advance(const ModelData *m, HfDerivatives *f, HfLimit *limit, size_t n_states,
-                    double *x, const double *u, double h, double max_step) {
+int hf_rk4_advance(const ModelData *m, HfDerivatives *f, HfLimit *limit, size_t n_states,
+                   double *x, const double *u, double h, double max_step,
+                   HfInstance *instance) {
     double k1[HF_RK4_MAX_STATES], k2[HF_RK4_MAX_STATES], k3[HF_RK4_MAX_STATES];
     double k4[HF_RK4_MAX_STATES], y[HF_RK4_MAX_STATES];
     double steps = ceil(h / max_step - 1e-9);
-    long n = steps > 1.0 ? (long)steps : 1;
-    double dt = h / (double)n, half = 0.5 * dt, sixth = dt / 6.0;
-    long step;
+    long n, step;
+    double dt, half, sixth;
     size_t i;
+    if (!(max_step > 0.0) || !(steps < 1e15)) {
+        char text[HF_REPR_SIZE];
+        hf_repr(max_step, text);
+        return hf_error(instance, "internal step bound %s s gives no whole number of RK4 "
+                                  "sub-steps for a step of %g s", text, h);
+    }
+    n = steps > 1.0 ? (long)steps : 1;
+    dt = h / (double)n;
+    half = 0.5 * dt;
+    sixth = dt / 6.0;
     for (step = 0; step < n; step++) {
         f(m, x, u, k1);
         for (i = 0; i < n_states; i++) y[i] = x[i] + half * k1[i];
@@ -41,4 +51,5 @@ void hf_rk4_advance(const ModelData *m, HfDerivatives *f, HfLimit *limit, size_t
             x[i] = x[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         if (limit) limit(m, x, u);
     }
+    return 0;
 }

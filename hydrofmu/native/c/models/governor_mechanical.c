@@ -99,7 +99,6 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
 }
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    (void)instance;
-    hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h, m->max_step);
-    return 0;
+    return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
+                          m->max_step, instance);
 }

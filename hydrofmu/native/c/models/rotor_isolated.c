@@ -68,16 +68,15 @@ static double max_step(const ModelData *m) { return 0.2 * 2.0 * m->H / (1.0 + m-
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     double accelerating, squared;
-    (void)instance;
     if (m->D_load != 0.0) {
-        hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h, max_step(m));
-        return 0;
+        return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
+                              max_step(m), instance);
     }
     accelerating = u[U_mech_power] - u[U_breaker] * (m->load_0 + u[U_load_change]);
     squared = x[X_rotor_speed] * x[X_rotor_speed] + accelerating * h / m->H;
     if (squared <= 0.0) { /* the unit would stop within the step: RK4 reports it */
-        hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h, max_step(m));
-        return 0;
+        return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
+                              max_step(m), instance);
     }
     x[X_rotor_speed] = sqrt(squared);
     return 0;

@@ -128,8 +128,8 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
                                   "pu, where the penstock flow is solved as steady state",
                         HF_LABEL, gate, threshold);
     }
-    hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h, bound);
-    return 0;
+    return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
+                          bound, instance);
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
