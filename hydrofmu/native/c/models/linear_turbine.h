@@ -22,17 +22,38 @@ static inline int hf_check_operating_gate(HfInstance *instance, double gate) {
                               ">= %s pu", HF_LABEL, text, minimum);
 }
 
+/* The operating point both models linearise about (their setpoints) and the flow lag's gain K
+ * and time constant T, which derive from it. */
+typedef struct {
+    double gate_0, flow_0, head_0, power_0;
+    double gain, lag;
+} HfOperatingPoint;
+
+/* Model.setpoint_values / restore_setpoints of both models (S_gate_0 ... S_power_0). */
+static inline void hf_save_operating_point(const HfOperatingPoint *point, double *s) {
+    s[S_gate_0] = point->gate_0;
+    s[S_flow_0] = point->flow_0;
+    s[S_head_0] = point->head_0;
+    s[S_power_0] = point->power_0;
+}
+
+static inline void hf_load_operating_point(HfOperatingPoint *point, const double *s) {
+    point->gate_0 = s[S_gate_0];
+    point->flow_0 = s[S_flow_0];
+    point->head_0 = s[S_head_0];
+    point->power_0 = s[S_power_0];
+}
+
 /* LinearTurbine.derivatives: T d(dq)/dt = K (G - G0) - dq. */
-static inline double hf_flow_lag_rate(double gain, double lag, double gate_0, double gate,
-                                      double dq) {
-    return (gain * (gate - gate_0) - dq) / lag;
+static inline double hf_flow_lag_rate(const HfOperatingPoint *point, double gate, double dq) {
+    return (point->gain * (gate - point->gate_0) - dq) / point->lag;
 }
 
 /* LinearTurbine.advance: the exact solution of the flow lag over h with the gate held. */
-static inline double hf_flow_lag_advance(double gain, double lag, double gate_0, double gate,
-                                         double dq, double h) {
-    double target = gain * (gate - gate_0);
-    return target + (dq - target) * exp(-h / lag);
+static inline double hf_flow_lag_advance(const HfOperatingPoint *point, double gate, double dq,
+                                         double h) {
+    double target = point->gain * (gate - point->gate_0);
+    return target + (dq - target) * exp(-h / point->lag);
 }
 
 #endif

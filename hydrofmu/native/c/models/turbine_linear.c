@@ -20,8 +20,7 @@
 
 struct ModelData {
     double q_nl, At, D, Tw, f_p;
-    double gate_0, flow_0, head_0, power_0; /* setpoints: the operating point */
-    double gain, lag;                       /* K and T, from the setpoints */
+    HfOperatingPoint point; /* the setpoints, and K and T from them */
 };
 
 size_t model_data_size(void) { return sizeof(ModelData); }
@@ -39,11 +38,11 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
 void model_release(ModelData *m) { (void)m; }
 
 static void setpoints_changed(ModelData *m) {
-    double q0 = m->flow_0, h0 = m->head_0;
-    double a = sqrt(h0), b = m->gate_0 / (2.0 * sqrt(h0));
+    double q0 = m->point.flow_0, h0 = m->point.head_0;
+    double a = sqrt(h0), b = m->point.gate_0 / (2.0 * sqrt(h0));
     double c = 1.0 + 2.0 * b * m->f_p * q0;
-    m->gain = a / c;
-    m->lag = b * m->Tw / c;
+    m->point.gain = a / c;
+    m->point.lag = b * m->Tw / c;
 }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
@@ -52,53 +51,43 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     /* Fig. 2's steady state at this gate (InelasticTurbine.initialize, no relief valve) */
     g = hf_max(gate, HF_GATE_CLOSED);
     q0 = g / sqrt(1.0 + m->f_p * g * g);
-    m->gate_0 = gate;
-    m->flow_0 = q0;
-    m->head_0 = pow(q0 / gate, 2.0);
-    m->power_0 = m->At * m->head_0 * (q0 - m->q_nl);
+    m->point.gate_0 = gate;
+    m->point.flow_0 = q0;
+    m->point.head_0 = pow(q0 / gate, 2.0);
+    m->point.power_0 = m->At * m->point.head_0 * (q0 - m->q_nl);
     setpoints_changed(m);
     x[X_dq_penstock] = 0.0;
     return 0;
 }
 
-void model_setpoints(const ModelData *m, double *s) {
-    s[S_gate_0] = m->gate_0;
-    s[S_flow_0] = m->flow_0;
-    s[S_head_0] = m->head_0;
-    s[S_power_0] = m->power_0;
-}
+void model_setpoints(const ModelData *m, double *s) { hf_save_operating_point(&m->point, s); }
 
 void model_restore_setpoints(ModelData *m, const double *s) {
-    m->gate_0 = s[S_gate_0];
-    m->flow_0 = s[S_flow_0];
-    m->head_0 = s[S_head_0];
-    m->power_0 = s[S_power_0];
+    hf_load_operating_point(&m->point, s);
     setpoints_changed(m);
 }
 
 HF_NO_MEMORY
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
-    dx[X_dq_penstock] = hf_flow_lag_rate(m->gain, m->lag, m->gate_0, u[U_gate],
-                                         x[X_dq_penstock]);
+    dx[X_dq_penstock] = hf_flow_lag_rate(&m->point, u[U_gate], x[X_dq_penstock]);
 }
 
 HF_NO_SWITCHES
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     (void)instance;
-    x[X_dq_penstock] = hf_flow_lag_advance(m->gain, m->lag, m->gate_0, u[U_gate],
-                                           x[X_dq_penstock], h);
+    x[X_dq_penstock] = hf_flow_lag_advance(&m->point, u[U_gate], x[X_dq_penstock], h);
     return 0;
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     double dq = x[X_dq_penstock], gate = u[U_gate], speed = u[U_speed];
-    double dq_dt = hf_flow_lag_rate(m->gain, m->lag, m->gate_0, gate, dq);
-    double dh = -(m->Tw * dq_dt + 2.0 * m->f_p * m->flow_0 * dq);
-    double dp = m->At * (m->head_0 * dq + (m->flow_0 - m->q_nl) * dh)
-                - m->D * m->gate_0 * (speed - 1.0);
-    y[Y_mech_power] = m->power_0 + dp;
-    y[Y_flow] = m->flow_0 + dq;
-    y[Y_head] = m->head_0 + dh;
+    double dq_dt = hf_flow_lag_rate(&m->point, gate, dq);
+    double dh = -(m->Tw * dq_dt + 2.0 * m->f_p * m->point.flow_0 * dq);
+    double dp = m->At * (m->point.head_0 * dq + (m->point.flow_0 - m->q_nl) * dh)
+                - m->D * m->point.gate_0 * (speed - 1.0);
+    y[Y_mech_power] = m->point.power_0 + dp;
+    y[Y_flow] = m->point.flow_0 + dq;
+    y[Y_head] = m->point.head_0 + dh;
 }

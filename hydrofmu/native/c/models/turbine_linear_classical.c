@@ -15,8 +15,7 @@
 
 struct ModelData {
     double Tw, At;
-    double gate_0, flow_0, head_0, power_0; /* setpoints: the operating point */
-    double gain, lag;                       /* K and T, from the setpoints */
+    HfOperatingPoint point; /* the setpoints, and K and T from them */
 };
 
 size_t model_data_size(void) { return sizeof(ModelData); }
@@ -31,58 +30,48 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
 void model_release(ModelData *m) { (void)m; }
 
 static void setpoints_changed(ModelData *m) {
-    m->gain = 1.0;
-    m->lag = m->gate_0 * m->Tw / 2.0;
+    m->point.gain = 1.0;
+    m->point.lag = m->point.gate_0 * m->Tw / 2.0;
 }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     double gate = u[U_gate];
     if (hf_check_operating_gate(instance, gate) != 0) return -1;
     /* The ideal turbine at h0 = 1: q0 = G0, Pm0 = At G0. */
-    m->gate_0 = gate;
-    m->flow_0 = gate;
-    m->head_0 = 1.0;
-    m->power_0 = m->At * gate;
+    m->point.gate_0 = gate;
+    m->point.flow_0 = gate;
+    m->point.head_0 = 1.0;
+    m->point.power_0 = m->At * gate;
     setpoints_changed(m);
     x[X_dq_penstock] = 0.0;
     return 0;
 }
 
-void model_setpoints(const ModelData *m, double *s) {
-    s[S_gate_0] = m->gate_0;
-    s[S_flow_0] = m->flow_0;
-    s[S_head_0] = m->head_0;
-    s[S_power_0] = m->power_0;
-}
+void model_setpoints(const ModelData *m, double *s) { hf_save_operating_point(&m->point, s); }
 
 void model_restore_setpoints(ModelData *m, const double *s) {
-    m->gate_0 = s[S_gate_0];
-    m->flow_0 = s[S_flow_0];
-    m->head_0 = s[S_head_0];
-    m->power_0 = s[S_power_0];
+    hf_load_operating_point(&m->point, s);
     setpoints_changed(m);
 }
 
 HF_NO_MEMORY
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
-    dx[X_dq_penstock] = hf_flow_lag_rate(m->gain, m->lag, m->gate_0, u[U_gate],
-                                         x[X_dq_penstock]);
+    dx[X_dq_penstock] = hf_flow_lag_rate(&m->point, u[U_gate], x[X_dq_penstock]);
 }
 
 HF_NO_SWITCHES
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     (void)instance;
-    x[X_dq_penstock] = hf_flow_lag_advance(m->gain, m->lag, m->gate_0, u[U_gate],
-                                           x[X_dq_penstock], h);
+    x[X_dq_penstock] = hf_flow_lag_advance(&m->point, u[U_gate], x[X_dq_penstock], h);
     return 0;
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     double dq = x[X_dq_penstock];
-    double dh = -m->Tw * (u[U_gate] - m->gate_0 - dq) / m->lag;
-    y[Y_mech_power] = m->power_0 + m->At * (dq + m->gate_0 * dh);
-    y[Y_flow] = m->gate_0 + dq;
+    double dh = -m->Tw * (u[U_gate] - m->point.gate_0 - dq) / m->point.lag;
+    y[Y_mech_power] = m->point.power_0 + m->At * (dq + m->point.gate_0 * dh);
+    y[Y_flow] = m->point.gate_0 + dq;
     y[Y_head] = 1.0 + dh;
 }
