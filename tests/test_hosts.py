@@ -12,10 +12,12 @@ co-simulated loop, follows its co-simulated outputs within the solver's toleranc
 """
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import zipfile
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
@@ -44,8 +46,30 @@ def c_host(tmp_path_factory) -> Path:
     return binary
 
 
-def _plan(scenario, fmu_dir: Path, unzip_root: Path) -> tuple[str, list[str]]:
-    """The C host's plan for a scenario, and the recorded columns (hydrofmu's names)."""
+def source_files(unzipped: Path) -> dict[str, list[str]]:
+    """Interface (CoSimulation, ModelExchange) -> the C files its SourceFiles element lists."""
+    root = ElementTree.parse(unzipped / "modelDescription.xml").getroot()
+    return {interface.tag: [f.get("name") for f in interface.iterfind("SourceFiles/File")]
+            for interface in root if interface.tag in ("CoSimulation", "ModelExchange")}
+
+
+def compile_from_sources(unzipped: Path, identifier: str) -> Path:
+    """Compile an unzipped FMU's binary from nothing but its ``sources/`` folder (the C files
+    SourceFiles lists), with the system compiler and plain flags, over the shipped binary;
+    returns the binary."""
+    listed = source_files(unzipped)["CoSimulation"]
+    binary = unzipped / "binaries" / "linux64" / f"{identifier}.so"
+    sources = unzipped / "sources"
+    subprocess.run([shutil.which("cc") or "gcc", "-shared", "-fPIC", "-O2", f"-I{sources}",
+                    *(str(sources / name) for name in listed), "-o", str(binary), "-lm"],
+                   check=True, capture_output=True, env={"PATH": os.environ["PATH"]})
+    return binary
+
+
+def _plan(scenario, fmu_dir: Path, unzip_root: Path,
+          from_sources: bool = False) -> tuple[str, list[str]]:
+    """The C host's plan for a scenario, and the recorded columns (hydrofmu's names);
+    ``from_sources``: each FMU's binary compiled from its own sources first."""
     paths = scenario_fmus(scenario, fmu_dir)
     descriptions = {name: read_model_description(str(path)) for name, path in paths.items()}
     lines, columns, vrs = [], [], {}
@@ -53,6 +77,8 @@ def _plan(scenario, fmu_dir: Path, unzip_root: Path) -> tuple[str, list[str]]:
         md = descriptions[name]
         folder = unzip_root / name
         zipfile.ZipFile(path).extractall(folder)
+        if from_sources:
+            compile_from_sources(folder, md.coSimulation.modelIdentifier)
         lines.append(f"fmu {name} {folder} {md.coSimulation.modelIdentifier} {md.guid}")
         vrs[name] = {v.name: v for v in md.modelVariables}
     ports = {name: ([v.name for v in md.modelVariables if v.causality == "input"],
@@ -76,8 +102,9 @@ def _plan(scenario, fmu_dir: Path, unzip_root: Path) -> tuple[str, list[str]]:
     return "\n".join(lines) + "\n", columns
 
 
-def _run_c_host(c_host, fmu_dir, tmp_path, *extra) -> tuple[np.ndarray, list[str]]:
-    plan, columns = _plan(LOOP, fmu_dir, tmp_path / "unzipped")
+def _run_c_host(c_host, fmu_dir, tmp_path, *extra,
+                from_sources=False) -> tuple[np.ndarray, list[str]]:
+    plan, columns = _plan(LOOP, fmu_dir, tmp_path / "unzipped", from_sources)
     (tmp_path / "plan.txt").write_text(plan)
     out = tmp_path / "out.csv"
     run = subprocess.run([str(c_host), str(tmp_path / "plan.txt"), str(out), *extra], env={},
@@ -94,6 +121,31 @@ def test_the_closed_loop_runs_in_a_plain_c_host_as_in_hydrofmus_master(c_host, f
     for i, column in enumerate(columns):
         np.testing.assert_allclose(data[:, 1 + i], ours[column], rtol=1e-12, atol=1e-12,
                                    err_msg=column)
+
+
+def test_the_closed_loop_runs_on_binaries_compiled_from_the_fmus_own_sources(c_host, fmu_dir,
+                                                                             tmp_path):
+    """Source FMUs: each FMU of the loop compiled from its sources/ alone (the files
+    SourceFiles lists, with the system compiler's default arithmetic) gives the shipped
+    binaries' result to 1e-12 (a compiler may contract or inline pow differently)."""
+    data, columns = _run_c_host(c_host, fmu_dir, tmp_path, from_sources=True)
+    ours = co_simulate(LOOP, fmu_dir)
+    for i, column in enumerate(columns):
+        np.testing.assert_allclose(data[:, 1 + i], ours[column], rtol=1e-12, atol=1e-12,
+                                   err_msg=column)
+
+
+@pytest.mark.parametrize("key", NATIVE)
+def test_every_native_fmu_compiles_from_its_own_sources(fmu_paths, key, tmp_path):
+    md = read_model_description(str(fmu_paths[key]))
+    zipfile.ZipFile(fmu_paths[key]).extractall(tmp_path)
+    listed = source_files(tmp_path)
+    assert len(listed) == (2 if md.modelExchange else 1) and len(set(map(tuple,
+                                                                         listed.values()))) == 1
+    binary = compile_from_sources(tmp_path, md.coSimulation.modelIdentifier)
+    symbols = subprocess.run(["nm", "-D", "--defined-only", str(binary)], capture_output=True,
+                             text=True, check=True).stdout
+    assert "fmi2DoStep" in symbols and "fmi2Instantiate" in symbols
 
 
 def test_instances_in_several_threads_give_the_same_result_as_one(c_host, fmu_dir, tmp_path):

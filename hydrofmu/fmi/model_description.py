@@ -28,12 +28,13 @@ def _number(value: float) -> str:
 def model_description(*, identifier: str, description: str, version: str, generation_tool: str,
                       guid: uuid.UUID, table: list[Variable], step_size: float,
                       stop_time: float, native: bool = False, model_exchange: bool = False,
-                      event_indicators: int = 0) -> bytes:
+                      event_indicators: int = 0, source_files: list[str] = ()) -> bytes:
     """The model description XML (UTF-8 bytes) of one FMU.
 
     ``native``: the FMU carries its model as compiled code (no execution tool needed);
     ``model_exchange``: it is a Model Exchange FMU too (``table`` then has the states'
-    derivatives), with ``event_indicators`` switching surfaces.
+    derivatives), with ``event_indicators`` switching surfaces; ``source_files``: the C files
+    the FMU carries in ``sources/``, listed for each interface.
     """
     now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     root = Element("fmiModelDescription", {
@@ -42,8 +43,9 @@ def model_description(*, identifier: str, description: str, version: str, genera
         "generationTool": generation_tool, "generationDateAndTime": now,
         "variableNamingConvention": "structured" if model_exchange else "flat",
         "numberOfEventIndicators": str(event_indicators)})
+    interfaces = []
     if model_exchange:
-        SubElement(root, "ModelExchange", {
+        interfaces.append(SubElement(root, "ModelExchange", {
             "modelIdentifier": identifier,
             "needsExecutionTool": "false",
             "completedIntegratorStepNotNeeded": "false",
@@ -51,8 +53,8 @@ def model_description(*, identifier: str, description: str, version: str, genera
             "canNotUseMemoryManagementFunctions": "true",
             "canGetAndSetFMUstate": "true",
             "canSerializeFMUstate": "true",
-            "providesDirectionalDerivative": "false"})
-    SubElement(root, "CoSimulation", {
+            "providesDirectionalDerivative": "false"}))
+    interfaces.append(SubElement(root, "CoSimulation", {
         "modelIdentifier": identifier,
         "needsExecutionTool": "false" if native else "true",  # else: Python with numpy, scipy
         "canHandleVariableCommunicationStepSize": "true",
@@ -63,7 +65,11 @@ def model_description(*, identifier: str, description: str, version: str, genera
         "canNotUseMemoryManagementFunctions": "true",
         "canGetAndSetFMUstate": "true",
         "canSerializeFMUstate": "true",
-        "providesDirectionalDerivative": "false"})
+        "providesDirectionalDerivative": "false"}))
+    for interface in interfaces if source_files else ():
+        files = SubElement(interface, "SourceFiles")
+        for name in source_files:
+            SubElement(files, "File", {"name": name})
     units = SubElement(root, "UnitDefinitions")
     for name in sorted({v.unit for v in table}):
         unit = SubElement(units, "Unit", {"name": name})

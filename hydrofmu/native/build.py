@@ -8,7 +8,11 @@ Each FMU is a zip with
   model's C file (``c/models/<native>.c``) and the shared helpers (``c/base.c``), compiled
   with the generated ``config.h`` and ``variables.h`` (:mod:`hydrofmu.native.config`). It
   depends on the C library and libm only;
-* ``documentation/index.html``.
+* ``documentation/index.html``;
+* ``sources/``: everything the binary is compiled from, in one flat folder (the C files
+  ``<SourceFiles>`` lists, the headers they include, the generated ``config.h`` and
+  ``variables.h``, and the FMI 2.0 headers), so a team on another platform compiles the FMU
+  itself: ``cc -shared -fPIC -Isources sources/*.c -lm``.
 
 Building needs a C compiler (``cc``, or ``CC``); the importing machine needs nothing but the FMU.
 """
@@ -16,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -71,6 +76,33 @@ def compiler() -> str:
 def sources(model_file: Path) -> list[Path]:
     """The C files compiled into a model's binary."""
     return [C_DIR / name for name in LIBRARY_SOURCES] + [model_file]
+
+
+_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
+
+
+def source_files(model_file: Path, generated: Mapping[str, str]) -> dict[str, str | Path]:
+    """The FMU's ``sources/``: file name -> its content (generated text) or the file to copy;
+    the C files first, then every header they include, followed transitively."""
+    folders = [C_DIR, MODELS_DIR, fmi_headers()]
+    files: dict[str, str | Path] = {path.name: path for path in sources(model_file)}
+    pending = list(files.values())
+    while pending:
+        content = pending.pop()
+        text = content if isinstance(content, str) else content.read_text()
+        for name in _INCLUDE.findall(text):
+            if name in files:
+                continue
+            if name in generated:
+                files[name] = generated[name]
+            else:
+                found = next((folder / name for folder in folders if (folder / name).exists()),
+                             None)
+                if found is None:
+                    raise BuildError(f"{model_file.name}: included file {name} not found")
+                files[name] = found
+            pending.append(files[name])
+    return files
 
 
 def generated_headers(spec: Entry, params, guid: uuid.UUID) -> tuple[dict[str, str], list]:
@@ -131,6 +163,7 @@ def write_native_fmu(spec: Entry, params, model_file: Path, target: Path) -> Non
     model = spec.model
     guid = _guid(spec, params, model_file)
     headers, table = generated_headers(spec, params, guid)
+    carried = source_files(model_file, headers)
     kinds = "co-simulation and model exchange" if model.has_ode else "co-simulation only"
     xml = model_description(
         identifier=spec.identifier, guid=guid, table=table, version=__version__,
@@ -138,7 +171,8 @@ def write_native_fmu(spec: Entry, params, model_file: Path, target: Path) -> Non
                     "C, needs nothing on the importing machine.",
         generation_tool=f"hydrofmu {__version__} (native C)", step_size=DEFAULT_STEP,
         stop_time=DEFAULT_STOP, native=True, model_exchange=model.has_ode,
-        event_indicators=len(model.switches) if model.has_ode else 0)
+        event_indicators=len(model.switches) if model.has_ode else 0,
+        source_files=[name for name in carried if name.endswith(".c")])
     with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
         binary = Path(temp) / f"{spec.identifier}.so"
         compile_binary(spec, model_file, headers, binary)
@@ -146,4 +180,5 @@ def write_native_fmu(spec: Entry, params, model_file: Path, target: Path) -> Non
             ("modelDescription.xml", xml),
             ("documentation/index.html", documentation_html(spec, params, native=True)),
             (f"binaries/linux64/{spec.identifier}.so", binary),
+            *((f"sources/{name}", content) for name, content in carried.items()),
         ])
