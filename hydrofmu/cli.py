@@ -19,11 +19,23 @@ def _build(args: argparse.Namespace) -> int:
                 continue
             path = build_fmu(key, args.dest, params.as_dict(), backend=args.backend)
             print(f"built {path} ({backend_of(key, args.backend)}) with {args.params}")
+        _say_if_windows_left_out(args)
         return 0
     for key in args.models or REGISTRY:
         path = build_fmu(key, args.dest, backend=args.backend)
         print(f"built {path} ({backend_of(key, args.backend)})")
+    _say_if_windows_left_out(args)
     return 0
+
+
+def _say_if_windows_left_out(args: argparse.Namespace) -> None:
+    """One line when native FMUs were built without their Windows binaries."""
+    from .fmi.build import backend_of
+    from .native.build import WINDOWS_MISSING, windows_compiler
+
+    keys = args.models or list(REGISTRY)
+    if windows_compiler() is None and any(backend_of(k, args.backend) == "native" for k in keys):
+        print(WINDOWS_MISSING)
 
 
 def _parameter_sets(path: str) -> dict:

@@ -13,6 +13,7 @@ co-simulated loop, follows its co-simulated outputs within the solver's toleranc
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import zipfile
@@ -28,7 +29,7 @@ from hydrofmu.harness.cosim import CoSimulation
 from hydrofmu.harness.run import co_simulate, scenario_fmus
 from hydrofmu.harness.scenario import load_scenario
 from hydrofmu.harness.wiring import connect_by_name
-from hydrofmu.native.build import has_native
+from hydrofmu.native.build import WINDOWS_COMPILER, has_native
 from hydrofmu.registry import REGISTRY
 
 HERE = Path(__file__).parent
@@ -66,10 +67,16 @@ def compile_from_sources(unzipped: Path, identifier: str) -> Path:
     return binary
 
 
-def _plan(scenario, fmu_dir: Path, unzip_root: Path,
-          from_sources: bool = False) -> tuple[str, list[str]]:
+def windows_path(path: Path) -> str:
+    """A path on this machine as a Windows program under wine sees it (drive Z: is /)."""
+    return "Z:" + str(path).replace("/", "\\")
+
+
+def _plan(scenario, fmu_dir: Path, unzip_root: Path, from_sources: bool = False,
+          windows: bool = False) -> tuple[str, list[str]]:
     """The C host's plan for a scenario, and the recorded columns (hydrofmu's names);
-    ``from_sources``: each FMU's binary compiled from its own sources first."""
+    ``from_sources``: each FMU's binary compiled from its own sources first; ``windows``:
+    paths as the Windows build of the host under wine reads them."""
     paths = scenario_fmus(scenario, fmu_dir)
     descriptions = {name: read_model_description(str(path)) for name, path in paths.items()}
     lines, columns, vrs = [], [], {}
@@ -79,7 +86,8 @@ def _plan(scenario, fmu_dir: Path, unzip_root: Path,
         zipfile.ZipFile(path).extractall(folder)
         if from_sources:
             compile_from_sources(folder, md.coSimulation.modelIdentifier)
-        lines.append(f"fmu {name} {folder} {md.coSimulation.modelIdentifier} {md.guid}")
+        where = windows_path(folder) if windows else folder
+        lines.append(f"fmu {name} {where} {md.coSimulation.modelIdentifier} {md.guid}")
         vrs[name] = {v.name: v for v in md.modelVariables}
     ports = {name: ([v.name for v in md.modelVariables if v.causality == "input"],
                     [v.name for v in md.modelVariables if v.causality == "output"])
@@ -146,6 +154,72 @@ def test_every_native_fmu_compiles_from_its_own_sources(fmu_paths, key, tmp_path
     symbols = subprocess.run(["nm", "-D", "--defined-only", str(binary)], capture_output=True,
                              text=True, check=True).stdout
     assert "fmi2DoStep" in symbols and "fmi2Instantiate" in symbols
+
+
+def _need(tool: str) -> str:
+    """A tool the Windows tests need: in CI (which installs it) its absence is a failure."""
+    found = shutil.which(tool)
+    if found is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"{tool} is missing; .ci/run installs it")
+        pytest.skip(f"needs {tool}")
+    return found
+
+
+@pytest.fixture(scope="module")
+def wine_host(tmp_path_factory) -> tuple[Path, dict[str, str]]:
+    """The C master cross-compiled for Windows, and the environment to run it under wine."""
+    compiler = _need(WINDOWS_COMPILER)
+    _need("wine")
+    folder = tmp_path_factory.mktemp("wine")
+    binary = folder / "fmi2_host.exe"
+    subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
+                    "-D__USE_MINGW_ANSI_STDIO=1", "-static-libgcc", f"-I{fmi_headers()}",
+                    str(HERE / "hosts" / "fmi2_host.c"), "-o", str(binary)],
+                   check=True, capture_output=True)
+    environment = {"PATH": os.environ["PATH"], "HOME": str(folder), "WINEDEBUG": "-all",
+                   "WINEPREFIX": str(folder / "prefix"), "WINEDLLOVERRIDES": "mscoree,mshtml="}
+    return binary, environment
+
+
+def test_the_closed_loop_runs_on_the_windows_dlls_under_wine(wine_host, fmu_dir, tmp_path):
+    """The Windows build of the C master loads the FMUs' win64 DLLs under wine: the loop
+    equals hydrofmu's master on Linux to 1e-12 (two C libraries' pow, exp, tanh)."""
+    host, environment = wine_host
+    plan, columns = _plan(LOOP, fmu_dir, tmp_path / "unzipped", windows=True)
+    (tmp_path / "plan.txt").write_text(plan)
+    out = tmp_path / "out.csv"
+    run = subprocess.run(["wine", str(host), windows_path(tmp_path / "plan.txt"),
+                          windows_path(out)], env=environment, capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    ours = co_simulate(LOOP, fmu_dir)
+    for i, column in enumerate(columns):
+        np.testing.assert_allclose(data[:, 1 + i], ours[column], rtol=1e-12, atol=1e-12,
+                                   err_msg=column)
+
+
+FMI2_FUNCTIONS = sorted(set(re.findall(r"FMI2_Export\s+\w+TYPE\s+(fmi2\w+);",
+                                       (Path(fmi_headers()) / "fmi2Functions.h").read_text())))
+
+
+@pytest.mark.parametrize("key", NATIVE)
+def test_every_windows_dll_exports_the_fmi_and_needs_only_the_c_runtime(fmu_paths, key,
+                                                                       tmp_path):
+    objdump = _need("x86_64-w64-mingw32-objdump")
+    identifier = REGISTRY[key].identifier
+    with zipfile.ZipFile(fmu_paths[key]) as fmu:
+        assert f"binaries/win64/{identifier}.dll" in fmu.namelist()
+        fmu.extractall(tmp_path)
+    table = subprocess.run([objdump, "-p", str(tmp_path / "binaries" / "win64" /
+                                               f"{identifier}.dll")],
+                           capture_output=True, text=True, check=True).stdout
+    imports = {line.split()[-1].lower() for line in table.splitlines() if "DLL Name:" in line}
+    assert imports <= {"kernel32.dll", "msvcrt.dll"}, imports
+    exported = set(re.findall(r"\]\s+(fmi2\w+)$", table, re.MULTILINE))
+    assert len(FMI2_FUNCTIONS) == 44 and exported == set(FMI2_FUNCTIONS), \
+        set(FMI2_FUNCTIONS) ^ exported
 
 
 def test_instances_in_several_threads_give_the_same_result_as_one(c_host, fmu_dir, tmp_path):

@@ -8,6 +8,10 @@ Each FMU is a zip with
   model's C file (``c/models/<native>.c``) and the shared helpers (``c/base.c``), compiled
   with the generated ``config.h`` and ``variables.h`` (:mod:`hydrofmu.native.config`). It
   depends on the C library and libm only;
+* ``binaries/win64/<identifier>.dll``: the same sources cross-compiled for Windows x86-64 with
+  the mingw-w64 cross compiler (Debian: ``apt-get install gcc-mingw-w64-x86-64``; or
+  ``HYDROFMU_MINGW``), when it is there; the DLL needs the Windows C runtime (msvcrt) and
+  kernel32 only. Without the cross compiler the FMU carries Linux binaries alone;
 * ``documentation/index.html``;
 * ``sources/``: everything the binary is compiled from, in one flat folder (the C files
   ``<SourceFiles>`` lists, the headers they include, the generated ``config.h`` and
@@ -15,6 +19,9 @@ Each FMU is a zip with
   itself: ``cc -shared -fPIC -Isources sources/*.c -lm``.
 
 Building needs a C compiler (``cc``, or ``CC``); the importing machine needs nothing but the FMU.
+
+The C is compiled with the same flags for both platforms; the results agree to 1e-12, not to
+the last bit, since the two C libraries' ``pow``, ``exp`` and ``tanh`` may round differently.
 """
 from __future__ import annotations
 
@@ -40,8 +47,8 @@ C_DIR = Path(__file__).resolve().parent / "c"
 MODELS_DIR = C_DIR / "models"
 LIBRARY_SOURCES = ("fmi2Functions.c", "base.c")
 """The C files every native FMU compiles besides its model file."""
-C_FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off",
-           "-fno-builtin-pow", "-Wall", "-Wextra", "-Werror")
+C_FLAGS = ("-std=c99", "-O2", "-shared", "-ffp-contract=off", "-fno-builtin-pow", "-Wall",
+           "-Wextra", "-Werror")
 """So that the C arithmetic rounds as Python's does: no fused multiply-add (-ffp-contract=off),
 and ``pow(x, 2.0)`` (Python's ``x ** 2``) is the C library's pow, as in CPython, not ``x * x``
 (-fno-builtin-pow)."""
@@ -71,6 +78,19 @@ def compiler() -> str:
         raise BuildError("no C compiler found (set CC, or install gcc): a native FMU's binary is "
                          "compiled at build time")
     return found
+
+
+WINDOWS_COMPILER = "x86_64-w64-mingw32-gcc"
+
+
+def windows_compiler() -> str | None:
+    """The mingw-w64 cross compiler (``HYDROFMU_MINGW``, else ``x86_64-w64-mingw32-gcc``), or
+    None where there is none: the FMUs are then built for Linux only."""
+    return shutil.which(os.environ.get("HYDROFMU_MINGW", WINDOWS_COMPILER))
+
+
+WINDOWS_MISSING = (f"Windows binaries (win64) left out: no {WINDOWS_COMPILER}; "
+                   "apt-get install gcc-mingw-w64-x86-64 to build them too")
 
 
 def sources(model_file: Path) -> list[Path]:
@@ -120,15 +140,18 @@ def generated_headers(spec: Entry, params, guid: uuid.UUID) -> tuple[dict[str, s
     return headers, table
 
 
-def compile_binary(spec: Entry, model_file: Path, headers: Mapping[str, str],
-                   output: Path) -> None:
-    """Compile the model's binary with its generated headers."""
+def compile_binary(spec: Entry, model_file: Path, headers: Mapping[str, str], output: Path,
+                   windows: bool = False) -> None:
+    """Compile the model's binary with its generated headers: for Linux, or (``windows``) a
+    win64 DLL with the cross compiler, the C runtime of libgcc linked in."""
     with tempfile.TemporaryDirectory(prefix="hydrofmu_native_") as temp:
         for name, text in headers.items():
             Path(temp, name).write_text(text)
-        command = [compiler(), *C_FLAGS, f"-I{temp}", f"-I{C_DIR}", f"-I{MODELS_DIR}",
-                   f"-I{fmi_headers()}", *map(str, sources(model_file)), "-o", str(output),
-                   "-lm"]
+        flags = ([*C_FLAGS, "-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"] if windows
+                 else [*C_FLAGS, "-fPIC", "-fvisibility=hidden"])
+        command = [windows_compiler() if windows else compiler(), *flags, f"-I{temp}",
+                   f"-I{C_DIR}", f"-I{MODELS_DIR}", f"-I{fmi_headers()}",
+                   *map(str, sources(model_file)), "-o", str(output), "-lm"]
         result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(f"{spec.key}: compiling the native FMU failed:\n{' '.join(command)}\n"
@@ -176,9 +199,13 @@ def write_native_fmu(spec: Entry, params, model_file: Path, target: Path) -> Non
     with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
         binary = Path(temp) / f"{spec.identifier}.so"
         compile_binary(spec, model_file, headers, binary)
+        dll = Path(temp) / f"{spec.identifier}.dll"
+        if windows_compiler():
+            compile_binary(spec, model_file, headers, dll, windows=True)
         write_fmu(target, [
             ("modelDescription.xml", xml),
             ("documentation/index.html", documentation_html(spec, params, native=True)),
             (f"binaries/linux64/{spec.identifier}.so", binary),
+            *([(f"binaries/win64/{spec.identifier}.dll", dll)] if dll.exists() else []),
             *((f"sources/{name}", content) for name, content in carried.items()),
         ])

@@ -1,7 +1,9 @@
 /*
- * A plain FMI 2.0 co-simulation master in C, for the tests: no Python in the process.
+ * A plain FMI 2.0 co-simulation master in C, for the tests: no Python in the process. It
+ * builds for Linux and, cross-compiled with mingw-w64, for Windows (run under wine in the tests).
  *
- * It loads FMUs that are already unzipped (dlopen of binaries/linux64/<identifier>.so),
+ * It loads FMUs that are already unzipped (binaries/linux64/<identifier>.so, or on Windows
+ * binaries/win64/<identifier>.dll),
  * co-simulates them as hydrofmu's master does (values passed along the connections during
  * initialisation until they settle; steps at t0 + n h; Jacobi exchange; events applied at the
  * first communication point at or after their time) and writes every recorded output as CSV
@@ -22,8 +24,6 @@
  * Exit status: 0 done, 1 an FMI call failed (its messages are on stderr), 2 a bad plan.
  */
 #define _POSIX_C_SOURCE 200809L
-#include <dlfcn.h>
-#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,12 +31,48 @@
 
 #include "fmi2Functions.h"
 
+#ifdef _WIN32
+#include <windows.h>
+#define PLATFORM "win64"
+#define SUFFIX ".dll"
+typedef HMODULE Library;
+static Library open_library(const char *path) { return LoadLibraryA(path); }
+static void *library_symbol(Library l, const char *name) { return (void *)GetProcAddress(l, name); }
+static void close_library(Library l) { FreeLibrary(l); }
+static const char *library_error(void) { return "LoadLibrary failed"; }
+typedef HANDLE Thread;
+static DWORD WINAPI thread_main(LPVOID argument);
+static void start_thread(Thread *t, void *argument) {
+    *t = CreateThread(NULL, 0, thread_main, argument, 0, NULL);
+}
+static void join_thread(Thread t) {
+    WaitForSingleObject(t, INFINITE);
+    CloseHandle(t);
+}
+#else
+#include <dlfcn.h>
+#include <pthread.h>
+#define PLATFORM "linux64"
+#define SUFFIX ".so"
+typedef void *Library;
+static Library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *library_symbol(Library l, const char *name) { return dlsym(l, name); }
+static void close_library(Library l) { dlclose(l); }
+static const char *library_error(void) { return dlerror(); }
+typedef pthread_t Thread;
+static void *thread_main(void *argument);
+static void start_thread(Thread *t, void *argument) {
+    pthread_create(t, NULL, thread_main, argument);
+}
+static void join_thread(Thread t) { pthread_join(t, NULL); }
+#endif
+
 #define MAX_FMUS 16
 #define MAX_ITEMS 256
 
 typedef struct {
     char name[64], dir[1024], identifier[128], guid[128];
-    void *library;
+    Library library;
     fmi2InstantiateTYPE *instantiate;
     fmi2FreeInstanceTYPE *free_instance;
     fmi2SetupExperimentTYPE *setup;
@@ -90,7 +126,7 @@ static int find_fmu(const Plan *plan, const char *name) {
 }
 
 static void *symbol(Fmu *fmu, const char *name) {
-    void *f = dlsym(fmu->library, name);
+    void *f = library_symbol(fmu->library, name);
     if (!f) {
         fprintf(stderr, "%s: no symbol %s\n", fmu->identifier, name);
         exit(2);
@@ -100,10 +136,11 @@ static void *symbol(Fmu *fmu, const char *name) {
 
 static void load(Fmu *fmu) {
     char path[1400];
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", fmu->dir, fmu->identifier);
-    fmu->library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    snprintf(path, sizeof path, "%s/binaries/" PLATFORM "/%s" SUFFIX, fmu->dir,
+             fmu->identifier);
+    fmu->library = open_library(path);
     if (!fmu->library) {
-        fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
+        fprintf(stderr, "cannot load %s: %s\n", path, library_error());
         exit(2);
     }
     fmu->instantiate = (fmi2InstantiateTYPE *)symbol(fmu, "fmi2Instantiate");
@@ -200,7 +237,7 @@ static void deliver(const Plan *plan, fmi2Component *c, const double *values, Ru
     }
 }
 
-static void *simulate(void *argument) {
+static void simulate(void *argument) {
     Run *run = (Run *)argument;
     const Plan *plan = run->plan;
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
@@ -257,8 +294,19 @@ static void *simulate(void *argument) {
 done:
     for (i = 0; i < plan->n_fmus; i++)
         if (c[i]) plan->fmus[i].free_instance(c[i]);
+}
+
+#ifdef _WIN32
+static DWORD WINAPI thread_main(LPVOID argument) {
+    simulate(argument);
+    return 0;
+}
+#else
+static void *thread_main(void *argument) {
+    simulate(argument);
     return NULL;
 }
+#endif
 
 int main(int argc, char **argv) {
     static Plan plan;
@@ -285,9 +333,9 @@ int main(int argc, char **argv) {
     if (threads == 1) {
         simulate(&runs[0]);
     } else {
-        pthread_t ids[8];
-        for (k = 0; k < threads; k++) pthread_create(&ids[k], NULL, simulate, &runs[k]);
-        for (k = 0; k < threads; k++) pthread_join(ids[k], NULL);
+        Thread ids[8];
+        for (k = 0; k < threads; k++) start_thread(&ids[k], &runs[k]);
+        for (k = 0; k < threads; k++) join_thread(ids[k]);
     }
     for (k = 0; k < threads; k++)
         if (runs[k].status) return runs[k].status;
@@ -306,6 +354,6 @@ int main(int argc, char **argv) {
     }
     fclose(out);
     for (k = 0; k < threads; k++) free(runs[k].data);
-    for (i = 0; i < plan.n_fmus; i++) dlclose(plan.fmus[i].library);
+    for (i = 0; i < plan.n_fmus; i++) close_library(plan.fmus[i].library);
     return 0;
 }

@@ -27,7 +27,9 @@ typedef struct ModelData ModelData;   /* each model file defines its own */
  * its domain): logged with fmi2Error, the instance fails until fmi2Reset. printf-style;
  * returns -1 so that a model function can `return hf_error(...)`. */
 int hf_error(HfInstance *instance, const char *format, ...)
-#if defined(__GNUC__)
+#if defined(__MINGW32__)
+    __attribute__((format(gnu_printf, 2, 3))) /* with __USE_MINGW_ANSI_STDIO: C99 formats */
+#elif defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
