@@ -9,7 +9,8 @@ from .registry import REGISTRY, entry
 
 
 def _build(args: argparse.Namespace) -> int:
-    from .fmi.build import backend_of, build_fmu
+    from .fmi.build import build_fmu
+    from .fmi.contents import fmu_contents
 
     for key in args.models:
         entry(key)  # an unknown key fails here, listing the known ones
@@ -18,12 +19,12 @@ def _build(args: argparse.Namespace) -> int:
             if args.models and key not in args.models:
                 continue
             path = build_fmu(key, args.dest, params.as_dict(), backend=args.backend)
-            print(f"built {path} ({backend_of(key, args.backend)}) with {args.params}")
+            print(f"built {path} ({fmu_contents(path).line()}) with {args.params}")
         _say_if_windows_left_out(args)
         return 0
     for key in args.models or REGISTRY:
         path = build_fmu(key, args.dest, backend=args.backend)
-        print(f"built {path} ({backend_of(key, args.backend)})")
+        print(f"built {path} ({fmu_contents(path).line()})")
     _say_if_windows_left_out(args)
     return 0
 
@@ -51,8 +52,34 @@ def _parameter_sets(path: str) -> dict:
 
 
 def _list(args: argparse.Namespace) -> int:
+    if args.fmus:
+        return _list_fmus(args.fmus)
     for key, e in REGISTRY.items():
         print(f"{key:24s} {e.identifier + '.fmu':30s} {e.summary}")
+    return 0
+
+
+def _list_fmus(folder: str) -> int:
+    """The FMUs in a folder: FMI version, interfaces, platforms, flavour."""
+    from pathlib import Path
+
+    from .fmi.contents import fmu_contents
+
+    if not Path(folder).is_dir():
+        print(f"hydrofmu list: {folder}: no such folder", file=sys.stderr)
+        return 2
+    paths = sorted(Path(folder).glob("*.fmu"))
+    print(f"{'FMU':34s} {'FMI':4s} {'interfaces':10s} {'platforms':16s} flavour")
+    for path in paths:
+        try:
+            c = fmu_contents(path)
+        except ValueError as error:
+            print(f"{path.name:34s} {error}")
+            continue
+        print(f"{path.name:34s} {c.fmi_version:4s} {'+'.join(c.interfaces):10s} "
+              f"{' '.join(c.platforms):16s} {c.flavour}{', sources' if c.sources else ''}")
+    if not paths:
+        print(f"(no FMUs in {folder}; build them: hydrofmu build --dest {folder})")
     return 0
 
 
@@ -163,7 +190,11 @@ def main(argv: list[str] | None = None) -> int:
                             "auto (default): native for every model with a C implementation")
     build.set_defaults(run=_build)
 
-    listing = commands.add_parser("list", help="list the registered models")
+    listing = commands.add_parser("list", help="list the registered models, or the FMUs in a "
+                                                "folder with what they carry")
+    listing.add_argument("--fmus", metavar="FOLDER",
+                         help="list the FMUs in FOLDER: FMI version, interfaces (CS, ME), "
+                              "platforms, flavour")
     listing.set_defaults(run=_list)
 
     doc = commands.add_parser("doc", help="print a model's parameters and ports")
