@@ -225,9 +225,17 @@ static int build_model(HfInstance *in) {
     return 0;
 }
 
-/* Whether every published value is finite; an error naming the first that is not. */
+/* Whether every published value is finite; an error naming the first that is not. One sum
+ * tests them all on the common path (it is finite only if every term is; per-unit values are
+ * far from overflowing it), as the Python adapter does; the variables are searched only when
+ * it is not. */
 static int check_finite(HfInstance *in, const double *y, const double *x, const double *s) {
-    int vr;
+    double sum = 0.0;
+    int vr, i;
+    for (i = 0; i < HF_N_OUTPUTS; i++) sum += y[i];
+    for (i = 0; i < HF_N_STATES; i++) sum += x[i];
+    for (i = 0; i < HF_N_SETPOINTS; i++) sum += s[i];
+    if (isfinite(sum)) return 1;
     for (vr = 0; vr < HF_N_VARIABLES; vr++) {
         const HfVariable *var = &hf_variables[vr];
         const double *values = var->kind == KIND_OUTPUT ? y : var->kind == KIND_STATE ? x
@@ -235,7 +243,6 @@ static int check_finite(HfInstance *in, const double *y, const double *x, const 
         if (values && !isfinite(values[var->index])) {
             char inputs[1024];
             size_t used = 0;
-            int i;
             inputs[0] = '\0';
             for (i = 0; i < HF_N_VARIABLES && used < sizeof inputs; i++)
                 if (hf_variables[i].kind == KIND_INPUT) {
@@ -315,6 +322,13 @@ static int check_plausible_inputs(HfInstance *in) {
         }
     }
     return 1;
+}
+
+/* Whether the instance is in `mode`; an error naming the call and the mode it is in if not. */
+static int in_mode(HfInstance *in, const char *function, Mode mode) {
+    if (in->v.mode == mode) return 1;
+    fail(in, "%s called in mode '%s'", function, MODE_NAMES[in->v.mode]);
+    return 0;
 }
 
 /* -------------------------------------------------------------------- FMI: the instance */
@@ -403,9 +417,9 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined,
     (void)tolerance;
     (void)stop_time_defined;
     (void)stop_time;
-    if (!begin(in, "fmi2SetupExperiment")) return fmi2Error;
-    if (in->v.mode != MODE_INSTANTIATED)
-        return fail(in, "fmi2SetupExperiment called in mode '%s'", MODE_NAMES[in->v.mode]);
+    if (!begin(in, "fmi2SetupExperiment") || !in_mode(in, "fmi2SetupExperiment",
+                                                       MODE_INSTANTIATED))
+        return fmi2Error;
     if (!isfinite(start_time))
         return fail(in, "fmi2SetupExperiment: start time %g s is not finite", start_time);
     in->v.time = start_time;
@@ -414,10 +428,9 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined,
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     INSTANCE(c);
-    if (!begin(in, "fmi2EnterInitializationMode")) return fmi2Error;
-    if (in->v.mode != MODE_INSTANTIATED)
-        return fail(in, "fmi2EnterInitializationMode called in mode '%s'",
-                    MODE_NAMES[in->v.mode]);
+    if (!begin(in, "fmi2EnterInitializationMode")
+        || !in_mode(in, "fmi2EnterInitializationMode", MODE_INSTANTIATED))
+        return fmi2Error;
     in->v.mode = MODE_INITIALIZATION;
     in->v.stale = 1;
     return fmi2OK;
@@ -425,10 +438,9 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     INSTANCE(c);
-    if (!begin(in, "fmi2ExitInitializationMode")) return fmi2Error;
-    if (in->v.mode != MODE_INITIALIZATION)
-        return fail(in, "fmi2ExitInitializationMode called in mode '%s'",
-                    MODE_NAMES[in->v.mode]);
+    if (!begin(in, "fmi2ExitInitializationMode")
+        || !in_mode(in, "fmi2ExitInitializationMode", MODE_INITIALIZATION))
+        return fmi2Error;
     if (!check_plausible_inputs(in)) return fmi2Error;
     if ((in->v.stale || !in->v.initialised) && !steady_state(in)) return fmi2Error;
     in->v.mode = in->type == fmi2CoSimulation ? MODE_STEP : MODE_EVENT;

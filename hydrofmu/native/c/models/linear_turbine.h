@@ -56,4 +56,28 @@ static inline double hf_flow_lag_advance(const HfOperatingPoint *point, double g
     return target + (dq - target) * exp(-h / point->lag);
 }
 
+/* The functions both linear turbines share, for a ModelData with the operating point in
+ * `point` and a setpoints_changed(m) deriving K and T from it (each model's own): setpoints,
+ * the flow lag's derivative and its exact advance; no memory, no switches. */
+#define HF_LINEAR_TURBINE_FLOW_LAG                                                         \
+    void model_setpoints(const ModelData *m, double *s) {                                  \
+        hf_save_operating_point(&m->point, s);                                             \
+    }                                                                                      \
+    void model_restore_setpoints(ModelData *m, const double *s) {                          \
+        hf_load_operating_point(&m->point, s);                                             \
+        setpoints_changed(m);                                                              \
+    }                                                                                      \
+    void model_derivatives(const ModelData *m, const double *x, const double *u,           \
+                           double *dx) {                                                   \
+        dx[X_dq_penstock] = hf_flow_lag_rate(&m->point, u[U_gate], x[X_dq_penstock]);      \
+    }                                                                                      \
+    int model_advance(ModelData *m, double *x, const double *u, double h,                  \
+                      HfInstance *instance) {                                              \
+        (void)instance;                                                                    \
+        x[X_dq_penstock] = hf_flow_lag_advance(&m->point, u[U_gate], x[X_dq_penstock], h); \
+        return 0;                                                                          \
+    }                                                                                      \
+    HF_NO_MEMORY                                                                           \
+    HF_NO_SWITCHES
+
 #endif

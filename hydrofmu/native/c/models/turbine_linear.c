@@ -60,26 +60,7 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     return 0;
 }
 
-void model_setpoints(const ModelData *m, double *s) { hf_save_operating_point(&m->point, s); }
-
-void model_restore_setpoints(ModelData *m, const double *s) {
-    hf_load_operating_point(&m->point, s);
-    setpoints_changed(m);
-}
-
-HF_NO_MEMORY
-
-void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
-    dx[X_dq_penstock] = hf_flow_lag_rate(&m->point, u[U_gate], x[X_dq_penstock]);
-}
-
-HF_NO_SWITCHES
-
-int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    (void)instance;
-    x[X_dq_penstock] = hf_flow_lag_advance(&m->point, u[U_gate], x[X_dq_penstock], h);
-    return 0;
-}
+HF_LINEAR_TURBINE_FLOW_LAG
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     double dq = x[X_dq_penstock], gate = u[U_gate], speed = u[U_speed];

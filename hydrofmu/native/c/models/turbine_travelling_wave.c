@@ -96,22 +96,12 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
 }
 
 /* state_to_list past the states: the last gate, then the history (WaveLine.to_list). */
-size_t model_memory_size(const ModelData *m) { return 1 + hf_wave_list_size(&m->line); }
+size_t model_memory_size(const ModelData *m) { return hf_gate_and_line_size(&m->line); }
 
 void model_memory_save(const ModelData *m, double *buffer) {
-    buffer[0] = m->last_gate;
-    hf_wave_to_list(&m->line, buffer + 1);
+    hf_gate_and_line_save(m->last_gate, &m->line, buffer);
 }
 
 int model_memory_load(ModelData *m, const double *buffer, size_t n, HfInstance *instance) {
-    size_t used = 0;
-    if (n < 1) return hf_error(instance, "saved state: no memory beyond the states; expected "
-                                         "the last gate and the penstock's history");
-    m->last_gate = buffer[0];
-    if (hf_wave_from_list(&m->line, m->Te, m->zo, buffer + 1, n - 1, &used, instance) != 0)
-        return -1;
-    if (used != n - 1)
-        return hf_error(instance, "saved state: %zu values of memory, %zu expected", n,
-                        1 + used);
-    return 0;
+    return hf_gate_and_line_load(&m->last_gate, &m->line, m->Te, m->zo, buffer, n, instance);
 }

@@ -217,4 +217,30 @@ static inline double hf_turbine_flow(double known, double zo, double f, double g
                                                * known));
 }
 
+/* The memory of a turbine on one elastic line (Fig. 4, Fig. 6): state_to_list past the states,
+ * the last gate, then the line's history (WaveLine.to_list). */
+static inline size_t hf_gate_and_line_size(const HfWaveLine *line) {
+    return 1 + hf_wave_list_size(line);
+}
+
+static inline void hf_gate_and_line_save(double last_gate, const HfWaveLine *line,
+                                         double *buffer) {
+    buffer[0] = last_gate;
+    hf_wave_to_list(line, buffer + 1);
+}
+
+static inline int hf_gate_and_line_load(double *last_gate, HfWaveLine *line, double Te,
+                                        double zo, const double *buffer, size_t n,
+                                        HfInstance *instance) {
+    size_t used = 0;
+    if (n < 1) return hf_error(instance, "saved state: no memory beyond the states; expected "
+                                         "the last gate and the penstock's history");
+    *last_gate = buffer[0];
+    if (hf_wave_from_list(line, Te, zo, buffer + 1, n - 1, &used, instance) != 0) return -1;
+    if (used != n - 1)
+        return hf_error(instance, "saved state: %zu values of memory, %zu expected", n,
+                        1 + used);
+    return 0;
+}
+
 #endif
