@@ -1,12 +1,24 @@
 """Shared fixtures: the FMUs are built once per test session, into a temporary folder."""
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 import pytest
 
 from hydrofmu.fmi.build import build
 from hydrofmu.registry import REGISTRY
+
+
+@pytest.fixture(scope="session", autouse=True)
+def temporary_files_in_pytests_folder(tmp_path_factory):
+    """Temporary files of the session (fmpy's extract() unzips every FMU a test opens into a
+    new temporary folder and leaves it) go into pytest's own folder, which pytest rotates,
+    not into the system's."""
+    previous = tempfile.tempdir
+    tempfile.tempdir = str(tmp_path_factory.mktemp("temporary"))
+    yield
+    tempfile.tempdir = previous
 
 
 @pytest.fixture(scope="session")
