@@ -14,15 +14,40 @@ from ..units import UNITS
 from .variables import Variable
 
 LOG_CATEGORIES = {
-    "logStatusWarning": "Messages with fmi2Warning status (always logged).",
-    "logStatusError": "Messages with fmi2Error status (always logged).",
-    "logStatusFatal": "Messages with fmi2Fatal status (always logged).",
+    "logStatusWarning": "Messages with Warning status (always logged).",
+    "logStatusError": "Messages with Error status (always logged).",
+    "logStatusFatal": "Messages with Fatal status (always logged; never sent by hydrofmu).",
     "logAll": "Every message, including informative ones (with debug logging on).",
 }
 
 
-def _number(value: float) -> str:
+def number(value: float) -> str:
+    """A number as the model description writes it (the shortest text that reads back)."""
     return repr(float(value))
+
+
+def common_elements(root: Element, table: list[Variable], *, step_size: float,
+                    stop_time: float) -> None:
+    """What FMI 2.0 and 3.0 write alike: ``UnitDefinitions``, ``LogCategories`` and
+    ``DefaultExperiment``."""
+    units = SubElement(root, "UnitDefinitions")
+    for name in sorted({v.unit for v in table}):
+        unit = SubElement(units, "Unit", {"name": name})
+        base = UNITS[name]
+        if base:
+            SubElement(unit, "BaseUnit", {k: (number(v) if k == "factor" else str(int(v)))
+                                          for k, v in base.items()})
+    categories = SubElement(root, "LogCategories")
+    for name, text in LOG_CATEGORIES.items():
+        SubElement(categories, "Category", {"name": name, "description": text})
+    SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": number(stop_time),
+                                           "stepSize": number(step_size)})
+
+
+def xml_bytes(root: Element) -> bytes:
+    """The document as UTF-8 bytes, indented, with its XML declaration."""
+    indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8") + b"\n"
 
 
 def model_description(*, identifier: str, description: str, version: str, generation_tool: str,
@@ -70,18 +95,7 @@ def model_description(*, identifier: str, description: str, version: str, genera
         files = SubElement(interface, "SourceFiles")
         for name in source_files:
             SubElement(files, "File", {"name": name})
-    units = SubElement(root, "UnitDefinitions")
-    for name in sorted({v.unit for v in table}):
-        unit = SubElement(units, "Unit", {"name": name})
-        base = UNITS[name]
-        if base:
-            SubElement(unit, "BaseUnit", {k: (_number(v) if k == "factor" else str(int(v)))
-                                          for k, v in base.items()})
-    categories = SubElement(root, "LogCategories")
-    for name, text in LOG_CATEGORIES.items():
-        SubElement(categories, "Category", {"name": name, "description": text})
-    SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": _number(stop_time),
-                                           "stepSize": _number(step_size)})
+    common_elements(root, table, step_size=step_size, stop_time=stop_time)
     variables = SubElement(root, "ModelVariables")
     index = {v.vr: i + 1 for i, v in enumerate(table)}  # 1-based ScalarVariable index
     for v in table:
@@ -99,11 +113,11 @@ def model_description(*, identifier: str, description: str, version: str, genera
         if v.derivative_of is not None:
             typed["derivative"] = str(index[v.derivative_of])
         if v.minimum is not None:
-            typed["min"] = _number(v.minimum)
+            typed["min"] = number(v.minimum)
         if v.maximum is not None:
-            typed["max"] = _number(v.maximum)
+            typed["max"] = number(v.maximum)
         if v.start is not None and v.initial != "calculated":
-            typed["start"] = _number(v.start)
+            typed["start"] = number(v.start)
         SubElement(scalar, "Real", typed)
     structure = SubElement(root, "ModelStructure")
     outputs = SubElement(structure, "Outputs")
@@ -120,8 +134,7 @@ def model_description(*, identifier: str, description: str, version: str, genera
         if v.kind in ("output", "setpoint") or (model_exchange and v.kind in ("state",
                                                                               "derivative")):
             SubElement(initial, "Unknown", {"index": str(index[v.vr])})
-    indent(root)
-    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8") + b"\n"
+    return xml_bytes(root)
 
 
 def _unknown(index: dict[int, int], v: Variable) -> dict[str, str]:

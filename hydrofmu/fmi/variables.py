@@ -3,8 +3,10 @@ of the FMU (the pythonfmu slave at run time, the native FMU's generated C header
 
 Value reference 0 is the Integer ``fmu_status`` (the pythonfmu FMU's binary reads it after calls
 that can fail, see ``shim.c``); parameters, inputs, outputs, states and setpoints follow, all
-Real but for integer outputs (``limit_flag``). A Model Exchange FMU has, last, the derivative of
-each state.
+Real but for integer outputs (``limit_flag``). A Model Exchange FMU has, after them, the
+derivative of each state. FMI 3.0 adds, last, the variables FMI 2.0 leaves implicit: one per
+event indicator of a Model Exchange FMU, and the independent variable ``time``; every value
+reference before them is the same in both versions.
 """
 from __future__ import annotations
 
@@ -17,7 +19,8 @@ from ..units import check_unit
 STATUS_VR = 0
 
 _CAUSALITY = {"parameter": "parameter", "input": "input", "output": "output", "state": "local",
-              "setpoint": "calculatedParameter", "status": "local", "derivative": "local"}
+              "setpoint": "calculatedParameter", "status": "local", "derivative": "local",
+              "event_indicator": "local", "time": "independent"}
 
 
 @dataclass(frozen=True)
@@ -25,7 +28,8 @@ class Variable:
     name: str
     vr: int
     kind: str
-    """parameter, input, output, state, setpoint, derivative or status"""
+    """parameter, input, output, state, setpoint, derivative, status; FMI 3.0 also
+    event_indicator and time"""
     unit: str
     description: str
     start: float | None = None
@@ -52,8 +56,8 @@ class Variable:
 
     @property
     def initial(self) -> str | None:
-        return {"parameter": "exact", "input": None, "status": "exact"}.get(self.kind,
-                                                                           "calculated")
+        return {"parameter": "exact", "input": None, "status": "exact",
+                "time": None}.get(self.kind, "calculated")
 
 
 def own(model: type[Model], attribute: str):
@@ -81,10 +85,11 @@ def feedthrough(model: type[Model]) -> dict[str, tuple[str, ...]] | None:
     return declared
 
 
-def variable_table(model: type[Model], params: Parameters,
-                   model_exchange: bool = False) -> list[Variable]:
+def variable_table(model: type[Model], params: Parameters, model_exchange: bool = False,
+                   fmi_version: int = 2) -> list[Variable]:
     """All variables of ``model``'s FMU with start values from ``params``, in vr order;
-    ``model_exchange`` adds the states' derivatives."""
+    ``model_exchange`` adds the states' derivatives; ``fmi_version`` 3 the event indicators
+    (of a Model Exchange FMU) and the independent variable."""
     table = [Variable("fmu_status", STATUS_VR, "status", "1",
                       "FMI status: 3 (error) once the instance has failed, else that of the last "
                       "call: 0 OK, 1 warning, 2 discard",
@@ -117,6 +122,11 @@ def variable_table(model: type[Model], params: Parameters,
         for state in model.states:
             add(f"der({state.name})", "derivative", _derivative_unit(state.unit),
                 f"time derivative of {state.name}", derivative_of=state_vr[state.name])
+    if fmi_version == 3:
+        for i, surface in enumerate(model.switches if model_exchange else (), start=1):
+            add(f"event_indicator[{i}]", "event_indicator", "1",
+                f"event indicator: {surface} (zero on the switching surface)")
+        add("time", "time", "s", "simulation time (the independent variable)")
     names = [v.name for v in table]
     duplicates = {n for n in names if names.count(n) > 1}
     if duplicates:

@@ -4,10 +4,10 @@ Each FMU is a zip with
 
 * ``modelDescription.xml`` from the model's variable table, as for the pythonfmu flavour, with
   Model Exchange beside Co-Simulation for every model with an ODE form;
-* ``binaries/linux64/<identifier>.so``: the generic FMI layer (``c/fmi2Functions.c``), the
-  model's C file (``c/models/<native>.c``) and the shared helpers (``c/base.c``), compiled
-  with the generated ``config.h`` and ``variables.h`` (:mod:`hydrofmu.native.config`). It
-  depends on the C library and libm only;
+* ``binaries/linux64/<identifier>.so``: the generic FMI layer (``c/fmi2Functions.c``) over the
+  instance (``c/instance.c``), the model's C file (``c/models/<native>.c``) and the shared
+  helpers (``c/base.c``), compiled with the generated ``config.h`` and ``variables.h``
+  (:mod:`hydrofmu.native.config`). It depends on the C library and libm only;
 * ``binaries/win64/<identifier>.dll``: the same sources cross-compiled for Windows x86-64 with
   the mingw-w64 cross compiler (Debian: ``apt-get install gcc-mingw-w64-x86-64``; or
   ``HYDROFMU_MINGW``), when it is there; the DLL needs the Windows C runtime (msvcrt) and
@@ -15,8 +15,12 @@ Each FMU is a zip with
 * ``documentation/index.html``;
 * ``sources/``: everything the binary is compiled from, in one flat folder (the C files
   ``<SourceFiles>`` lists, the headers they include, the generated ``config.h`` and
-  ``variables.h``, and the FMI 2.0 headers), so a team on another platform compiles the FMU
+  ``variables.h``, and the FMI headers), so a team on another platform compiles the FMU
   itself: ``cc -shared -fPIC -Isources sources/*.c -lm``.
+
+An FMI 3.0 FMU (``fmi_version=3``) is the same model file and instance under the FMI 3.0 layer
+(``c/fmi3Functions.c``), with the FMI 3.0 model description, the binaries in
+``binaries/x86_64-linux`` and ``binaries/x86_64-windows``, and ``sources/buildDescription.xml``.
 
 Building needs a C compiler (``cc``, or ``CC``); the importing machine needs nothing but the FMU.
 
@@ -39,14 +43,26 @@ from .. import __version__
 from ..fmi.build import BuildError, DEFAULT_STEP, DEFAULT_STOP, fmi_headers, fmu_path, write_fmu
 from ..fmi.documentation import documentation_html
 from ..fmi.model_description import model_description
+from ..fmi.model_description_fmi3 import build_description, model_description_fmi3
 from ..fmi.variables import own, variable_table
 from ..registry import Entry, entry
 from .config import config_header, parameter_infos, variables_header
 
 C_DIR = Path(__file__).resolve().parent / "c"
 MODELS_DIR = C_DIR / "models"
-LIBRARY_SOURCES = ("fmi2Functions.c", "base.c")
-"""The C files every native FMU compiles besides its model file."""
+FMI_VERSIONS = (2, 3)
+PLATFORMS = {2: ("linux64", "win64"), 3: ("x86_64-linux", "x86_64-windows")}
+"""The binaries/ folders of Linux and Windows x86-64, by FMI version."""
+
+
+def library_sources(fmi_version: int = 2) -> tuple[str, ...]:
+    """The C files every native FMU compiles besides its model file: the FMI layer of its
+    version, the instance and the shared helpers."""
+    if fmi_version not in FMI_VERSIONS:
+        raise BuildError(f"FMI version {fmi_version!r}: expected one of 2, 3")
+    return (f"fmi{fmi_version}Functions.c", "instance.c", "base.c")
+
+
 C_FLAGS = ("-std=c99", "-O2", "-shared", "-ffp-contract=off", "-fno-builtin-pow", "-Wall",
            "-Wextra", "-Werror")
 """So that the C arithmetic rounds as Python's does: no fused multiply-add (-ffp-contract=off),
@@ -93,19 +109,21 @@ WINDOWS_MISSING = (f"Windows binaries (win64) left out: no {WINDOWS_COMPILER}; "
                    "apt-get install gcc-mingw-w64-x86-64 to build them too")
 
 
-def sources(model_file: Path) -> list[Path]:
+def sources(model_file: Path, fmi_version: int = 2) -> list[Path]:
     """The C files compiled into a model's binary."""
-    return [C_DIR / name for name in LIBRARY_SOURCES] + [model_file]
+    return [C_DIR / name for name in library_sources(fmi_version)] + [model_file]
 
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
 
 
-def source_files(model_file: Path, generated: Mapping[str, str]) -> dict[str, str | Path]:
+def source_files(model_file: Path, generated: Mapping[str, str],
+                 fmi_version: int = 2) -> dict[str, str | Path]:
     """The FMU's ``sources/``: file name -> its content (generated text) or the file to copy;
     the C files first, then every header they include, followed transitively."""
     folders = [C_DIR, MODELS_DIR, fmi_headers()]
-    files: dict[str, str | Path] = {path.name: path for path in sources(model_file)}
+    files: dict[str, str | Path] = {path.name: path for path in sources(model_file,
+                                                                      fmi_version)}
     pending = list(files.values())
     while pending:
         content = pending.pop()
@@ -125,10 +143,12 @@ def source_files(model_file: Path, generated: Mapping[str, str]) -> dict[str, st
     return files
 
 
-def generated_headers(spec: Entry, params, guid: uuid.UUID) -> tuple[dict[str, str], list]:
+def generated_headers(spec: Entry, params, guid: uuid.UUID,
+                      fmi_version: int = 2) -> tuple[dict[str, str], list]:
     """(``config.h`` and ``variables.h`` texts, the variable table) for one FMU."""
     model = spec.model
-    table = variable_table(model, params, model_exchange=model.has_ode)
+    table = variable_table(model, params, model_exchange=model.has_ode,
+                           fmi_version=fmi_version)
     token = "{" + str(guid) + "}"
     headers = {
         "config.h": config_header(identifier=spec.identifier, token=token, model=model,
@@ -141,7 +161,7 @@ def generated_headers(spec: Entry, params, guid: uuid.UUID) -> tuple[dict[str, s
 
 
 def compile_binary(spec: Entry, model_file: Path, headers: Mapping[str, str], output: Path,
-                   windows: bool = False) -> None:
+                   windows: bool = False, fmi_version: int = 2) -> None:
     """Compile the model's binary with its generated headers: for Linux, or (``windows``) a
     win64 DLL with the cross compiler, the C runtime of libgcc linked in."""
     with tempfile.TemporaryDirectory(prefix="hydrofmu_native_") as temp:
@@ -151,61 +171,77 @@ def compile_binary(spec: Entry, model_file: Path, headers: Mapping[str, str], ou
                  else [*C_FLAGS, "-fPIC", "-fvisibility=hidden"])
         command = [windows_compiler() if windows else compiler(), *flags, f"-I{temp}",
                    f"-I{C_DIR}", f"-I{MODELS_DIR}", f"-I{fmi_headers()}",
-                   *map(str, sources(model_file)), "-o", str(output), "-lm"]
+                   *map(str, sources(model_file, fmi_version)), "-o", str(output), "-lm"]
         result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(f"{spec.key}: compiling the native FMU failed:\n{' '.join(command)}\n"
                          f"{result.stderr}")
 
 
-def _guid(spec: Entry, params, model_file: Path) -> uuid.UUID:
-    """A GUID that changes with the sources, the parameters and the version."""
-    digest = hashlib.sha256(f"{__version__}:{spec.identifier}:{params!r}".encode())
-    for path in sources(model_file) + sorted(C_DIR.glob("*.h")) + sorted(MODELS_DIR.glob("*.h")):
+def _guid(spec: Entry, params, model_file: Path, fmi_version: int) -> uuid.UUID:
+    """A GUID (FMI 3.0: instantiation token) that changes with the sources, the parameters,
+    the FMI version and hydrofmu's version."""
+    digest = hashlib.sha256(
+        f"{__version__}:{spec.identifier}:{params!r}:fmi{fmi_version}".encode())
+    for path in (sources(model_file, fmi_version) + sorted(C_DIR.glob("*.h"))
+                 + sorted(MODELS_DIR.glob("*.h"))):
         digest.update(path.read_bytes())
     return uuid.uuid5(uuid.NAMESPACE_URL, f"hydrofmu-native:{digest.hexdigest()}")
 
 
 def build_native_fmu(key: str, dest: str | Path = "fmus",
-                     parameter_values: Mapping[str, float] | None = None) -> Path:
-    """Build the native FMU of registry model ``key`` into ``dest``; returns its path.
+                     parameter_values: Mapping[str, float] | None = None,
+                     fmi_version: int = 2) -> Path:
+    """Build the native FMU (FMI ``fmi_version``, 2 or 3) of registry model ``key`` into
+    ``dest``; returns its path.
 
     ``parameter_values`` override the defaults (the Appendix plant) as start values; they are
     validated first, with the model's own errors.
     """
+    library_sources(fmi_version)  # a BuildError for a version there is no layer for
     spec = entry(key)
     params = spec.model.Parameters(**dict(parameter_values or {}))
     target = fmu_path(key, dest)
-    write_native_fmu(spec, params, native_source(spec), target)
+    write_native_fmu(spec, params, native_source(spec), target, fmi_version)
     return target
 
 
-def write_native_fmu(spec: Entry, params, model_file: Path, target: Path) -> None:
-    """Write the native FMU of a model (a registry entry, or one made up as the benchmark's
-    do-nothing floor) whose C file is ``model_file``."""
+def write_native_fmu(spec: Entry, params, model_file: Path, target: Path,
+                     fmi_version: int = 2) -> None:
+    """Write the native FMU (FMI ``fmi_version``) of a model (a registry entry, or one made up
+    as the benchmark's do-nothing floor) whose C file is ``model_file``."""
     model = spec.model
-    guid = _guid(spec, params, model_file)
-    headers, table = generated_headers(spec, params, guid)
-    carried = source_files(model_file, headers)
+    guid = _guid(spec, params, model_file, fmi_version)
+    headers, table = generated_headers(spec, params, guid, fmi_version)
+    carried = source_files(model_file, headers, fmi_version)
+    c_files = [name for name in carried if name.endswith(".c")]
     kinds = "co-simulation and model exchange" if model.has_ode else "co-simulation only"
-    xml = model_description(
-        identifier=spec.identifier, guid=guid, table=table, version=__version__,
-        description=f"{spec.summary}; paper: {model.figure}. A native FMU ({kinds}): compiled "
-                    "C, needs nothing on the importing machine.",
-        generation_tool=f"hydrofmu {__version__} (native C)", step_size=DEFAULT_STEP,
-        stop_time=DEFAULT_STOP, native=True, model_exchange=model.has_ode,
-        event_indicators=len(model.switches) if model.has_ode else 0,
-        source_files=[name for name in carried if name.endswith(".c")])
+    text = dict(identifier=spec.identifier, table=table, version=__version__,
+                description=f"{spec.summary}; paper: {model.figure}. A native FMU ({kinds}): "
+                            "compiled C, needs nothing on the importing machine.",
+                generation_tool=f"hydrofmu {__version__} (native C)", step_size=DEFAULT_STEP,
+                stop_time=DEFAULT_STOP, model_exchange=model.has_ode)
+    if fmi_version == 3:
+        xml = model_description_fmi3(token=guid, **text)
+        extra = [("sources/buildDescription.xml", build_description(spec.identifier, c_files))]
+    else:
+        xml = model_description(
+            guid=guid, native=True, source_files=c_files,
+            event_indicators=len(model.switches) if model.has_ode else 0, **text)
+        extra = []
+    linux, windows = PLATFORMS[fmi_version]
     with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
         binary = Path(temp) / f"{spec.identifier}.so"
-        compile_binary(spec, model_file, headers, binary)
+        compile_binary(spec, model_file, headers, binary, fmi_version=fmi_version)
         dll = Path(temp) / f"{spec.identifier}.dll"
         if windows_compiler():
-            compile_binary(spec, model_file, headers, dll, windows=True)
+            compile_binary(spec, model_file, headers, dll, windows=True,
+                           fmi_version=fmi_version)
         write_fmu(target, [
             ("modelDescription.xml", xml),
             ("documentation/index.html", documentation_html(spec, params, native=True)),
-            (f"binaries/linux64/{spec.identifier}.so", binary),
-            *([(f"binaries/win64/{spec.identifier}.dll", dll)] if dll.exists() else []),
+            (f"binaries/{linux}/{spec.identifier}.so", binary),
+            *([(f"binaries/{windows}/{spec.identifier}.dll", dll)] if dll.exists() else []),
             *((f"sources/{name}", content) for name, content in carried.items()),
+            *extra,
         ])

@@ -22,7 +22,8 @@ from ..fmi.variables import Variable
 _PREFIX = {"parameter": "P", "input": "U", "output": "Y", "state": "X", "setpoint": "S"}
 _KIND = {"status": "KIND_STATUS", "parameter": "KIND_PARAMETER", "input": "KIND_INPUT",
          "output": "KIND_OUTPUT", "state": "KIND_STATE", "setpoint": "KIND_SETPOINT",
-         "derivative": "KIND_DERIVATIVE"}
+         "derivative": "KIND_DERIVATIVE", "time": "KIND_TIME",
+         "event_indicator": "KIND_EVENT_INDICATOR"}
 
 SHARED_CONSTANTS = {
     "HF_GATE_CLOSED": turbine.GATE_CLOSED,
