@@ -12,18 +12,21 @@ def _build(args: argparse.Namespace) -> int:
     from .fmi.build import build_fmu
     from .fmi.contents import fmu_contents
 
+    if args.dest is None:  # FMI 3.0 FMUs beside, not over, the FMI 2.0 ones the harness runs
+        args.dest = "fmus/fmi3" if args.fmi == 3 else "fmus"
     for key in args.models:
         entry(key)  # an unknown key fails here, listing the known ones
     if args.params:
         for key, params in _parameter_sets(args.params).items():
             if args.models and key not in args.models:
                 continue
-            path = build_fmu(key, args.dest, params.as_dict(), backend=args.backend)
+            path = build_fmu(key, args.dest, params.as_dict(), backend=args.backend,
+                             fmi_version=args.fmi)
             print(f"built {path} ({fmu_contents(path).line()}) with {args.params}")
         _say_if_windows_left_out(args)
         return 0
     for key in args.models or REGISTRY:
-        path = build_fmu(key, args.dest, backend=args.backend)
+        path = build_fmu(key, args.dest, backend=args.backend, fmi_version=args.fmi)
         print(f"built {path} ({fmu_contents(path).line()})")
     _say_if_windows_left_out(args)
     return 0
@@ -179,7 +182,11 @@ def main(argv: list[str] | None = None) -> int:
     build = commands.add_parser("build", help="build FMUs (all registered models by default)")
     build.add_argument("models", nargs="*", metavar="MODEL",
                        help=f"model keys: {', '.join(REGISTRY)}")
-    build.add_argument("--dest", default="fmus", help="folder to write the FMUs to")
+    build.add_argument("--dest", help="folder to write the FMUs to (default: fmus, and "
+                                      "fmus/fmi3 with --fmi 3)")
+    build.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                       help="FMI version: 2 (default; what hydrofmu's own master runs) or 3 "
+                            "(native FMUs only)")
     build.add_argument("--params", metavar="FILE",
                        help="a parameter set or plant file (TOML) whose values become the "
                             "FMUs' start values")

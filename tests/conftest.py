@@ -41,3 +41,22 @@ def python_fmu_paths(tmp_path_factory) -> dict[str, Path]:
     folder = tmp_path_factory.mktemp("python_fmus")
     build(dest=folder, backend="python")
     return {key: folder / f"{e.identifier}.fmu" for key, e in REGISTRY.items()}
+
+
+@pytest.fixture(scope="session")
+def fmu3_dir(tmp_path_factory) -> Path:
+    """A folder with every native model's FMI 3.0 FMU (``hydrofmu build --fmi 3``)."""
+    from hydrofmu.native.build import build_native_fmu, has_native
+
+    folder = tmp_path_factory.mktemp("fmus3")
+    for key in REGISTRY:
+        if has_native(key):
+            build_native_fmu(key, folder, fmi_version=3)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def fmu3_paths(fmu3_dir) -> dict[str, Path]:
+    """Registry key -> its FMI 3.0 FMU (native models only)."""
+    return {key: fmu3_dir / f"{e.identifier}.fmu" for key, e in REGISTRY.items()
+            if (fmu3_dir / f"{e.identifier}.fmu").exists()}

@@ -1,13 +1,15 @@
 """The native FMUs in hosts we did not write, the way their users run them.
 
-* a plain C program (tests/hosts/fmi2_host.c, compiled here), run with an empty environment:
-  no Python in the process, nothing but the FMUs' own binaries;
+* a plain C program (tests/hosts/fmi_host.c, compiled here for FMI 2.0 and for FMI 3.0), run
+  with an empty environment: no Python in the process, nothing but the FMUs' own binaries;
+  for Linux, and for Windows under wine;
 * fmpy as co-simulation and as model exchange (``simulate_fmu``);
 * libcosim (libcosimpy), the co-simulation engine of the Open Simulation Platform.
 
 The closed loop governor + turbine + rotor of the load increase scenario reproduces
-hydrofmu's master: to 1e-12 in co-simulation at the same step (the hosts make the same calls,
-so in practice bit for bit), and each model-exchange FMU, fed the inputs it saw in the
+hydrofmu's master (FMI 2.0): to 1e-12 in co-simulation at the same step, with FMI 2.0 and with
+FMI 3.0 FMUs (the hosts make the same calls into the same instance code, so in practice bit
+for bit), and each model-exchange FMU, fed the inputs it saw in the
 co-simulated loop, follows its co-simulated outputs within the solver's tolerance.
 """
 from __future__ import annotations
@@ -35,31 +37,62 @@ from hydrofmu.registry import REGISTRY
 HERE = Path(__file__).parent
 LOOP = load_scenario("load_increase")
 NATIVE = [key for key in REGISTRY if has_native(key)]
+LINUX = {2: "linux64", 3: "x86_64-linux"}
+WINDOWS = {2: "win64", 3: "x86_64-windows"}
+"""The binaries/ folders, by FMI version."""
+
+
+@pytest.fixture(params=[2, 3], ids=["fmi2", "fmi3"])
+def fmi(request) -> int:
+    """The FMI version of the FMUs a test runs."""
+    return request.param
+
+
+@pytest.fixture
+def fmus(fmi, request) -> Path:
+    """The folder of the FMUs of version ``fmi``."""
+    return request.getfixturevalue("fmu_dir" if fmi == 2 else "fmu3_dir")
 
 
 @pytest.fixture(scope="module")
-def c_host(tmp_path_factory) -> Path:
-    """The plain C master, compiled with the system compiler."""
-    binary = tmp_path_factory.mktemp("host") / "fmi2_host"
-    subprocess.run([shutil.which("cc") or "gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
-                    f"-I{fmi_headers()}", str(HERE / "hosts" / "fmi2_host.c"), "-o", str(binary),
-                    "-ldl", "-lpthread"], check=True, capture_output=True)
-    return binary
+def c_hosts(tmp_path_factory) -> dict[int, Path]:
+    """The plain C master for each FMI version, compiled with the system compiler."""
+    folder = tmp_path_factory.mktemp("host")
+    for version in (2, 3):
+        subprocess.run([shutil.which("cc") or "gcc", "-std=c99", "-O2", "-Wall", "-Wextra",
+                        "-Werror", f"-DFMI_VERSION={version}", f"-I{fmi_headers()}",
+                        str(HERE / "hosts" / "fmi_host.c"), "-o", str(folder / f"fmi{version}"),
+                        "-ldl", "-lpthread"], check=True, capture_output=True)
+    return {version: folder / f"fmi{version}" for version in (2, 3)}
+
+
+@pytest.fixture
+def c_host(c_hosts, fmi) -> Path:
+    return c_hosts[fmi]
 
 
 def source_files(unzipped: Path) -> dict[str, list[str]]:
-    """Interface (CoSimulation, ModelExchange) -> the C files its SourceFiles element lists."""
+    """Interface (CoSimulation, ModelExchange) -> the C files it says to compile: FMI 2.0 lists
+    them in each interface's SourceFiles, FMI 3.0 in sources/buildDescription.xml (one
+    configuration for both interfaces)."""
     root = ElementTree.parse(unzipped / "modelDescription.xml").getroot()
+    interfaces = [i.tag for i in root if i.tag in ("CoSimulation", "ModelExchange")]
+    if root.get("fmiVersion") == "3.0":
+        build = ElementTree.parse(unzipped / "sources" / "buildDescription.xml").getroot()
+        listed = [f.get("name") for f in build.iterfind("BuildConfiguration/SourceFileSet/"
+                                                          "SourceFile")]
+        return {interface: listed for interface in interfaces}
     return {interface.tag: [f.get("name") for f in interface.iterfind("SourceFiles/File")]
-            for interface in root if interface.tag in ("CoSimulation", "ModelExchange")}
+            for interface in root if interface.tag in interfaces}
 
 
 def compile_from_sources(unzipped: Path, identifier: str) -> Path:
     """Compile an unzipped FMU's binary from nothing but its ``sources/`` folder (the C files
-    SourceFiles lists), with the system compiler and plain flags, over the shipped binary;
-    returns the binary."""
+    the FMU says to compile), with the system compiler and plain flags, over the shipped
+    binary; returns the binary."""
     listed = source_files(unzipped)["CoSimulation"]
-    binary = unzipped / "binaries" / "linux64" / f"{identifier}.so"
+    version = 3 if (unzipped / "sources" / "buildDescription.xml").exists() else 2
+    binary = unzipped / "binaries" / LINUX[version] / f"{identifier}.so"
     sources = unzipped / "sources"
     subprocess.run([shutil.which("cc") or "gcc", "-shared", "-fPIC", "-O2", f"-I{sources}",
                     *(str(sources / name) for name in listed), "-o", str(binary), "-lm"],
@@ -103,7 +136,7 @@ def _plan(scenario, fmu_dir: Path, unzip_root: Path, from_sources: bool = False,
                      f"{vrs[event.component][event.input].valueReference} {event.value!r}")
     for name, md in descriptions.items():
         for v in md.modelVariables:
-            if v.causality == "output" and v.type == "Real":
+            if v.causality == "output" and v.type in ("Real", "Float64"):
                 lines.append(f"record {name} {v.valueReference} {name}.{v.name}")
                 columns.append(f"{name}.{v.name}")
     lines.append(f"stop {scenario.stop_time!r} {scenario.step!r}")
@@ -121,9 +154,10 @@ def _run_c_host(c_host, fmu_dir, tmp_path, *extra,
     return np.loadtxt(out, delimiter=",", skiprows=1), columns
 
 
-def test_the_closed_loop_runs_in_a_plain_c_host_as_in_hydrofmus_master(c_host, fmu_dir,
+def test_the_closed_loop_runs_in_a_plain_c_host_as_in_hydrofmus_master(c_host, fmus, fmu_dir,
                                                                         tmp_path):
-    data, columns = _run_c_host(c_host, fmu_dir, tmp_path)
+    """FMI 2.0 and FMI 3.0 FMUs in the C master: the loop of hydrofmu's master (FMI 2.0)."""
+    data, columns = _run_c_host(c_host, fmus, tmp_path)
     ours = co_simulate(LOOP, fmu_dir)
     assert data.shape == (len(ours.time), 1 + len(columns))
     for i, column in enumerate(columns):
@@ -131,12 +165,13 @@ def test_the_closed_loop_runs_in_a_plain_c_host_as_in_hydrofmus_master(c_host, f
                                    err_msg=column)
 
 
-def test_the_closed_loop_runs_on_binaries_compiled_from_the_fmus_own_sources(c_host, fmu_dir,
-                                                                             tmp_path):
+def test_the_closed_loop_runs_on_binaries_compiled_from_the_fmus_own_sources(c_host, fmus,
+                                                                             fmu_dir, tmp_path):
     """Source FMUs: each FMU of the loop compiled from its sources/ alone (the files
-    SourceFiles lists, with the system compiler's default arithmetic) gives the shipped
-    binaries' result to 1e-12 (a compiler may contract or inline pow differently)."""
-    data, columns = _run_c_host(c_host, fmu_dir, tmp_path, from_sources=True)
+    SourceFiles or buildDescription.xml lists, with the system compiler's default arithmetic)
+    gives the shipped binaries' result to 1e-12 (a compiler may contract or inline pow
+    differently)."""
+    data, columns = _run_c_host(c_host, fmus, tmp_path, from_sources=True)
     ours = co_simulate(LOOP, fmu_dir)
     for i, column in enumerate(columns):
         np.testing.assert_allclose(data[:, 1 + i], ours[column], rtol=1e-12, atol=1e-12,
@@ -144,16 +179,17 @@ def test_the_closed_loop_runs_on_binaries_compiled_from_the_fmus_own_sources(c_h
 
 
 @pytest.mark.parametrize("key", NATIVE)
-def test_every_native_fmu_compiles_from_its_own_sources(fmu_paths, key, tmp_path):
-    md = read_model_description(str(fmu_paths[key]))
-    zipfile.ZipFile(fmu_paths[key]).extractall(tmp_path)
+def test_every_native_fmu_compiles_from_its_own_sources(fmus, fmi, key, tmp_path):
+    path = fmus / f"{REGISTRY[key].identifier}.fmu"
+    md = read_model_description(str(path))
+    zipfile.ZipFile(path).extractall(tmp_path)
     listed = source_files(tmp_path)
     assert len(listed) == (2 if md.modelExchange else 1) and len(set(map(tuple,
                                                                          listed.values()))) == 1
     binary = compile_from_sources(tmp_path, md.coSimulation.modelIdentifier)
     symbols = subprocess.run(["nm", "-D", "--defined-only", str(binary)], capture_output=True,
-                             text=True, check=True).stdout
-    assert "fmi2DoStep" in symbols and "fmi2Instantiate" in symbols
+                             text=True, check=True).stdout.split()
+    assert {s for s in symbols if s.startswith("fmi")} == set(FMI_FUNCTIONS[fmi])
 
 
 def _need(tool: str) -> str:
@@ -167,29 +203,33 @@ def _need(tool: str) -> str:
 
 
 @pytest.fixture(scope="module")
-def wine_host(tmp_path_factory) -> tuple[Path, dict[str, str]]:
-    """The C master cross-compiled for Windows, and the environment to run it under wine."""
+def wine_hosts(tmp_path_factory) -> tuple[dict[int, Path], dict[str, str]]:
+    """The C master cross-compiled for Windows (per FMI version), and the environment to run
+    it under wine (one prefix for both)."""
     compiler = _need(WINDOWS_COMPILER)
     _need("wine")
     folder = tmp_path_factory.mktemp("wine")
-    binary = folder / "fmi2_host.exe"
-    subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
-                    "-D__USE_MINGW_ANSI_STDIO=1", "-static-libgcc", f"-I{fmi_headers()}",
-                    str(HERE / "hosts" / "fmi2_host.c"), "-o", str(binary)],
-                   check=True, capture_output=True)
+    for version in (2, 3):
+        subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
+                        "-D__USE_MINGW_ANSI_STDIO=1", "-static-libgcc",
+                        f"-DFMI_VERSION={version}", f"-I{fmi_headers()}",
+                        str(HERE / "hosts" / "fmi_host.c"), "-o",
+                        str(folder / f"fmi{version}.exe")], check=True, capture_output=True)
     environment = {"PATH": os.environ["PATH"], "HOME": str(folder), "WINEDEBUG": "-all",
                    "WINEPREFIX": str(folder / "prefix"), "WINEDLLOVERRIDES": "mscoree,mshtml="}
-    return binary, environment
+    return {version: folder / f"fmi{version}.exe" for version in (2, 3)}, environment
 
 
-def test_the_closed_loop_runs_on_the_windows_dlls_under_wine(wine_host, fmu_dir, tmp_path):
-    """The Windows build of the C master loads the FMUs' win64 DLLs under wine: the loop
-    equals hydrofmu's master on Linux to 1e-12 (two C libraries' pow, exp, tanh)."""
-    host, environment = wine_host
-    plan, columns = _plan(LOOP, fmu_dir, tmp_path / "unzipped", windows=True)
+def test_the_closed_loop_runs_on_the_windows_dlls_under_wine(wine_hosts, fmi, fmus, fmu_dir,
+                                                             tmp_path):
+    """The Windows build of the C master loads the FMUs' Windows DLLs (FMI 2.0: win64, 3.0:
+    x86_64-windows) under wine: the loop equals hydrofmu's master on Linux to 1e-12 (two C
+    libraries' pow, exp, tanh)."""
+    hosts, environment = wine_hosts
+    plan, columns = _plan(LOOP, fmus, tmp_path / "unzipped", windows=True)
     (tmp_path / "plan.txt").write_text(plan)
     out = tmp_path / "out.csv"
-    run = subprocess.run(["wine", str(host), windows_path(tmp_path / "plan.txt"),
+    run = subprocess.run(["wine", str(hosts[fmi]), windows_path(tmp_path / "plan.txt"),
                           windows_path(out)], env=environment, capture_output=True, text=True,
                          timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
@@ -200,50 +240,57 @@ def test_the_closed_loop_runs_on_the_windows_dlls_under_wine(wine_host, fmu_dir,
                                    err_msg=column)
 
 
-FMI2_FUNCTIONS = sorted(set(re.findall(r"FMI2_Export\s+\w+TYPE\s+(fmi2\w+);",
-                                       (Path(fmi_headers()) / "fmi2Functions.h").read_text())))
+FMI_FUNCTIONS = {
+    version: sorted(set(re.findall(rf"FMI{version}_Export\s+\w+TYPE\s+(fmi{version}\w+);",
+                                   (Path(fmi_headers()) / f"fmi{version}Functions.h").read_text())))
+    for version in (2, 3)}
+"""Every function of each FMI version's API, from its standard header."""
+
+
+def test_the_fmi_function_lists_are_the_standards():
+    assert len(FMI_FUNCTIONS[2]) == 44 and len(FMI_FUNCTIONS[3]) == 75
 
 
 @pytest.mark.parametrize("key", NATIVE)
-def test_every_windows_dll_exports_the_fmi_and_needs_only_the_c_runtime(fmu_paths, key,
+def test_every_windows_dll_exports_the_fmi_and_needs_only_the_c_runtime(fmus, fmi, key,
                                                                        tmp_path):
     objdump = _need("x86_64-w64-mingw32-objdump")
     identifier = REGISTRY[key].identifier
-    with zipfile.ZipFile(fmu_paths[key]) as fmu:
-        assert f"binaries/win64/{identifier}.dll" in fmu.namelist()
+    dll = f"binaries/{WINDOWS[fmi]}/{identifier}.dll"
+    with zipfile.ZipFile(fmus / f"{identifier}.fmu") as fmu:
+        assert dll in fmu.namelist()
         fmu.extractall(tmp_path)
-    table = subprocess.run([objdump, "-p", str(tmp_path / "binaries" / "win64" /
-                                               f"{identifier}.dll")],
-                           capture_output=True, text=True, check=True).stdout
+    table = subprocess.run([objdump, "-p", str(tmp_path / dll)], capture_output=True, text=True,
+                           check=True).stdout
     imports = {line.split()[-1].lower() for line in table.splitlines() if "DLL Name:" in line}
     assert imports <= {"kernel32.dll", "msvcrt.dll"}, imports
-    exported = set(re.findall(r"\]\s+(fmi2\w+)$", table, re.MULTILINE))
-    assert len(FMI2_FUNCTIONS) == 44 and exported == set(FMI2_FUNCTIONS), \
-        set(FMI2_FUNCTIONS) ^ exported
+    names = table.split("[Ordinal/Name Pointer] Table", 1)[-1]  # the export name table
+    exported = set(re.findall(r"^\s+\[\s*\d+\]\s+(\w+)$", names, re.MULTILINE))
+    assert exported == set(FMI_FUNCTIONS[fmi]), set(FMI_FUNCTIONS[fmi]) ^ exported
 
 
-def test_instances_in_several_threads_give_the_same_result_as_one(c_host, fmu_dir, tmp_path):
+def test_instances_in_several_threads_give_the_same_result_as_one(c_host, fmus, tmp_path):
     """Four closed loops at once in four threads of one process: no shared state."""
-    single, _ = _run_c_host(c_host, fmu_dir, tmp_path / "one")
-    parallel, _ = _run_c_host(c_host, fmu_dir, tmp_path / "four", "threads", "4")
+    single, _ = _run_c_host(c_host, fmus, tmp_path / "one")
+    parallel, _ = _run_c_host(c_host, fmus, tmp_path / "four", "threads", "4")
     assert np.array_equal(single, parallel)
 
 
 @pytest.mark.parametrize("key", NATIVE)
-def test_the_native_binary_needs_only_the_c_library(fmu_paths, key, tmp_path):
+def test_the_native_binary_needs_only_the_c_library(fmus, fmi, key, tmp_path):
     """No interpreter, no C++ runtime: the binary links against libc and libm only, and
-    exports the FMI functions and nothing else."""
+    exports the functions of its FMI version and nothing else."""
     identifier = REGISTRY[key].identifier
-    zipfile.ZipFile(fmu_paths[key]).extractall(tmp_path)
-    binary = tmp_path / "binaries" / "linux64" / f"{identifier}.so"
+    zipfile.ZipFile(fmus / f"{identifier}.fmu").extractall(tmp_path)
+    binary = tmp_path / "binaries" / LINUX[fmi] / f"{identifier}.so"
     dynamic = subprocess.run(["objdump", "-p", str(binary)], capture_output=True, text=True,
                              check=True).stdout
     needed = {line.split()[1] for line in dynamic.splitlines() if "NEEDED" in line}
     assert needed <= {"libc.so.6", "libm.so.6"}, needed
-    symbols = subprocess.run(["nm", "-D", "--defined-only", str(binary)], capture_output=True,
-                             text=True, check=True).stdout.split()
-    exported = {s for s in symbols if s.startswith("fmi2") or s.startswith("model_")}
-    assert exported and all(s.startswith("fmi2") for s in exported), exported
+    table = subprocess.run(["nm", "-D", "--defined-only", str(binary)], capture_output=True,
+                           text=True, check=True).stdout
+    exported = {line.split()[-1] for line in table.splitlines() if line.split()[1] in "TDBR"}
+    assert exported == set(FMI_FUNCTIONS[fmi]), exported ^ set(FMI_FUNCTIONS[fmi])
 
 
 def _held(times: np.ndarray, values: dict[str, np.ndarray]) -> np.ndarray:

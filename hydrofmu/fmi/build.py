@@ -156,13 +156,17 @@ def backend_of(key: str, backend: str = "auto") -> str:
 
 def build_fmu(key: str, dest: str | Path = "fmus",
               parameter_values: Mapping[str, float] | None = None,
-              backend: str = "auto") -> Path:
-    """Build the FMU of registry model ``key`` into ``dest`` in the flavour ``backend`` gives
-    it; returns the FMU's path."""
+              backend: str = "auto", fmi_version: int = 2) -> Path:
+    """Build the FMU (FMI ``fmi_version``) of registry model ``key`` into ``dest`` in the
+    flavour ``backend`` gives it; returns the FMU's path. FMI 3.0 FMUs are native only."""
     if backend_of(key, backend) == "native":
         from ..native.build import build_native_fmu
 
-        return build_native_fmu(key, dest, parameter_values)
+        return build_native_fmu(key, dest, parameter_values, fmi_version)
+    if fmi_version != 2:
+        raise BuildError(f"{key}: a pythonfmu FMU is FMI 2.0 only (pythonfmu writes no FMI "
+                         f"{fmi_version} binary); build FMI {fmi_version} with the native "
+                         "backend")
     return build_python_fmu(key, dest, parameter_values)
 
 

@@ -27,13 +27,14 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
-def _interfaces(model) -> str:
+def _interfaces(model, fmi_version: int) -> str:
     """What a native FMU offers: co-simulation, and model exchange with its state events."""
     if not model.has_ode:
         return ("<h2>Interfaces</h2><p>Co-simulation only: the model keeps a history or a "
                 "lattice, not states a host's integrator could advance.</p>")
+    first = 1 if fmi_version == 3 else 0  # FMI 3.0: the variables event_indicator[1], ...
     events = (_table(["event indicator", "switch of the derivatives"],
-                     [[str(i), text] for i, text in enumerate(model.switches)])
+                     [[str(i), text] for i, text in enumerate(model.switches, start=first)])
               if model.switches else "<p>The derivatives have no switches.</p>")
     return ("<h2>Interfaces</h2><p>Co-simulation (the model's own stepping: exact solutions "
             "or RK4 sub-steps) and model exchange (the states and their derivatives; each "
@@ -42,9 +43,11 @@ def _interfaces(model) -> str:
             + events)
 
 
-def documentation_html(entry: Entry, params: Parameters, native: bool = False) -> str:
+def documentation_html(entry: Entry, params: Parameters, native: bool = False,
+                       fmi_version: int = 2) -> str:
     """The FMU's documentation page (``native``: of the native FMU, else the pythonfmu one)."""
     model = entry.model
+    fmi = f"fmi{fmi_version}"
     equations = inspect.getdoc(inspect.getmodule(model)) or ""
     parameters = [[row["name"], row["unit"], f"{getattr(params, row['name']):.10g}",
                    row["default"], row["range"], row["description"]]
@@ -65,7 +68,8 @@ Built by hydrofmu {escape(__version__)} (model key <code>{escape(entry.key)}</co
 <p><b>Running it</b> {_RUNNING_NATIVE if native else _RUNNING_PYTHON}
 All quantities are per unit on the plant's bases (head: static head;
 flow: flow at full gate and base head; power: generator MVA) unless a unit says otherwise.</p>
-{_interfaces(model) if native else ""}
+<p>FMI {fmi_version}.0.</p>
+{_interfaces(model, fmi_version) if native else ""}
 <h2>Equations</h2><pre>{escape(equations)}</pre>
 <h2>Ports</h2>{_table(["causality", "name", "unit", "start", "meaning"], ports)}
 <h2>Parameters</h2>{_table(["name", "unit", "value in this FMU", "default", "valid range",
@@ -73,13 +77,13 @@ flow: flow at full gate and base head; power: generator MVA) unless a unit says 
 <h2>States</h2>{_table(["name", "unit", "meaning"], states) if states else "<p>none</p>"}
 <h2>Calculated parameters</h2>{_table(["name", "unit", "meaning"], setpoints)
                                if setpoints else "<p>none</p>"}
-<p>An FMI call that cannot be honoured returns fmi2Error with a logged message naming the
+<p>An FMI call that cannot be honoured returns {fmi}Error with a logged message naming the
 variable and value; the integer variable <code>fmu_status</code> shows the status.</p>
 <p><b>Initialisation.</b> In initialisation mode the outputs follow the inputs through the
 steady state, so a master can pass values along its connections until they settle. An input
 that must describe an operating point (a speed between 0.5 and 1.5 pu) and lies outside it at
 the end of initialisation, as when a master gives every input 0, makes
-fmi2ExitInitializationMode return fmi2Error with a message naming it: connect it, set it at the
+{fmi}ExitInitializationMode return {fmi}Error with a message naming it: connect it, set it at the
 operating point, or leave it unset (its start value). Outputs are computed from the current
 inputs; the model structure declares which input each output depends on directly.</p>
 </body></html>

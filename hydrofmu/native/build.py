@@ -239,7 +239,8 @@ def write_native_fmu(spec: Entry, params, model_file: Path, target: Path,
                            fmi_version=fmi_version)
         write_fmu(target, [
             ("modelDescription.xml", xml),
-            ("documentation/index.html", documentation_html(spec, params, native=True)),
+            ("documentation/index.html", documentation_html(spec, params, native=True,
+                                                          fmi_version=fmi_version)),
             (f"binaries/{linux}/{spec.identifier}.so", binary),
             *([(f"binaries/{windows}/{spec.identifier}.dll", dll)] if dll.exists() else []),
             *((f"sources/{name}", content) for name, content in carried.items()),

@@ -1,21 +1,22 @@
 /*
- * A plain FMI 2.0 co-simulation master in C, for the tests: no Python in the process. It
- * builds for Linux and, cross-compiled with mingw-w64, for Windows (run under wine in the tests).
+ * A plain FMI co-simulation master in C, for the tests: no Python in the process. It builds for
+ * FMI 2.0 (the default) or, with -DFMI_VERSION=3, for FMI 3.0; for Linux and, cross-compiled
+ * with mingw-w64, for Windows (run under wine in the tests).
  *
- * It loads FMUs that are already unzipped (binaries/linux64/<identifier>.so, or on Windows
- * binaries/win64/<identifier>.dll),
+ * It loads FMUs that are already unzipped (FMI 2.0: binaries/linux64/<identifier>.so, or on
+ * Windows binaries/win64/<identifier>.dll; FMI 3.0: binaries/x86_64-linux, x86_64-windows),
  * co-simulates them as hydrofmu's master does (values passed along the connections during
  * initialisation until they settle; steps at t0 + n h; Jacobi exchange; events applied at the
  * first communication point at or after their time) and writes every recorded output as CSV
  * with 17 significant digits.
  *
- *   fmi2_host PLAN OUT.csv            one run, as the plan says
- *   fmi2_host PLAN OUT.csv threads N  the same run N times at once in N threads, every
+ *   fmi_host PLAN OUT.csv            one run, as the plan says
+ *   fmi_host PLAN OUT.csv threads N  the same run N times at once in N threads, every
  *                                     instance its own; each thread's result must be equal
  *                                     (exit status 3 otherwise), the first is written
  *
  * The plan is a text file, one item per line:
- *   fmu NAME UNZIPPED_DIR IDENTIFIER GUID
+ *   fmu NAME UNZIPPED_DIR IDENTIFIER TOKEN     (FMI 2.0: the GUID)
  *   real NAME VR VALUE                 a start value (parameter or input) set in initialisation
  *   link SOURCE VR TARGET VR           an output connected to an input
  *   event TIME NAME VR VALUE           a scheduled input change
@@ -29,11 +30,26 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifndef FMI_VERSION
+#define FMI_VERSION 2
+#endif
+#if FMI_VERSION == 3
+#include "fmi3Functions.h"
+typedef fmi3ValueReference ValueReference;
+typedef fmi3Instance Instance;
+#define LINUX_PLATFORM "x86_64-linux"
+#define WINDOWS_PLATFORM "x86_64-windows"
+#else
 #include "fmi2Functions.h"
+typedef fmi2ValueReference ValueReference;
+typedef fmi2Component Instance;
+#define LINUX_PLATFORM "linux64"
+#define WINDOWS_PLATFORM "win64"
+#endif
 
 #ifdef _WIN32
 #include <windows.h>
-#define PLATFORM "win64"
+#define PLATFORM WINDOWS_PLATFORM
 #define SUFFIX ".dll"
 typedef HMODULE Library;
 static Library open_library(const char *path) { return LoadLibraryA(path); }
@@ -52,7 +68,7 @@ static void join_thread(Thread t) {
 #else
 #include <dlfcn.h>
 #include <pthread.h>
-#define PLATFORM "linux64"
+#define PLATFORM LINUX_PLATFORM
 #define SUFFIX ".so"
 typedef void *Library;
 static Library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
@@ -73,6 +89,16 @@ static void join_thread(Thread t) { pthread_join(t, NULL); }
 typedef struct {
     char name[64], dir[1024], identifier[128], guid[128];
     Library library;
+#if FMI_VERSION == 3
+    fmi3InstantiateCoSimulationTYPE *instantiate;
+    fmi3FreeInstanceTYPE *free_instance;
+    fmi3EnterInitializationModeTYPE *enter_init;
+    fmi3ExitInitializationModeTYPE *exit_init;
+    fmi3GetFloat64TYPE *get_real;
+    fmi3SetFloat64TYPE *set_real;
+    fmi3DoStepTYPE *do_step;
+    fmi3TerminateTYPE *terminate;
+#else
     fmi2InstantiateTYPE *instantiate;
     fmi2FreeInstanceTYPE *free_instance;
     fmi2SetupExperimentTYPE *setup;
@@ -82,11 +108,12 @@ typedef struct {
     fmi2SetRealTYPE *set_real;
     fmi2DoStepTYPE *do_step;
     fmi2TerminateTYPE *terminate;
+#endif
 } Fmu;
 
-typedef struct { int fmu; fmi2ValueReference vr; double value; double time; } Setting;
-typedef struct { int source; fmi2ValueReference source_vr; int target; fmi2ValueReference target_vr; } Link;
-typedef struct { int fmu; fmi2ValueReference vr; char column[128]; } Record;
+typedef struct { int fmu; ValueReference vr; double value; double time; } Setting;
+typedef struct { int source; ValueReference source_vr; int target; ValueReference target_vr; } Link;
+typedef struct { int fmu; ValueReference vr; char column[128]; } Record;
 
 typedef struct {
     Fmu fmus[MAX_FMUS];
@@ -106,6 +133,13 @@ typedef struct {
     int status;
 } Run;
 
+#if FMI_VERSION == 3
+static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
+                   fmi3String message) {
+    fprintf(stderr, "[%d] %s (%s): %s\n", (int)status, env ? (const char *)env : "?",
+            category ? category : "?", message);
+}
+#else
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
     va_list args;
@@ -116,6 +150,7 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     fputc('\n', stderr);
     va_end(args);
 }
+#endif
 
 static int find_fmu(const Plan *plan, const char *name) {
     int i;
@@ -143,6 +178,16 @@ static void load(Fmu *fmu) {
         fprintf(stderr, "cannot load %s: %s\n", path, library_error());
         exit(2);
     }
+#if FMI_VERSION == 3
+    fmu->instantiate = (fmi3InstantiateCoSimulationTYPE *)symbol(fmu, "fmi3InstantiateCoSimulation");
+    fmu->free_instance = (fmi3FreeInstanceTYPE *)symbol(fmu, "fmi3FreeInstance");
+    fmu->enter_init = (fmi3EnterInitializationModeTYPE *)symbol(fmu, "fmi3EnterInitializationMode");
+    fmu->exit_init = (fmi3ExitInitializationModeTYPE *)symbol(fmu, "fmi3ExitInitializationMode");
+    fmu->get_real = (fmi3GetFloat64TYPE *)symbol(fmu, "fmi3GetFloat64");
+    fmu->set_real = (fmi3SetFloat64TYPE *)symbol(fmu, "fmi3SetFloat64");
+    fmu->do_step = (fmi3DoStepTYPE *)symbol(fmu, "fmi3DoStep");
+    fmu->terminate = (fmi3TerminateTYPE *)symbol(fmu, "fmi3Terminate");
+#else
     fmu->instantiate = (fmi2InstantiateTYPE *)symbol(fmu, "fmi2Instantiate");
     fmu->free_instance = (fmi2FreeInstanceTYPE *)symbol(fmu, "fmi2FreeInstance");
     fmu->setup = (fmi2SetupExperimentTYPE *)symbol(fmu, "fmi2SetupExperiment");
@@ -152,7 +197,49 @@ static void load(Fmu *fmu) {
     fmu->set_real = (fmi2SetRealTYPE *)symbol(fmu, "fmi2SetReal");
     fmu->do_step = (fmi2DoStepTYPE *)symbol(fmu, "fmi2DoStep");
     fmu->terminate = (fmi2TerminateTYPE *)symbol(fmu, "fmi2Terminate");
+#endif
 }
+
+/* The calls of the master, the same in both versions. */
+#if FMI_VERSION == 3
+static Instance instantiate(const Fmu *f, const char *resources) {
+    return f->instantiate(f->name, f->guid, resources, fmi3False, fmi3False, fmi3False,
+                          fmi3False, NULL, 0, (void *)f->name, logger, NULL);
+}
+static int start(const Fmu *f, Instance c, double stop) {
+    return f->enter_init(c, fmi3False, 0.0, 0.0, fmi3True, stop);
+}
+static int get_real(const Fmu *f, Instance c, const ValueReference *vr, double *value) {
+    return f->get_real(c, vr, 1, value, 1);
+}
+static int set_real(const Fmu *f, Instance c, const ValueReference *vr, const double *value) {
+    return f->set_real(c, vr, 1, value, 1);
+}
+static int do_step(const Fmu *f, Instance c, double t, double h) {
+    fmi3Boolean event, terminate, early;
+    double last;
+    return f->do_step(c, t, h, fmi3True, &event, &terminate, &early, &last);
+}
+#else
+static fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+static Instance instantiate(const Fmu *f, const char *resources) {
+    return f->instantiate(f->name, fmi2CoSimulation, f->guid, resources, &callbacks, fmi2False,
+                          fmi2False);
+}
+static int start(const Fmu *f, Instance c, double stop) {
+    int status = f->setup(c, fmi2False, 0.0, 0.0, fmi2True, stop);
+    return status > fmi2Warning ? status : (int)f->enter_init(c);
+}
+static int get_real(const Fmu *f, Instance c, const ValueReference *vr, double *value) {
+    return f->get_real(c, vr, 1, value);
+}
+static int set_real(const Fmu *f, Instance c, const ValueReference *vr, const double *value) {
+    return f->set_real(c, vr, 1, value);
+}
+static int do_step(const Fmu *f, Instance c, double t, double h) {
+    return f->do_step(c, t, h, fmi2True);
+}
+#endif
 
 static void read_plan(const char *file, Plan *plan) {
     char line[2048], word[32];
@@ -210,29 +297,27 @@ static void read_plan(const char *file, Plan *plan) {
 }
 
 #define CHECK(call, what)                                                                 \
-    if ((call) > fmi2Warning) {                                                           \
+    if ((call) > 1 /* worse than a warning */) {                                          \
         fprintf(stderr, "%s failed\n", what);                                             \
         run->status = 1;                                                                  \
         goto done;                                                                        \
     }
 
 /* The connected outputs, read after a step (before any event), as hydrofmu's master does. */
-static void collect(const Plan *plan, fmi2Component *c, double *values, Run *run) {
+static void collect(const Plan *plan, Instance *c, double *values, Run *run) {
     int i;
     for (i = 0; i < plan->n_links && !run->status; i++) {
         const Link *l = &plan->links[i];
-        if (plan->fmus[l->source].get_real(c[l->source], &l->source_vr, 1, &values[i])
-            > fmi2Warning)
+        if (get_real(&plan->fmus[l->source], c[l->source], &l->source_vr, &values[i]) > 1)
             run->status = 1;
     }
 }
 
-static void deliver(const Plan *plan, fmi2Component *c, const double *values, Run *run) {
+static void deliver(const Plan *plan, Instance *c, const double *values, Run *run) {
     int i;
     for (i = 0; i < plan->n_links && !run->status; i++) {
         const Link *l = &plan->links[i];
-        if (plan->fmus[l->target].set_real(c[l->target], &l->target_vr, 1, &values[i])
-            > fmi2Warning)
+        if (set_real(&plan->fmus[l->target], c[l->target], &l->target_vr, &values[i]) > 1)
             run->status = 1;
     }
 }
@@ -240,28 +325,27 @@ static void deliver(const Plan *plan, fmi2Component *c, const double *values, Ru
 static void simulate(void *argument) {
     Run *run = (Run *)argument;
     const Plan *plan = run->plan;
-    fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
-    fmi2Component c[MAX_FMUS] = {0};
+    Instance c[MAX_FMUS] = {0};
     double linked[MAX_ITEMS];
     long n_steps = (long)(plan->stop / plan->step + 0.5), n;
     int i, k, pass, next_event = 0, columns = 1 + plan->n_records;
     char resources[1200];
     for (i = 0; i < plan->n_fmus; i++) {
         const Fmu *f = &plan->fmus[i];
-        snprintf(resources, sizeof resources, "file://%s/resources", f->dir);
-        c[i] = f->instantiate(f->name, fmi2CoSimulation, f->guid, resources, &callbacks,
-                              fmi2False, fmi2False);
+        /* FMI 2.0: a URI; FMI 3.0: a path ending in a separator */
+        snprintf(resources, sizeof resources, FMI_VERSION == 3 ? "%s/resources/"
+                 : "file://%s/resources", f->dir);
+        c[i] = instantiate(f, resources);
         if (!c[i]) {
-            fprintf(stderr, "%s: fmi2Instantiate failed\n", f->name);
+            fprintf(stderr, "%s: instantiation failed\n", f->name);
             run->status = 1;
             goto done;
         }
-        CHECK(f->setup(c[i], fmi2False, 0.0, 0.0, fmi2True, plan->stop), "fmi2SetupExperiment");
-        CHECK(f->enter_init(c[i]), "fmi2EnterInitializationMode");
+        CHECK(start(f, c[i], plan->stop), "entering initialisation");
     }
     for (k = 0; k < plan->n_starts; k++) {
         const Setting *s = &plan->starts[k];
-        CHECK(plan->fmus[s->fmu].set_real(c[s->fmu], &s->vr, 1, &s->value), "start value");
+        CHECK(set_real(&plan->fmus[s->fmu], c[s->fmu], &s->vr, &s->value), "start value");
     }
     for (pass = 0; pass < 50 && !run->status; pass++) {
         collect(plan, c, linked, run);
@@ -269,26 +353,26 @@ static void simulate(void *argument) {
     }
     if (run->status) goto done;
     for (i = 0; i < plan->n_fmus; i++)
-        CHECK(plan->fmus[i].exit_init(c[i]), "fmi2ExitInitializationMode");
+        CHECK(plan->fmus[i].exit_init(c[i]), "ExitInitializationMode");
     for (n = 0; n <= n_steps; n++) {
         double t = n * plan->step;
         double *row = run->data + n * columns;
         row[0] = t;
         for (k = 0; k < plan->n_records; k++) {
             const Record *r = &plan->records[k];
-            CHECK(plan->fmus[r->fmu].get_real(c[r->fmu], &r->vr, 1, &row[1 + k]), "fmi2GetReal");
+            CHECK(get_real(&plan->fmus[r->fmu], c[r->fmu], &r->vr, &row[1 + k]), "getting a value");
         }
         if (n == n_steps) break;
         collect(plan, c, linked, run);
         while (next_event < plan->n_events
                && plan->events[next_event].time <= t + 1e-9 * (plan->stop > 1 ? plan->stop : 1)) {
             const Setting *s = &plan->events[next_event++];
-            CHECK(plan->fmus[s->fmu].set_real(c[s->fmu], &s->vr, 1, &s->value), "event");
+            CHECK(set_real(&plan->fmus[s->fmu], c[s->fmu], &s->vr, &s->value), "event");
         }
         deliver(plan, c, linked, run);
         if (run->status) goto done;
         for (i = 0; i < plan->n_fmus; i++)
-            CHECK(plan->fmus[i].do_step(c[i], t, plan->step, fmi2True), "fmi2DoStep");
+            CHECK(do_step(&plan->fmus[i], c[i], t, plan->step), "DoStep");
     }
     for (i = 0; i < plan->n_fmus; i++) plan->fmus[i].terminate(c[i]);
 done:
@@ -315,7 +399,7 @@ int main(int argc, char **argv) {
     long n_steps, n;
     FILE *out;
     if (argc != 3 && !(argc == 5 && strcmp(argv[3], "threads") == 0)) {
-        fprintf(stderr, "usage: fmi2_host PLAN OUT.csv [threads N]\n");
+        fprintf(stderr, "usage: fmi_host PLAN OUT.csv [threads N]\n");
         return 2;
     }
     if (argc == 5) threads = atoi(argv[4]);
