@@ -39,7 +39,8 @@ line as JSON (atomically; default ``out/bench.json``).
    400 simulated seconds in one fmi2DoStep (no master, no exchange: the target, at least
    10,000x real time, is judged on it), and at 10 ms steps in the plain C host of the tests
    (tests/hosts/fmi_host.c, built for FMI 2.0), beside the native do-nothing FMU with the
-   same ports in the same host (the host's own cost: process start, 40,000 calls, the CSV it writes).
+   same ports in the same host (the host's own cost: process start, 40,000 calls, the CSV it
+   writes).
 4. The long lattice study: the whole Appendix plant (tunnel, surge chamber and penstock) by the
    method of characteristics at its default resolution, 400 simulated seconds of the closed
    loop under hydrofmu's master, native and pythonfmu: wall time, simulated seconds per wall
