@@ -61,7 +61,13 @@ def test_committed_reference_is_what_the_models_give_now(name):
     committed = Result.from_csv(REFERENCE_DIR / f"{name}.csv")
     fresh = thin(compute_reference(CASES[name]), CASES[name])
     assert fresh.names == committed.names
-    assert np.max(np.abs(fresh.data - committed.data)) < 2e-9  # 10-digit rounding
+    # 1e-7: the monolithic references are DOP853 at rtol 1e-10 without event location, so at
+    # a kink of the right-hand side (a rate limit taking over) the step scipy's release
+    # happens to choose moves the result: scipy 1.17.1 gives the PID governor's gate 1.5e-8
+    # from the committed file at 31.8 s (the load reference change under MXGTOR), every other
+    # case within the 10-digit rounding (2e-9). A change of a model's equations or
+    # parameters moves a reference by far more.
+    assert np.max(np.abs(fresh.data - committed.data)) < 1e-7
 
 
 def _away_from_wave_fronts(scenario, times: np.ndarray) -> np.ndarray:
