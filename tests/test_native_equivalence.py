@@ -109,6 +109,12 @@ def _instance(paths, key, name) -> _Native:
     return native
 
 
+def _below_minimum(model_class, x) -> bool:
+    """Whether a state is below the minimum where its model holds (State.minimum)."""
+    return any(state.minimum is not None and not value >= state.minimum
+               for state, value in zip(model_class.states, x))
+
+
 def _agree(native, python, names, key, where):
     bound = BOUNDS.get(key, RELATIVE)
     for name, a, b in zip(names, native, python):
@@ -156,17 +162,23 @@ def test_the_native_fmu_computes_what_the_python_model_computes(fmu_paths, key, 
         values = tuple(u.values())
         _agree(native.get(outputs), model.output(x, values), outputs, key, f"set {n}")
         x = model.advance(x, values, h)
+        if _below_minimum(model_class, x):  # the model no longer holds: the FMU refuses too
+            with pytest.raises(FMICallException):
+                native.fmu.doStep(t, h)
+            break
         native.fmu.doStep(t, h)
         t += h
         result = native.get(outputs)
         _agree(result, model.output(x, values), outputs, key, f"step {n}, h = {h}")
         trajectory.append(result)
+    if saved is None:  # the run ended before the state was saved
+        return
     # The state saved before step save_at, restored into another instance, replays the rest.
     other = _instance(fmu_paths, key, "b")
     other.start(initial)
     other.fmu.setFMUstate(other.fmu.deSerializeFMUstate(saved))
     t = sum(h for _, h in steps[:save_at])
-    for n in range(save_at, len(steps)):
+    for n in range(save_at, len(trajectory)):
         changes, h = steps[n]
         other.set(changes)
         other.fmu.doStep(t, h)

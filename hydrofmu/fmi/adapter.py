@@ -25,6 +25,7 @@ A generated script (see :mod:`hydrofmu.fmi.build`) subclasses :class:`ModelSlave
 """
 from __future__ import annotations
 
+import json
 import math
 from typing import Any, ClassVar
 
@@ -67,6 +68,8 @@ class ModelSlave(Fmi2Slave):
         self._flag_index = names.index("limit_flag") if "limit_flag" in names else None
         self._flag = 0.0
         self._n_states = len(self._vr["state"])
+        self._minima = [(i, state) for i, state in enumerate(self.model_class.states)
+                        if state.minimum is not None]
         self._reset_instance()
 
     # ---------------------------------------------------------------- bookkeeping
@@ -119,6 +122,12 @@ class ModelSlave(Fmi2Slave):
         if not math.isfinite(sum(y) + sum(named) + sum(s)):
             self._report_non_finite(y, named, s)
             return False
+        for i, state in self._minima:
+            if not named[i] >= state.minimum:
+                self._error(f"state {state.name} = {named[i]!r} {state.unit} fell below "
+                            f"{state.minimum!r} {state.unit} at t = {self._time:.9g} s: "
+                            f"{state.below}")
+                return False
         values = self._values
         for vr, value in zip(self._vr["output"], y):
             values[vr] = value
@@ -245,6 +254,30 @@ class ModelSlave(Fmi2Slave):
         values = self._values
         return [values[vr] for vr in vrs]
 
+    def _without_value(self, function: str, vrs) -> bool:
+        """Before initialisation, outputs, states and calculated parameters have no value
+        (their start values are unknown): an error naming the first asked for, as the native
+        FMU gives (pythonfmu would turn the missing value into fmi2Fatal)."""
+        if self._mode != "instantiated":
+            return False
+        computed = [vr for vr in vrs if self._kind[vr] not in ("parameter", "input", "status")]
+        if computed:
+            self._begin()
+            self._error(f"{function}: value reference {computed[0]} ({self._name[computed[0]]}) "
+                        "has no value before fmi2EnterInitializationMode: outputs, states and "
+                        "calculated parameters are computed from the parameters and inputs")
+        return bool(computed)
+
+    def _known(self, function: str, vrs, values: list, zero) -> list:
+        """``values``, or zeros and an error if any has none (the instance failed before it
+        computed it): pythonfmu would turn a missing value into an exception in the host."""
+        missing = [vr for vr, value in zip(vrs, values) if value is None]
+        if not missing:
+            return values
+        self._error(f"{function}: {self._name[missing[0]]} has no value: the instance failed "
+                    "before it computed one")
+        return [zero] * len(vrs)
+
     def get_real(self, vrs):
         try:
             if not self._real_vrs.issuperset(vrs):
@@ -252,7 +285,9 @@ class ModelSlave(Fmi2Slave):
                 self._begin()
                 self._error(f"fmi2GetReal: value reference(s) {bad} are not Real variables")
                 return [0.0] * len(vrs)
-            return self._current(vrs)
+            if self._without_value("fmi2GetReal", vrs):
+                return [0.0] * len(vrs)
+            return self._known("fmi2GetReal", vrs, self._current(vrs), 0.0)
         except Exception as exc:
             self._internal_error("fmi2GetReal", exc)
             return [0.0] * len(vrs)
@@ -290,8 +325,11 @@ class ModelSlave(Fmi2Slave):
                 self._error(f"fmi2GetInteger: value references {list(vrs)} are not Integer "
                             "variables")
                 return [0] * len(vrs)
+            if self._without_value("fmi2GetInteger", vrs):
+                return [0] * len(vrs)
             flag_vrs = [vr for vr in vrs if vr != STATUS_VR]
-            flags = iter(self._current(flag_vrs) if flag_vrs else ())
+            flags = iter(self._known("fmi2GetInteger", flag_vrs, self._current(flag_vrs), 0)
+                         if flag_vrs else ())
             status = ERROR if self._failed else self._status
             return [status if vr == STATUS_VR else int(next(flags)) for vr in vrs]
         except Exception as exc:
@@ -329,7 +367,28 @@ class ModelSlave(Fmi2Slave):
                 "time": self._time, "failed": self._failed,
                 "setpoints": list(self._model.setpoint_values()) if self._model else []}
 
+    _STATE_KEYS = frozenset({"values", "x", "initialised", "mode", "time", "failed",
+                             "setpoints"})
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes) -> dict[str, Any]:
+        """A serialised state read back; bytes that are not one become a state that
+        fmi2SetFMUstate refuses with a message (an exception here would reach pythonfmu, which
+        makes it fmi2Fatal and leaves the instance unable to be freed)."""
+        try:
+            read = json.loads(bytes(state).decode("utf-8"))
+        except (UnicodeDecodeError, ValueError):
+            read = None
+        if not isinstance(read, dict) or set(read) != ModelSlave._STATE_KEYS:
+            return {"not_a_state": len(state)}
+        return read
+
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        if "not_a_state" in state:
+            self._begin()
+            self._error(f"fmi2SetFMUstate: the state was deserialised from {state['not_a_state']} "
+                        "bytes that are not a serialised state of this FMU")
+            return
         try:
             self._status = OK
             self._values = list(state["values"])

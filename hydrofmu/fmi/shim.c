@@ -57,6 +57,7 @@ typedef struct {
     char *name;
     int logging_on;
     int failed;
+    int broken; /* pythonfmu reported a fatal error of its own: no call but fmi2FreeInstance */
     Mode mode;
 } Shim;
 
@@ -77,7 +78,7 @@ static int load_inner(const fmi2CallbackFunctions *host, const char *name) {
     size_t length;
     if (inner_loaded) return 1;
     if (!dladdr((void *)&load_inner, &info) || !info.dli_fname) {
-        host_log(host, name, fmi2Fatal, "logStatusFatal", "hydrofmu: cannot locate the FMU binary");
+        host_log(host, name, fmi2Error, "logStatusError", "hydrofmu: cannot locate the FMU binary");
         return 0;
     }
     slash = strrchr(info.dli_fname, '/');
@@ -89,13 +90,13 @@ static int load_inner(const fmi2CallbackFunctions *host, const char *name) {
     if (!inner.handle) {
         char message[4608];
         snprintf(message, sizeof message, "hydrofmu: cannot load %s: %s", path, dlerror());
-        host_log(host, name, fmi2Fatal, "logStatusFatal", message);
+        host_log(host, name, fmi2Error, "logStatusError", message);
         return 0;
     }
 #define FMI_FUNCTION(fn)                                                                   \
     inner.fn = (fn##TYPE *)dlsym(inner.handle, #fn);                                       \
     if (!inner.fn) {                                                                       \
-        host_log(host, name, fmi2Fatal, "logStatusFatal", "hydrofmu: missing " #fn);       \
+        host_log(host, name, fmi2Error, "logStatusError", "hydrofmu: missing " #fn);       \
         return 0;                                                                          \
     }
 #include "shim_functions.h"
@@ -129,17 +130,37 @@ static void release_inner(void) {
 /* The logger given to pythonfmu: filter, then pass the message on as data. */
 static void shim_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                         fmi2String category, fmi2String message, ...) {
+    static const char *const by_status[] = {"logAll", "logStatusWarning", "logStatusWarning",
+                                            "logStatusError", "logStatusError"};
     Shim *s = (Shim *)env;
     if (!s) return;
     if (status == fmi2OK && !s->logging_on) return;
+    if (status > fmi2Error) status = fmi2Error; /* the call's status says how it ended */
+    if (!category) category = by_status[status];
     host_log(&s->host, name, status, category, message ? message : "");
 }
+
+#define BROKEN_TEXT "the FMU's Python side failed (an internal error, logged above); this " \
+                    "instance cannot go on: free it (fmi2FreeInstance) and instantiate anew"
+
+/* pythonfmu's status, never passed on as fmi2Fatal: a fatal error of its own (an exception
+ * that escaped the Python slave) leaves the instance broken for good, and the call returns
+ * fmi2Error; every later call but fmi2FreeInstance is refused. */
+static fmi2Status checked(Shim *s, fmi2Status status) {
+    if (status <= fmi2Error) return status;
+    s->broken = s->failed = 1;
+    host_log(&s->host, s->name, fmi2Error, "logStatusError", BROKEN_TEXT);
+    return fmi2Error;
+}
+
+#define INNER(fn, ...) checked(s, inner.fn(s->inner, __VA_ARGS__))
+#define INNER0(fn) checked(s, inner.fn(s->inner))
 
 /* The status the Python slave recorded for the call just made. */
 static fmi2Status python_status(Shim *s) {
     const fmi2ValueReference vr = HYDROFMU_STATUS_VR;
     fmi2Integer value = 0;
-    if (inner.fmi2GetInteger(s->inner, &vr, 1, &value) > fmi2Warning) return fmi2Error;
+    if (INNER(fmi2GetInteger, &vr, 1, &value) > fmi2Warning) return fmi2Error;
     return value >= 3 ? fmi2Error : (fmi2Status)value;
 }
 
@@ -167,7 +188,13 @@ static fmi2Status settle_get(Shim *s, fmi2Status status) {
     return settle(s, status);
 }
 
-#define SHIM(c) Shim *s = (Shim *)(c); if (!s) return fmi2Error
+#define SHIM(c)                                                                            \
+    Shim *s = (Shim *)(c);                                                                 \
+    if (!s) return fmi2Error;                                                              \
+    if (s->broken) {                                                                       \
+        host_log(&s->host, s->name, fmi2Error, "logStatusError", BROKEN_TEXT);             \
+        return fmi2Error;                                                                  \
+    }
 #define REFUSE_IF_FAILED(fn)                                                               \
     if (s->failed) {                                                                       \
         host_log(&s->host, s->name, fmi2Error, "logStatusError",                           \
@@ -216,6 +243,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
 void fmi2FreeInstance(fmi2Component c) {
     Shim *s = (Shim *)c;
     if (!s) return;
+    if (!s->broken) python_status(s); /* passes on what Python logged since the last call */
     inner.fmi2FreeInstance(s->inner);
     free(s->name);
     free(s);
@@ -234,7 +262,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined, f
                                fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop) {
     SHIM(c);
     REFUSE_IF_FAILED("fmi2SetupExperiment");
-    return settle(s, inner.fmi2SetupExperiment(s->inner, tolerance_defined, tolerance, start,
+    return settle(s, INNER(fmi2SetupExperiment, tolerance_defined, tolerance, start,
                                                stop_defined, stop));
 }
 
@@ -242,7 +270,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     fmi2Status status;
     SHIM(c);
     REFUSE_IF_FAILED("fmi2EnterInitializationMode");
-    status = settle(s, inner.fmi2EnterInitializationMode(s->inner));
+    status = settle(s, INNER0(fmi2EnterInitializationMode));
     if (status <= fmi2Warning) s->mode = INITIALIZATION;
     return status;
 }
@@ -251,7 +279,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     fmi2Status status;
     SHIM(c);
     REFUSE_IF_FAILED("fmi2ExitInitializationMode");
-    status = settle(s, inner.fmi2ExitInitializationMode(s->inner));
+    status = settle(s, INNER0(fmi2ExitInitializationMode));
     if (status <= fmi2Warning) s->mode = STEPPING;
     return status;
 }
@@ -259,13 +287,13 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
 fmi2Status fmi2Terminate(fmi2Component c) {
     SHIM(c);
     s->mode = TERMINATED;
-    return inner.fmi2Terminate(s->inner);
+    return INNER0(fmi2Terminate);
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
     fmi2Status status;
     SHIM(c);
-    status = inner.fmi2Reset(s->inner);
+    status = INNER0(fmi2Reset);
     if (status <= fmi2Warning) {
         s->failed = 0;
         s->mode = INSTANTIATED;
@@ -277,7 +305,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        fmi2Real value[]) {
     fmi2Status status;
     SHIM(c);
-    status = inner.fmi2GetReal(s->inner, vr, n, value);
+    status = INNER(fmi2GetReal, vr, n, value);
     if (s->mode == STEPPING && all_in(vr, n, 1, HYDROFMU_LAST_REAL_VR)) return status;
     return settle_get(s, status);
 }
@@ -285,22 +313,37 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           fmi2Integer value[]) {
     SHIM(c);
-    return settle_get(s, inner.fmi2GetInteger(s->inner, vr, n, value));
+    return settle_get(s, INNER(fmi2GetInteger, vr, n, value));
 }
 
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                          fmi2Boolean value[]) {
-    SHIM(c);
+/* hydrofmu FMUs have no Boolean and no String variables: answered here, without Python (whose
+ * conversion of the values pythonfmu's binary does not survive for every value reference). */
+static fmi2Status no_variables(Shim *s, const char *fn, size_t n) {
+    char message[256];
+    if (s->failed) {
+        snprintf(message, sizeof message, "%s: the instance is in error state after an earlier "
+                 "error; call fmi2Reset or fmi2FreeInstance", fn);
+        host_log(&s->host, s->name, fmi2Error, "logStatusError", message);
+        return fmi2Error;
+    }
     if (n == 0) return fmi2OK;
-    return settle_get(s, inner.fmi2GetBoolean(s->inner, vr, n, value));
+    snprintf(message, sizeof message, "%s: this FMU has no variables of that type", fn);
+    host_log(&s->host, s->name, fmi2Error, "logStatusError", message);
+    s->failed = 1;
+    return fmi2Error;
 }
 
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                         fmi2String value[]) {
-    SHIM(c);
-    if (n == 0) return fmi2OK;
-    return settle_get(s, inner.fmi2GetString(s->inner, vr, n, value));
-}
+#define NO_VARIABLES(fn, type)                                                             \
+    fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, type value[]) { \
+        SHIM(c);                                                                           \
+        (void)vr;                                                                          \
+        (void)value;                                                                       \
+        return no_variables(s, #fn, n);                                                    \
+    }
+NO_VARIABLES(fmi2GetBoolean, fmi2Boolean)
+NO_VARIABLES(fmi2SetBoolean, const fmi2Boolean)
+NO_VARIABLES(fmi2GetString, fmi2String)
+NO_VARIABLES(fmi2SetString, const fmi2String)
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real value[]) {
@@ -311,7 +354,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     REFUSE_IF_FAILED("fmi2SetReal");
     for (i = 0; i < n; i++)
         if (!isfinite(value[i])) finite = 0;
-    status = inner.fmi2SetReal(s->inner, vr, n, value);
+    status = INNER(fmi2SetReal, vr, n, value);
     if (!finite && status <= fmi2Warning) {
         /* Python has logged which variable; make sure the call fails even so. */
         s->failed = 1;
@@ -327,57 +370,41 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     SHIM(c);
     REFUSE_IF_FAILED("fmi2SetInteger");
     if (n == 0) return fmi2OK;
-    return settle(s, inner.fmi2SetInteger(s->inner, vr, n, value));
-}
-
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                          const fmi2Boolean value[]) {
-    SHIM(c);
-    REFUSE_IF_FAILED("fmi2SetBoolean");
-    if (n == 0) return fmi2OK;
-    return settle(s, inner.fmi2SetBoolean(s->inner, vr, n, value));
-}
-
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                         const fmi2String value[]) {
-    SHIM(c);
-    REFUSE_IF_FAILED("fmi2SetString");
-    if (n == 0) return fmi2OK;
-    return settle(s, inner.fmi2SetString(s->inner, vr, n, value));
+    return settle(s, INNER(fmi2SetInteger, vr, n, value));
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     SHIM(c);
-    return settle(s, inner.fmi2GetFMUstate(s->inner, state));
+    return settle(s, INNER(fmi2GetFMUstate, state));
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     fmi2Status status;
     SHIM(c);
-    status = settle(s, inner.fmi2SetFMUstate(s->inner, state));
+    status = settle(s, INNER(fmi2SetFMUstate, state));
     return status;
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
     SHIM(c);
-    return inner.fmi2FreeFMUstate(s->inner, state);
+    return INNER(fmi2FreeFMUstate, state);
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
     SHIM(c);
-    return inner.fmi2SerializedFMUstateSize(s->inner, state, size);
+    return INNER(fmi2SerializedFMUstateSize, state, size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[],
                                  size_t size) {
     SHIM(c);
-    return inner.fmi2SerializeFMUstate(s->inner, state, bytes, size);
+    return INNER(fmi2SerializeFMUstate, state, bytes, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
     SHIM(c);
-    return inner.fmi2DeSerializeFMUstate(s->inner, bytes, size, state);
+    return INNER(fmi2DeSerializeFMUstate, bytes, size, state);
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[],
@@ -413,7 +440,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_se
     fmi2Status status;
     SHIM(c);
     REFUSE_IF_FAILED("fmi2DoStep");
-    status = inner.fmi2DoStep(s->inner, t, h, no_set_prior);
+    status = INNER(fmi2DoStep, t, h, no_set_prior);
     if (status == fmi2OK) return fmi2OK; /* the common path: no extra call */
     if (status == fmi2Discard && python_status(s) >= fmi2Error) status = fmi2Error;
     if (status >= fmi2Error) s->failed = 1;

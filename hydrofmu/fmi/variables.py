@@ -43,6 +43,8 @@ class Variable:
     """a derivative's state (value reference)"""
     plausible: tuple[float, float] | None = None
     """an input's plausible values at initialisation"""
+    below: str = ""
+    """a state with a ``minimum``: what a value under it means"""
 
     @property
     def causality(self) -> str:
@@ -115,7 +117,8 @@ def variable_table(model: type[Model], params: Parameters, model_exchange: bool 
     state_vr = {}
     for state in model.states:
         state_vr[state.name] = len(table)
-        add(state.name, "state", state.unit, state.description)
+        add(state.name, "state", state.unit, state.description, minimum=state.minimum,
+            below=state.below)
     for setpoint in model.setpoints:
         add(setpoint.name, "setpoint", setpoint.unit, setpoint.description)
     if model_exchange:

@@ -66,11 +66,16 @@ class Port:
 
 @dataclass(frozen=True)
 class State:
-    """A state variable of a model."""
+    """A state variable of a model. ``minimum`` is the lowest value at which the model's
+    equations hold (none by default); ``below`` says in words what a state under it means. An
+    FMU that reaches it refuses to go on (an error naming the state), never continuing a
+    trajectory the model no longer describes."""
 
     name: str
     unit: str
     description: str
+    minimum: float | None = None
+    below: str = ""
 
 
 class Model(ABC):

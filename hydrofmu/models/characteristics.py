@@ -42,7 +42,7 @@ import numpy as np
 from ..params import ParameterError, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
-from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
+from .limits import CONDUIT_FLAGS, LIMIT_FLAG_PORT, limit_flag
 from .surge_tank import SurgeChamberPlantParameters, surge_chamber_values
 from .travelling_wave import turbine_flow
 from .turbine import (DEVICE_INPUTS, GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS,
@@ -114,7 +114,7 @@ class Characteristics(Model):
                f"head in the penstock at {round(100 * s)} % of its length") for s in STATIONS),
         LIMIT_FLAG_PORT,
     )
-    limit_flags = LIMIT_FLAGS
+    limit_flags = CONDUIT_FLAGS
     states = (State("h_surge", "pu", "surge chamber level"),
               State("q_surge", "pu", "flow into the surge chamber"))
     setpoints = (

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet
 from .base import Model, Port, State
-from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, demand_flag
+from .limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag
 from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
                        check_gate_limits, gate_reference)
 
@@ -101,9 +101,9 @@ class EnhancedGovernor(Model):
         Port("relief_valve", "pu", "relief valve opening, in gate units"),
         Port("deflector", "pu", "jet deflector position in gate units (at or above the gate "
                                 "it deflects nothing)"),
-        LIMIT_FLAG_PORT,
+        GOVERNOR_FLAG_PORT,
     )
-    limit_flags = LIMIT_FLAGS
+    limit_flags = GOVERNOR_FLAGS
     states = MechanicalHydraulicGovernor.states + (
         State("relief_opening", "pu", "relief valve opening"),
         State("deflector_position", "pu", "jet deflector position"),

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant
 from .base import PLAUSIBLE_SPEED, Model, Port, State
-from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, demand_flag
+from .limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag
 
 _SHEET = appendix_plant()
 _GOV = _SHEET.governor
@@ -99,8 +99,8 @@ class MechanicalHydraulicGovernor(Model):
         Port("load_ref_change", "pu", "change of the load reference (gate at reference speed)",
              start=0.0),
     )
-    outputs = (Port("gate", "pu", "gate opening (1 = fully open)"), LIMIT_FLAG_PORT)
-    limit_flags = LIMIT_FLAGS
+    outputs = (Port("gate", "pu", "gate opening (1 = fully open)"), GOVERNOR_FLAG_PORT)
+    limit_flags = GOVERNOR_FLAGS
     states = (
         State("pilot_velocity", "pu/s", "gate velocity demanded by the pilot servo"),
         State("gate_position", "pu", "gate position"),

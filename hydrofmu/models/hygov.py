@@ -34,7 +34,7 @@ from ..params import ParameterError, Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant, per_unit
 from .base import PLAUSIBLE_SPEED, Model, Port, State
 from .governor import MechanicalHydraulicGovernorParameters, check_gate_limits
-from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, demand_flag
+from .limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag
 from .turbine import TURBINE_OUTPUTS
 
 
@@ -97,8 +97,8 @@ class Hygov(Model):
         Port("speed", "pu", "rotor speed (1 = rated)", start=1.0, plausible=PLAUSIBLE_SPEED),
         Port("load_ref_change", "pu", "change of the load reference Pref", start=0.0),
     )
-    outputs = TURBINE_OUTPUTS + (Port("gate", "pu", "gate opening"), LIMIT_FLAG_PORT)
-    limit_flags = LIMIT_FLAGS
+    outputs = TURBINE_OUTPUTS + (Port("gate", "pu", "gate opening"), GOVERNOR_FLAG_PORT)
+    limit_flags = GOVERNOR_FLAGS
     states = (
         State("filter", "pu", "filtered governor error"),
         State("desired_gate", "pu", "desired gate c (PI output)"),

@@ -15,10 +15,28 @@ LIMIT_FLAGS = {TANK_EMPTY: "the surge tank is empty (level below tank_bottom)",
                GATE_OUTSIDE: "the gate input is outside [0, 1] (below 0 it counts as closed)",
                DEMAND_BEYOND: "the governor demands a gate beyond GMIN or GMAX (the gate is "
                               "held at the limit, without wind-up)"}
-LIMIT_FLAG_PORT = Port("limit_flag", "1", "physical limits passed, a sum of: 1 surge tank "
-                                          "empty, 2 overflowing, 4 negative head at the "
-                                          "turbine, 8 gate input outside [0, 1], 16 gate "
-                                          "demanded beyond GMIN/GMAX", integer=True)
+
+
+def flags(*bits: float) -> dict[float, str]:
+    """The limits a model can reach, of LIMIT_FLAGS: what its ``limit_flags`` declares and its
+    ``limit_flag`` port describes (a bit a model's equations cannot set is not claimed)."""
+    return {bit: LIMIT_FLAGS[bit] for bit in bits}
+
+
+def limit_flag_port(reachable: dict[float, str]) -> Port:
+    """The ``limit_flag`` output of a model whose reachable limits are ``reachable``."""
+    terms = ", ".join(f"{int(bit)} {text}" for bit, text in reachable.items())
+    return Port("limit_flag", "1", f"physical limits passed, a sum of: {terms}", integer=True)
+
+
+CONDUIT_FLAGS = flags(TANK_EMPTY, TANK_OVERFLOW, NEGATIVE_HEAD, GATE_OUTSIDE)
+"""A conduit with a surge tank whose head at the turbine can fall below 0."""
+PENSTOCK_FLAGS = flags(NEGATIVE_HEAD, GATE_OUTSIDE)
+"""A penstock without a tank whose head at the turbine can fall below 0 (a travelling wave,
+the manifold of several penstocks)."""
+GOVERNOR_FLAGS = flags(DEMAND_BEYOND)
+LIMIT_FLAG_PORT = limit_flag_port(CONDUIT_FLAGS)
+GOVERNOR_FLAG_PORT = limit_flag_port(GOVERNOR_FLAGS)
 
 
 def demand_flag(gate: float, push: float, low: float, high: float) -> float:

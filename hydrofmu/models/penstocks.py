@@ -36,9 +36,9 @@ from functools import lru_cache
 from ..params import Parameters, parameter
 from ..plant import PerUnitPlant, appendix_per_unit, per_unit
 from .base import Model, Port, State
-from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
+from .limits import PENSTOCK_FLAGS, limit_flag, limit_flag_port
 from .travelling_wave import turbine_flow
-from .turbine import GATE_CLOSED
+from .turbine import GATE_CLOSED, MIN_QUASI_STEADY_GATE
 from .waves import WaveLine, orifice_flow
 
 _APPENDIX = appendix_per_unit()
@@ -56,7 +56,7 @@ def _unit_ports(n: int) -> tuple[tuple[Port, ...], tuple[Port, ...]]:
                     Port(f"head_{i}", "pu", f"head at turbine {i}")]
     outputs += [Port("manifold_head", "pu", "head at the manifold"),
                 Port("tunnel_flow", "pu", "tunnel flow (sum of the units' flows at rest)"),
-                LIMIT_FLAG_PORT]
+                limit_flag_port(PENSTOCK_FLAGS)]
     return tuple(inputs), tuple(outputs)
 
 
@@ -98,7 +98,7 @@ def _parameters_class(n: int, elastic: bool) -> type[Parameters]:
         fields.append((name, float, parameter(default, unit=unit, **low, **bounds,
                                               description=text.format(i=unit_index))))
     fields.append(("G_quasi_steady", float, parameter(
-        0.02, unit="pu", ge=0, lt=1,
+        0.02, unit="pu", ge=MIN_QUASI_STEADY_GATE, lt=1,
         description="gate below which a penstock flow is solved as steady state")))
     kind = "Elastic" if elastic else "Inelastic"
     cls = make_dataclass(f"{kind}Penstocks{n}Parameters", fields, bases=(Parameters,),
@@ -114,7 +114,7 @@ class _Penstocks(Model):
     """What the inelastic and elastic several-penstock models share: N units' bookkeeping."""
 
     n_units: int
-    limit_flags = LIMIT_FLAGS
+    limit_flags = PENSTOCK_FLAGS
 
     def __init__(self, params=None):
         super().__init__(params)

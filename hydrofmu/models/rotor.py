@@ -21,6 +21,10 @@ from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .operating_point import appendix_operating_point
 
+STALL_SPEED = 0.05
+"""pu: the lowest speed the rotor model holds for. With a load that does not fall with speed,
+the swing equation in torque form, (Pm - Pe) / speed, is singular at standstill; a rotor
+falling through 0.05 pu has stalled (a real unit trips on underfrequency near 0.9 pu)."""
 
 
 @dataclass(frozen=True)
@@ -57,10 +61,15 @@ class RotorIsolatedLoad(Model):
         Port("speed", "pu", "rotor speed (1 = rated)"),
         Port("elec_power", "pu", "electrical power drawn by the load"),
     )
-    states = (State("rotor_speed", "pu", "rotor speed"),)
+    states = (State("rotor_speed", "pu", "rotor speed", minimum=STALL_SPEED,
+                    below="the unit has stalled: the electrical load exceeds the mechanical "
+                          "power until the rotor stops, where the swing equation is singular; "
+                          "trip the unit (breaker = 0) or keep the load within the turbine's "
+                          "power"),)
     setpoints = (State("load_0", "pu", "electrical load at initialisation and rated speed"),)
     feedthrough = {"speed": (), "elec_power": ("load_change", "breaker")}
     native = "rotor_isolated"
+    native_constants = {"HF_STALL_SPEED": STALL_SPEED}
 
     def initialize(self, u):
         mech_power, load_change, breaker = u
@@ -91,9 +100,14 @@ class RotorIsolatedLoad(Model):
         mech_power, load_change, breaker = u
         accelerating = mech_power - breaker * (self.load_0 + load_change)
         squared = x[0] * x[0] + accelerating * h / self.p.H
-        if squared <= 0.0:  # the unit would stop within the step: RK4 reports it
-            return super().advance(x, u, h)
+        if squared <= 0.0:  # the unit stops within the step (below STALL_SPEED: an error)
+            return (0.0,)
         return (math.sqrt(squared),)
 
     def max_step(self, u):
         return 0.2 * 2.0 * self.p.H / (1.0 + self.p.D_load)
+
+    def step_bound(self, x, u):
+        """The swing equation's rate grows as 1 / speed: sub-steps shrink with the speed
+        below 1 pu, so that RK4 reaches STALL_SPEED rather than stepping past standstill."""
+        return self.max_step(u) * min(1.0, max(x[0], STALL_SPEED))

@@ -26,9 +26,9 @@ from dataclasses import dataclass
 from ..params import parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
-from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
-from .turbine import (GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS, TurbineParameters,
-                      turbine_values)
+from .limits import CONDUIT_FLAGS, LIMIT_FLAG_PORT, limit_flag
+from .turbine import (GATE_CLOSED, MIN_QUASI_STEADY_GATE, TURBINE_INPUTS, TURBINE_OUTPUTS,
+                      TurbineParameters, turbine_values)
 
 
 def surge_chamber_values(pu: PerUnitPlant) -> dict[str, float]:
@@ -78,7 +78,7 @@ class SurgeTankTurbineParameters(SurgeChamberPlantParameters):
     """Fig. 5; defaults: the Appendix plant's tunnel, surge chamber, penstock and turbine."""
 
     label = "surge tank turbine"
-    G_quasi_steady: float = parameter(0.02, unit="pu", ge=0, lt=1,
+    G_quasi_steady: float = parameter(0.02, unit="pu", ge=MIN_QUASI_STEADY_GATE, lt=1,
                                       description="gate below which the penstock flow is "
                                                   "solved as steady state (sec. 4.4)")
 
@@ -100,7 +100,7 @@ class SurgeTankTurbine(Model):
         Port("tank_inflow", "pu", "flow into the surge tank through the orifice"),
         LIMIT_FLAG_PORT,
     )
-    limit_flags = LIMIT_FLAGS
+    limit_flags = CONDUIT_FLAGS
     states = (
         State("q_tunnel", "pu", "tunnel flow"),
         State("h_surge", "pu", "surge tank level"),

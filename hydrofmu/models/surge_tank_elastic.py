@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from ..params import parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, State
-from .limits import LIMIT_FLAGS, limit_flag
+from .limits import CONDUIT_FLAGS, limit_flag
 from .surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
 from .travelling_wave import turbine_flow
 from .turbine import GATE_CLOSED, TURBINE_INPUTS
@@ -54,7 +54,7 @@ class SurgeTankElasticTurbine(Model):
     has_ode = False
     inputs = TURBINE_INPUTS
     outputs = SurgeTankTurbine.outputs
-    limit_flags = LIMIT_FLAGS
+    limit_flags = CONDUIT_FLAGS
     states = (
         State("q_tunnel", "pu", "tunnel flow"),
         State("h_surge", "pu", "surge tank level"),

@@ -24,7 +24,7 @@ from ..params import parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, State
 from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS, InelasticTurbineParameters
-from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
+from .limits import PENSTOCK_FLAGS, limit_flag, limit_flag_port
 from .waves import WaveLine
 
 
@@ -68,8 +68,8 @@ class TravellingWaveTurbine(Model):
     figure = "Fig. 4, eqs. 9-13"
     has_ode = False
     inputs = TURBINE_INPUTS
-    outputs = TURBINE_OUTPUTS + (LIMIT_FLAG_PORT,)
-    limit_flags = LIMIT_FLAGS
+    outputs = TURBINE_OUTPUTS + (limit_flag_port(PENSTOCK_FLAGS),)
+    limit_flags = PENSTOCK_FLAGS
     states = (State("q_turbine", "pu", "flow through the turbine"),
               State("h_wave", "pu", "head at the penstock's lower end before friction"))
     feedthrough = {"mech_power": ("gate", "speed"), "flow": (), "head": (),

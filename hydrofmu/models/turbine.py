@@ -29,10 +29,15 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import PLAUSIBLE_SPEED, Model, Port, State
-from .limits import LIMIT_FLAG_PORT, LIMIT_FLAGS, limit_flag
+from .limits import GATE_OUTSIDE, flags, limit_flag, limit_flag_port
 
 GATE_CLOSED = 1e-6
 """Gate opening [pu] below which the gate counts as closed (guards h = (q/G)^2)."""
+MIN_QUASI_STEADY_GATE = 1e-3
+"""pu: the lowest G_quasi_steady (the gate below which a penstock's flow is solved as steady
+state). At 0 a closed gate divides by zero; just above it the penstock's mode, 2 q / (G^2 Tw)
+with q near G, gets so fast that the RK4 sub-steps that follow it (G Tw / 4 each) run into
+the millions per second: at 1e-3 they are Tw / 4000."""
 
 
 def turbine_values(pu: PerUnitPlant) -> dict[str, float]:
@@ -108,8 +113,9 @@ class InelasticTurbine(Model):
     Parameters = InelasticTurbineParameters
     figure = "Fig. 2, eqs. 2-6"
     inputs = TURBINE_INPUTS + DEVICE_INPUTS
-    outputs = TURBINE_OUTPUTS + (LIMIT_FLAG_PORT,)
-    limit_flags = LIMIT_FLAGS
+    # h = (q/G)^2 is never negative: the only limit it can pass is a gate input outside [0, 1]
+    limit_flags = flags(GATE_OUTSIDE)
+    outputs = TURBINE_OUTPUTS + (limit_flag_port(limit_flags),)
     states = (State("q_penstock", "pu", "flow in the penstock"),)
     feedthrough = {"mech_power": ("gate", "speed", "relief_valve", "deflector"),
                    "flow": ("gate", "relief_valve", "deflector"),

@@ -41,6 +41,12 @@ typedef struct {
     const char *meaning;
 } HfLimitBit;
 
+typedef struct {
+    int index; /* of the state */
+    double minimum;
+    const char *name, *unit, *below;
+} HfStateMinimum;
+
 #include "variables.h"
 
 #define AT_LEAST_ONE(n) ((n) > 0 ? (n) : 1)
@@ -204,17 +210,35 @@ static int build_model(HfInstance *in) {
     return 0;
 }
 
-/* Whether every published value is finite; an error naming the first that is not. One sum
- * tests them all on the common path (it is finite only if every term is; per-unit values are
- * far from overflowing it), as the Python adapter does; the variables are searched only when
- * it is not. */
-static int check_finite(HfInstance *in, const double *y, const double *x, const double *s) {
+/* Whether every state is at or above its minimum (where the model's equations hold); an
+ * error naming the state and what a value below it means if not. */
+static int check_minima(HfInstance *in, const double *x) {
+    int i;
+    for (i = 0; i < HF_N_STATE_MINIMA; i++) {
+        const HfStateMinimum *d = &hf_state_minima[i];
+        if (!(x[d->index] >= d->minimum)) {
+            char value[HF_REPR_SIZE], minimum[HF_REPR_SIZE];
+            hf_repr(x[d->index], value);
+            hf_repr(d->minimum, minimum);
+            hf_error(in, "state %s = %s %s fell below %s %s at t = %.9g s: %s", d->name, value,
+                     d->unit, minimum, d->unit, in->v.time, d->below);
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Whether every published value is finite and every state within its domain; an error
+ * naming the first that is not. One sum tests finiteness on the common path (it is finite
+ * only if every term is; per-unit values are far from overflowing it), as the Python adapter
+ * does; the variables are searched only when it is not. */
+static int check_values(HfInstance *in, const double *y, const double *x, const double *s) {
     double sum = 0.0;
     int vr, i;
     for (i = 0; i < HF_N_OUTPUTS; i++) sum += y[i];
     for (i = 0; i < HF_N_STATES; i++) sum += x[i];
     for (i = 0; i < HF_N_SETPOINTS; i++) sum += s[i];
-    if (isfinite(sum)) return 1;
+    if (isfinite(sum)) return check_minima(in, x);
     for (vr = 0; vr < HF_N_VARIABLES; vr++) {
         const HfVariable *var = &hf_variables[vr];
         const double *values = var->kind == KIND_OUTPUT ? y : var->kind == KIND_STATE ? x
@@ -262,7 +286,7 @@ static int update_outputs(HfInstance *in) {
     double y[AT_LEAST_ONE(HF_N_OUTPUTS)];
     if (!in->v.outputs_stale) return 1;
     model_output(in->model, in->v.x, in->v.u, y);
-    if (!check_finite(in, y, in->v.x, in->v.s)) return 0;
+    if (!check_values(in, y, in->v.x, in->v.s)) return 0;
     memcpy(in->v.y, y, sizeof y);
     in->v.outputs_stale = 0;
     report_limits(in);
@@ -869,7 +893,13 @@ static int ready_for_vectors(HfInstance *in, const char *function, size_t n, siz
         hf_fail(in, "%s: %zu %s asked for, the model has %zu", function, n, what, expected);
         return 0;
     }
-    return !(in->v.mode == MODE_INITIALIZATION && in->v.stale && !steady_state(in));
+    if (in->v.mode == MODE_INITIALIZATION && in->v.stale && !steady_state(in)) return 0;
+    if (!in->v.initialised) { /* terminated before the initialisation completed */
+        hf_fail(in, "%s: the model has no state: its initialisation did not complete",
+                function);
+        return 0;
+    }
+    return 1;
 }
 
 HfStatus hf_get_state_vector(HfInstance *in, const char *function, double values[], size_t n,

@@ -6,7 +6,8 @@
  *   Pe = breaker (load_0 + load_change) (1 + D_load (speed - 1))
  *
  * load_0 balances the mechanical power at initialisation. advance() is exact while the load
- * does not depend on speed (w^2 grows linearly), RK4 otherwise.
+ * does not depend on speed (w^2 grows linearly), RK4 otherwise. Below HF_STALL_SPEED (the
+ * state's minimum in the variable table) the unit has stalled: the instance reports it.
  */
 #include <math.h>
 
@@ -66,18 +67,21 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
 
 static double max_step(const ModelData *m) { return 0.2 * 2.0 * m->H / (1.0 + m->D_load); }
 
+/* Sub-steps shrink with the speed below 1 pu (the rate grows as 1 / speed), so that RK4
+ * reaches HF_STALL_SPEED (the state's minimum: an error) rather than stepping past standstill. */
+static double step_bound(const ModelData *m, const double *x) {
+    return max_step(m) * hf_min(1.0, hf_max(x[X_rotor_speed], HF_STALL_SPEED));
+}
+
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     double accelerating, squared;
     if (m->D_load != 0.0) {
         return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                              max_step(m), instance);
+                              step_bound(m, x), instance);
     }
     accelerating = u[U_mech_power] - u[U_breaker] * (m->load_0 + u[U_load_change]);
     squared = x[X_rotor_speed] * x[X_rotor_speed] + accelerating * h / m->H;
-    if (squared <= 0.0) { /* the unit would stop within the step: RK4 reports it */
-        return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                              max_step(m), instance);
-    }
-    x[X_rotor_speed] = sqrt(squared);
+    /* the unit stops within the step (below HF_STALL_SPEED: an error) */
+    x[X_rotor_speed] = squared <= 0.0 ? 0.0 : sqrt(squared);
     return 0;
 }

@@ -1,0 +1,81 @@
+"""Every FMI function of both flavours and both FMI versions, called at random in random states
+with random value references and values (tests/call_fuzz.py, in a process of its own): the only
+statuses are OK, Warning, Discard and Error, every message has a category and none is Fatal,
+and nothing crashes.
+
+What it found, each fixed with it: the pythonfmu flavour crashed the host in
+fmi2GetBoolean with value references, in fmi2FreeInstance after fmi2DeSerializeFMUstate of
+bytes that are no state (pythonfmu's fatal error left its instance unable to be freed), and
+raised into the host (fmi2GetReal of an output before initialisation or after a failed one);
+the native FMUs crashed in GetDerivatives/GetEventIndicators of an instance terminated before
+its initialisation completed.
+"""
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from hydrofmu.native.build import has_native
+from hydrofmu.registry import REGISTRY
+
+HERE = Path(__file__).parent
+NATIVE = [key for key in REGISTRY if has_native(key)]
+PYTHON = ["turbine_inelastic", "governor_mechanical", "turbine_characteristics",
+          "penstocks_elastic_2", "rotor_isolated"]
+SEEDS = (1, 2, 3)
+CALLS = 3000
+
+
+def _fuzz(path: Path) -> None:
+    for seed in SEEDS:
+        run = subprocess.run([sys.executable, str(HERE / "call_fuzz.py"), str(path), str(seed),
+                              str(CALLS)], capture_output=True, text=True, timeout=600)
+        assert run.returncode == 0, (f"seed {seed}: exit {run.returncode} (a negative one is a "
+                                     f"crash)\n{run.stdout[-3000:]}\n{run.stderr[-3000:]}")
+
+
+@pytest.mark.parametrize("key", NATIVE)
+def test_random_calls_to_a_native_fmi2_fmu(fmu_paths, key):
+    _fuzz(fmu_paths[key])
+
+
+@pytest.mark.parametrize("key", NATIVE)
+def test_random_calls_to_a_native_fmi3_fmu(fmu3_paths, key):
+    _fuzz(fmu3_paths[key])
+
+
+@pytest.mark.parametrize("key", PYTHON)
+def test_random_calls_to_a_pythonfmu_fmu(python_fmu_paths, key):
+    _fuzz(python_fmu_paths[key])
+
+
+def test_the_fuzzer_finds_the_crash_it_found(fmu3_paths, tmp_path):
+    """The fuzzer can fail: the FMI 3.0 surge-tank FMU recompiled from its own sources with
+    the check that was missing taken out again (derivatives of an instance terminated before
+    its initialisation completed) crashes under it."""
+    identifier = REGISTRY["turbine_surge_tank"].identifier
+    folder = tmp_path / "unzipped"
+    with zipfile.ZipFile(fmu3_paths["turbine_surge_tank"]) as fmu:
+        fmu.extractall(folder)
+    instance = folder / "sources" / "instance.c"
+    check = "if (!in->v.initialised) { /* terminated before the initialisation completed */"
+    assert check in instance.read_text()
+    instance.write_text(instance.read_text().replace(check, "if (0) {"))
+    sources = folder / "sources"
+    subprocess.run([shutil.which("cc") or "gcc", "-shared", "-fPIC", "-O2", f"-I{sources}",
+                    *map(str, sorted(sources.glob("*.c"))), "-o",
+                    str(folder / "binaries" / "x86_64-linux" / f"{identifier}.so"), "-lm"],
+                   check=True, capture_output=True)
+    broken = tmp_path / f"{identifier}.fmu"
+    with zipfile.ZipFile(broken, "w") as fmu:
+        for path in folder.rglob("*"):
+            fmu.write(path, path.relative_to(folder))
+    codes = [subprocess.run([sys.executable, str(HERE / "call_fuzz.py"), str(broken),
+                             str(seed), str(CALLS)], capture_output=True,
+                            timeout=600).returncode for seed in range(1, 9)]
+    assert any(code < 0 for code in codes), codes  # killed by a signal: a crash
