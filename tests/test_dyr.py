@@ -41,7 +41,7 @@ def test_reads_hygov_and_ieeeg3_and_warns_about_the_rest():
      r"bad.dyr:1: HYGOV record is not ended by '/'"),
     ("one 'HYGOV' 1 0.04 /", r"bad.dyr:1: bus number 'one' is not an integer"),
     ("\n\n1 'HYGOV' 1 0.04 0.4 -6.0 0.05 0.4 0.12 0.98 0.0 1.8 1.15 0.5 0.06 /",
-     r"bad.dyr:3: HYGOV parameter Tr = -6.0 s is out of range: expected > 0"),
+     r"bad.dyr:3: HYGOV parameter Tr = -6.0 s is out of range: expected >= 0.01 and <= 1000"),
 ])
 def test_malformed_records_name_file_line_and_expectation(tmp_path, record, message):
     path = tmp_path / "bad.dyr"

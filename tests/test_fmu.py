@@ -159,7 +159,7 @@ def test_bad_parameter_gives_fmi2error_with_message_not_fatal(fmu_paths):
     text = str(failure.value)
     # The master reads outputs during initialisation mode, so the error shows there.
     assert "(initialisation) failed" in text and "status 3 (error)" in text
-    assert "Tg = -0.5 s is out of range: expected > 0" in text
+    assert "Tg = -0.5 s is out of range: expected >= 0.001 and <= 100" in text
     # Without reads in initialisation mode, fmi2ExitInitializationMode reports it.
     fmu, vrs = _instance(fmu_paths["governor_mechanical"])
     fmu.instantiate()

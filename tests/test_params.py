@@ -15,14 +15,16 @@ from hydrofmu.registry import REGISTRY
 
 
 @pytest.mark.parametrize("cls, name, value, expected", [
-    (GovernorParams, "Tg", -0.5, r"Tg = -0.5 s is out of range: expected > 0"),
-    (GovernorParams, "TR", 0.0, r"TR = 0.0 s is out of range: expected > 0"),
+    (GovernorParams, "Tg", -0.5, r"Tg = -0.5 s is out of range: expected >= 0.001 and <= 100"),
+    (GovernorParams, "TR", 0.0, r"TR = 0.0 s is out of range: expected >= 0.01 and <= 1000"),
     (GovernorParams, "Tp", math.nan, r"Tp = nan s is out of range"),
-    (GovernorParams, "MXGTCR", 0.1, r"MXGTCR = 0.1 pu/s is out of range: expected < 0"),
-    (InelasticTurbineParameters, "Tw", 0.0, r"Tw = 0.0 s is out of range: expected > 0"),
+    (GovernorParams, "MXGTCR", 0.1, r"MXGTCR = 0.1 pu/s is out of range: expected >= -100 and < 0"),
+    (InelasticTurbineParameters, "Tw", 0.0,
+     r"Tw = 0.0 s is out of range: expected >= 0.01 and <= 100"),
     (InelasticTurbineParameters, "q_nl", 1.5, r"q_nl = 1.5 pu .*expected >= 0 and < 1"),
     (InelasticTurbineParameters, "At", math.inf, r"At = inf pu is out of range"),
-    (RotorIsolatedLoadParameters, "H", -4.0, r"H = -4.0 s is out of range: expected > 0"),
+    (RotorIsolatedLoadParameters, "H", -4.0,
+     r"H = -4.0 s is out of range: expected >= 0.1 and <= 100"),
 ])
 def test_out_of_range_parameter_is_named_with_value_and_range(cls, name, value, expected):
     with pytest.raises(ParameterError, match=expected):

@@ -99,7 +99,7 @@ def test_a_sweep_on_local_dask_gives_the_rows_of_the_cases_run_one_by_one(study_
     assert good["error"] == "" and 0.05 < good["peak_overspeed"] < 0.2
     assert good["phase_margin"] > 0
     # the failed runs are in the table, with the FMU's message, not dropped
-    assert "Tg = -1.0 s is out of range: expected > 0" in bad["error"]
+    assert "Tg = -1.0 s is out of range: expected >= 0.001 and <= 100" in bad["error"]
     assert all(math.isnan(bad[f]) for f in study.figures)
 
 

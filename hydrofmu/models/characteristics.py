@@ -42,6 +42,7 @@ import numpy as np
 from ..params import ParameterError, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
+from .ranges import WAVE_TRAVEL_TIME
 from .limits import CONDUIT_FLAGS, LIMIT_FLAG_PORT, limit_flag
 from .surge_tank import SurgeChamberPlantParameters, surge_chamber_values
 from .travelling_wave import turbine_flow
@@ -59,9 +60,9 @@ class CharacteristicsParameters(SurgeChamberPlantParameters):
     """Fig. 23 plant; defaults: the Appendix plant (tunnel, surge chamber, penstock)."""
 
     label = "method of characteristics"
-    Te_t: float = parameter(appendix_per_unit().tunnel.Te, unit="s", gt=0,
+    Te_t: float = parameter(appendix_per_unit().tunnel.Te, unit="s", **WAVE_TRAVEL_TIME,
                             description="wave travel time of the tunnel")
-    Te_p: float = parameter(appendix_per_unit().penstock.Te, unit="s", gt=0,
+    Te_p: float = parameter(appendix_per_unit().penstock.Te, unit="s", **WAVE_TRAVEL_TIME,
                             description="wave travel time of the penstock")
     segments: float = parameter(10.0, unit="1", ge=10, le=10000,
                                 description="segments of the conduit with the shortest travel "
@@ -78,6 +79,22 @@ class CharacteristicsParameters(SurgeChamberPlantParameters):
     def check_consistency(self) -> None:
         if self.segments != int(self.segments):
             self.fail(f"segments = {self.segments} must be a whole number")
+        lattice = Lattice.of(self)
+        work = (lattice.n_tunnel + lattice.n_penstock) / lattice.dt
+        if work > MAX_LATTICE_WORK:
+            self.fail(f"the lattice would update {lattice.n_tunnel} tunnel and "
+                      f"{lattice.n_penstock} penstock segments every {lattice.dt:.3g} s, "
+                      f"{work:.3g} segment updates per simulated second (segments = "
+                      f"{self.segments:g} for the conduit of shorter travel time, Te_t = "
+                      f"{self.Te_t!r} s, Te_p = {self.Te_p!r} s); at most {MAX_LATTICE_WORK:.3g}: "
+                      "fewer segments, or travel times closer to each other")
+
+
+MAX_LATTICE_WORK = 2e7
+"""Segment updates per simulated second, (segments of both lattices) / (lattice time step):
+every segment is updated at every lattice step of Te / segments. The Appendix plant at the
+default 10 segments needs 2,000, at 1,000 segments 2e7; beyond, a simulated second costs
+seconds and the memory grows without use."""
 
 
 @dataclass(frozen=True)
@@ -133,7 +150,8 @@ class Characteristics(Model):
                    **{f"head_penstock_{round(100 * s)}": () for s in STATIONS},
                    "limit_flag": ("gate",)}
     native = "turbine_characteristics"
-    native_constants = {f"HF_STATION_{round(100 * s)}": s for s in STATIONS}
+    native_constants = {**{f"HF_STATION_{round(100 * s)}": s for s in STATIONS},
+                        "HF_MAX_LATTICE_WORK": MAX_LATTICE_WORK}
 
     def __init__(self, params=None):
         super().__init__(params)

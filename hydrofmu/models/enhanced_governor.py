@@ -35,6 +35,8 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet
 from .base import Model, Port, State
+from .ranges import (CLOSING_RATE, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, RESET_TIME,
+                     SERVO_TIME)
 from .limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag
 from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
                        check_gate_limits, gate_reference)
@@ -47,34 +49,36 @@ class EnhancedGovernorParameters(Parameters):
     """Fig. 18; defaults: the Appendix governor, no buffering, no relief valve, no deflector."""
 
     label = "enhanced governor"
-    Rp: float = parameter(_FIG13.Rp, unit="pu", ge=0, description="permanent droop")
-    Rt: float = parameter(_FIG13.Rt, unit="pu", ge=0, description="transient droop")
-    TR: float = parameter(_FIG13.TR, unit="s", gt=0, description="dashpot time constant")
-    Tp: float = parameter(_FIG13.Tp, unit="s", gt=0, description="pilot valve time constant")
-    Tg: float = parameter(_FIG13.Tg, unit="s", gt=0, description="gate servo time constant")
-    MXGTOR: float = parameter(_FIG13.MXGTOR, unit="pu/s", gt=0,
+    Rp: float = parameter(_FIG13.Rp, unit="pu", **DROOP, description="permanent droop")
+    Rt: float = parameter(_FIG13.Rt, unit="pu", **DROOP, description="transient droop")
+    TR: float = parameter(_FIG13.TR, unit="s", **RESET_TIME, description="dashpot time constant")
+    Tp: float = parameter(_FIG13.Tp, unit="s", **SERVO_TIME,
+                          description="pilot valve time constant")
+    Tg: float = parameter(_FIG13.Tg, unit="s", **SERVO_TIME, description="gate servo time constant")
+    MXGTOR: float = parameter(_FIG13.MXGTOR, unit="pu/s", **OPENING_RATE,
                               description="maximum gate opening rate")
-    MXGTCR: float = parameter(_FIG13.MXGTCR, unit="pu/s", lt=0,
+    MXGTCR: float = parameter(_FIG13.MXGTCR, unit="pu/s", **CLOSING_RATE,
                               description="maximum gate closing rate (negative)")
-    MXBGOR: float = parameter(_FIG13.MXGTOR, unit="pu/s", gt=0,
+    MXBGOR: float = parameter(_FIG13.MXGTOR, unit="pu/s", **OPENING_RATE,
                               description="maximum buffered gate opening rate")
-    MXBGCR: float = parameter(_FIG13.MXGTCR, unit="pu/s", lt=0,
+    MXBGCR: float = parameter(_FIG13.MXGTCR, unit="pu/s", **CLOSING_RATE,
                               description="maximum buffered gate closing rate (negative)")
-    GBUF: float = parameter(0.15, unit="pu", ge=0,
+    GBUF: float = parameter(0.15, unit="pu", **GATE_LIMIT,
                             description="gate opening below which the buffered rates apply")
-    GMAX: float = parameter(_FIG13.GMAX, unit="pu", gt=0, description="maximum gate limit")
-    GMIN: float = parameter(_FIG13.GMIN, unit="pu", ge=0, description="minimum gate limit")
+    GMAX: float = parameter(_FIG13.GMAX, unit="pu", **GATE_MAXIMUM,
+                            description="maximum gate limit")
+    GMIN: float = parameter(_FIG13.GMIN, unit="pu", **GATE_LIMIT, description="minimum gate limit")
     RVLVCR: float = parameter(-0.01, unit="pu/s", le=0,
                               description="relief valve closing rate (negative)")
-    RVLMAX: float = parameter(0.0, unit="pu", ge=0,
+    RVLMAX: float = parameter(0.0, unit="pu", **GATE_LIMIT,
                               description="maximum relief valve opening (0: no relief valve)")
-    MXJDOR: float = parameter(0.5, unit="pu/s", gt=0,
+    MXJDOR: float = parameter(0.5, unit="pu/s", **OPENING_RATE,
                               description="maximum jet deflector opening rate")
-    MXJDCR: float = parameter(-0.5, unit="pu/s", lt=0,
+    MXJDCR: float = parameter(-0.5, unit="pu/s", **CLOSING_RATE,
                               description="maximum jet deflector closing rate (negative)")
     JDEF: float = parameter(0.0, unit="1", ge=0, le=1,
                             description="1 with a jet deflector, 0 without")
-    gate_0: float = parameter(_FIG13.gate_0, unit="pu", ge=0,
+    gate_0: float = parameter(_FIG13.gate_0, unit="pu", **GATE_LIMIT,
                               description="gate opening held at initialisation")
 
     @classmethod

@@ -25,6 +25,8 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant
 from .base import PLAUSIBLE_SPEED, Model, Port, State
+from .ranges import (CLOSING_RATE, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, RESET_TIME,
+                     SERVO_TIME)
 from .limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag
 
 _SHEET = appendix_plant()
@@ -60,21 +62,23 @@ class MechanicalHydraulicGovernorParameters(Parameters):
     """Fig. 13 governor; defaults: the Appendix plant's governor data."""
 
     label = "mechanical-hydraulic governor"
-    Rp: float = parameter(_appendix("Rp"), unit="pu", ge=0, description="permanent droop")
-    Rt: float = parameter(_appendix("Rt"), unit="pu", ge=0, description="transient droop")
-    TR: float = parameter(_appendix("TR"), unit="s", gt=0,
+    Rp: float = parameter(_appendix("Rp"), unit="pu", **DROOP, description="permanent droop")
+    Rt: float = parameter(_appendix("Rt"), unit="pu", **DROOP, description="transient droop")
+    TR: float = parameter(_appendix("TR"), unit="s", **RESET_TIME,
                           description="dashpot (reset) time constant")
-    Tp: float = parameter(_appendix("Tp"), unit="s", gt=0,
+    Tp: float = parameter(_appendix("Tp"), unit="s", **SERVO_TIME,
                           description="pilot valve and servomotor time constant")
-    Tg: float = parameter(_appendix("Tg"), unit="s", gt=0,
+    Tg: float = parameter(_appendix("Tg"), unit="s", **SERVO_TIME,
                           description="main servo time constant (servo gain Q = 1/Tg)")
-    MXGTOR: float = parameter(_appendix("MXGTOR"), unit="pu/s", gt=0,
+    MXGTOR: float = parameter(_appendix("MXGTOR"), unit="pu/s", **OPENING_RATE,
                               description="maximum gate opening rate")
-    MXGTCR: float = parameter(_appendix("MXGTCR"), unit="pu/s", lt=0,
+    MXGTCR: float = parameter(_appendix("MXGTCR"), unit="pu/s", **CLOSING_RATE,
                               description="maximum gate closing rate (negative)")
-    GMAX: float = parameter(_appendix("GMAX"), unit="pu", gt=0, description="maximum gate limit")
-    GMIN: float = parameter(_appendix("GMIN"), unit="pu", ge=0, description="minimum gate limit")
-    gate_0: float = parameter(_SHEET.turbine.rated_gate, unit="pu", ge=0,
+    GMAX: float = parameter(_appendix("GMAX"), unit="pu", **GATE_MAXIMUM,
+                            description="maximum gate limit")
+    GMIN: float = parameter(_appendix("GMIN"), unit="pu", **GATE_LIMIT,
+                            description="minimum gate limit")
+    gate_0: float = parameter(_SHEET.turbine.rated_gate, unit="pu", **GATE_LIMIT,
                               description="gate opening held at initialisation")
 
     @classmethod

@@ -33,6 +33,8 @@ from dataclasses import dataclass
 from ..params import ParameterError, Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant, per_unit
 from .base import PLAUSIBLE_SPEED, Model, Port, State
+from .ranges import (DAMPING, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, RESET_TIME,
+                     SERVO_TIME, TEMPORARY_DROOP, TURBINE_GAIN, WATER_STARTING_TIME)
 from .governor import MechanicalHydraulicGovernorParameters, check_gate_limits
 from .limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag
 from .turbine import TURBINE_OUTPUTS
@@ -57,22 +59,25 @@ class HygovParameters(Parameters):
     """PSS/E HYGOV CONs (and the initial power); defaults: the Appendix plant."""
 
     label = "HYGOV"
-    R: float = parameter(_APPENDIX["R"], unit="pu", ge=0, description="permanent droop")
-    r: float = parameter(_APPENDIX["r"], unit="pu", gt=0, description="temporary droop")
-    Tr: float = parameter(_APPENDIX["Tr"], unit="s", gt=0,
+    R: float = parameter(_APPENDIX["R"], unit="pu", **DROOP, description="permanent droop")
+    r: float = parameter(_APPENDIX["r"], unit="pu", **TEMPORARY_DROOP,
+                         description="temporary droop")
+    Tr: float = parameter(_APPENDIX["Tr"], unit="s", **RESET_TIME,
                           description="governor (dashpot) time constant")
-    Tf: float = parameter(0.05, unit="s", gt=0, description="filter time constant")
-    Tg: float = parameter(_APPENDIX["Tg"], unit="s", gt=0, description="servo time constant")
-    VELM: float = parameter(_APPENDIX["VELM"], unit="pu/s", gt=0,
+    Tf: float = parameter(0.05, unit="s", **SERVO_TIME, description="filter time constant")
+    Tg: float = parameter(_APPENDIX["Tg"], unit="s", **SERVO_TIME,
+                          description="servo time constant")
+    VELM: float = parameter(_APPENDIX["VELM"], unit="pu/s", **OPENING_RATE,
                             description="gate velocity limit (on the desired gate)")
-    GMAX: float = parameter(_APPENDIX["GMAX"], unit="pu", gt=0,
+    GMAX: float = parameter(_APPENDIX["GMAX"], unit="pu", **GATE_MAXIMUM,
                             description="maximum gate limit")
-    GMIN: float = parameter(_APPENDIX["GMIN"], unit="pu", ge=0,
+    GMIN: float = parameter(_APPENDIX["GMIN"], unit="pu", **GATE_LIMIT,
                             description="minimum gate limit")
-    TW: float = parameter(_APPENDIX["TW"], unit="s", gt=0, description="water time constant")
-    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
+    TW: float = parameter(_APPENDIX["TW"], unit="s", **WATER_STARTING_TIME,
+                          description="water time constant")
+    At: float = parameter(_APPENDIX["At"], unit="pu", **TURBINE_GAIN,
                           description="turbine gain, 1 / (g_FL - g_NL) on the machine base")
-    Dturb: float = parameter(_APPENDIX["Dturb"], unit="pu", ge=0,
+    Dturb: float = parameter(_APPENDIX["Dturb"], unit="pu", **DAMPING,
                              description="turbine damping")
     qNL: float = parameter(_APPENDIX["qNL"], unit="pu", ge=0, lt=1,
                            description="no-load flow")

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from ..params import ParameterError, Parameters, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import State
+from .ranges import TURBINE_GAIN, WATER_STARTING_TIME
 from .turbine import TURBINE_INPUTS, TURBINE_OUTPUTS, InelasticTurbine, InelasticTurbineParameters
 
 _APPENDIX = appendix_per_unit()
@@ -99,9 +100,9 @@ class ClassicalLinearTurbineParameters(Parameters):
     """Eq. 8: the ideal turbine needs only the water starting time and the turbine gain."""
 
     label = "classical linear turbine"
-    Tw: float = parameter(_APPENDIX.penstock.Tw, unit="s", gt=0,
+    Tw: float = parameter(_APPENDIX.penstock.Tw, unit="s", **WATER_STARTING_TIME,
                           description="water starting time of the penstock (eq. 3)")
-    At: float = parameter(_APPENDIX.At, unit="pu", gt=0,
+    At: float = parameter(_APPENDIX.At, unit="pu", **TURBINE_GAIN,
                           description="turbine gain from flow and head to power (eq. 6)")
 
     @classmethod

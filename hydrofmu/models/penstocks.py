@@ -37,6 +37,8 @@ from ..params import Parameters, parameter
 from ..plant import PerUnitPlant, appendix_per_unit, per_unit
 from .base import Model, Port, State
 from .limits import PENSTOCK_FLAGS, limit_flag, limit_flag_port
+from .ranges import (DAMPING, LOSS_COEFFICIENT, TURBINE_GAIN, WATER_STARTING_TIME,
+                     WAVE_TRAVEL_TIME)
 from .travelling_wave import turbine_flow
 from .turbine import GATE_CLOSED, MIN_QUASI_STEADY_GATE
 from .waves import WaveLine, orifice_flow
@@ -74,16 +76,18 @@ def _plant_values(pu: PerUnitPlant, n: int, elastic: bool) -> dict[str, float]:
 
 
 _DESCRIPTIONS = {
-    "Tw_t": ("s", "water starting time of the tunnel, in one unit's flow base"),
-    "f_t": ("pu", "tunnel loss coefficient, loss = f_t Q|Q|"),
-    "Te_t": ("s", "wave travel time of the tunnel"),
-    "Tw": ("s", "water starting time of penstock {i}"),
-    "f": ("pu", "loss coefficient of penstock {i}"),
-    "Te": ("s", "wave travel time of penstock {i}"),
-    "At": ("pu", "turbine gain of every unit (eq. 6)"),
-    "q_nl": ("pu", "no-load flow of every unit"),
-    "D": ("pu", "speed damping of every unit (eq. 5)"),
+    "Tw_t": ("s", WATER_STARTING_TIME, "water starting time of the tunnel, in one unit's flow "
+                                       "base"),
+    "f_t": ("pu", LOSS_COEFFICIENT, "tunnel loss coefficient, loss = f_t Q|Q|"),
+    "Te_t": ("s", WAVE_TRAVEL_TIME, "wave travel time of the tunnel"),
+    "Tw": ("s", WATER_STARTING_TIME, "water starting time of penstock {i}"),
+    "f": ("pu", LOSS_COEFFICIENT, "loss coefficient of penstock {i}"),
+    "Te": ("s", WAVE_TRAVEL_TIME, "wave travel time of penstock {i}"),
+    "At": ("pu", TURBINE_GAIN, "turbine gain of every unit (eq. 6)"),
+    "q_nl": ("pu", {"ge": 0, "lt": 1}, "no-load flow of every unit"),
+    "D": ("pu", DAMPING, "speed damping of every unit (eq. 5)"),
 }
+"""Each parameter's unit, valid range and meaning."""
 
 
 def _parameters_class(n: int, elastic: bool) -> type[Parameters]:
@@ -92,10 +96,8 @@ def _parameters_class(n: int, elastic: bool) -> type[Parameters]:
     for name, default in _plant_values(_APPENDIX, n, elastic).items():
         stem, _, unit_index = name.partition("_")
         key = stem if unit_index.isdigit() else name
-        unit, text = _DESCRIPTIONS[key]
-        bounds = {"lt": 1} if name == "q_nl" else {}
-        low = {"gt": 0} if unit == "s" or name == "At" else {"ge": 0}
-        fields.append((name, float, parameter(default, unit=unit, **low, **bounds,
+        unit, bounds, text = _DESCRIPTIONS[key]
+        fields.append((name, float, parameter(default, unit=unit, **bounds,
                                               description=text.format(i=unit_index))))
     fields.append(("G_quasi_steady", float, parameter(
         0.02, unit="pu", ge=MIN_QUASI_STEADY_GATE, lt=1,
@@ -226,11 +228,13 @@ class InelasticPenstocks(_Penstocks):
 
     def step_bound(self, x, u):
         # Each penstock's mode, -2 |q_i| / (G_i^2 Tw_i), follows the state (fast after a
-        # sudden closure); resolved at half its time constant.
+        # sudden closure), and the tunnel's, -2 f_t |Q| / Tw_t (fast only for a short
+        # tunnel); the fastest is resolved at half its time constant.
+        tunnel = 2.0 * self.p.f_t * abs(sum(x)) / self.p.Tw_t
         rates = [(2.0 * abs(q) / (g * g) + 2.0 * f * abs(q)) / tw
                  for q, g, f, tw in zip(x, self._gates(u), self._f, self._tw)
                  if g >= self.p.G_quasi_steady]
-        rate = max(rates, default=0.0)
+        rate = max([tunnel, *rates])
         return min(0.1, 0.5 / rate) if rate > 0.0 else 0.1
 
     def output(self, x, u):

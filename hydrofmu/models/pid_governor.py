@@ -25,6 +25,7 @@ from ..params import Parameters, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from ..tuning import pi_gains, transient_droop_hovey
 from .base import Model, Port, State
+from .ranges import CLOSING_RATE, DROOP, GAIN, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, SERVO_TIME
 from .limits import demand_flag
 from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
                        check_gate_limits)
@@ -46,25 +47,28 @@ class PIDGovernorParameters(Parameters):
     """Fig. 15; defaults: ref. 11's PI tuning of the Appendix plant, its gate data."""
 
     label = "PID governor"
-    Rp: float = parameter(_FIG13.Rp, unit="pu", ge=0, description="permanent droop")
+    Rp: float = parameter(_FIG13.Rp, unit="pu", **DROOP, description="permanent droop")
     droop_on_power: float = parameter(0.0, unit="1", ge=0, le=1,
                                       description="0: droop from the gate position; 1: from "
                                                   "the electrical power (input elec_power)")
-    KP: float = parameter(_GAINS["KP"], unit="pu", ge=0, description="proportional gain")
-    KI: float = parameter(_GAINS["KI"], unit="1/s", ge=0, description="integral gain")
-    KD: float = parameter(0.0, unit="s", ge=0, description="derivative gain")
-    Td: float = parameter(0.05, unit="s", gt=0, description="derivative filter time constant")
-    Tp: float = parameter(_FIG13.Tp, unit="s", gt=0, description="pilot servo time constant")
-    Ta: float = parameter(0.1, unit="s", gt=0,
+    KP: float = parameter(_GAINS["KP"], unit="pu", **GAIN, description="proportional gain")
+    KI: float = parameter(_GAINS["KI"], unit="1/s", **GAIN, description="integral gain")
+    KD: float = parameter(0.0, unit="s", **GAIN, description="derivative gain")
+    Td: float = parameter(0.05, unit="s", **SERVO_TIME,
+                          description="derivative filter time constant")
+    Tp: float = parameter(_FIG13.Tp, unit="s", **SERVO_TIME,
+                          description="pilot servo time constant")
+    Ta: float = parameter(0.1, unit="s", **SERVO_TIME,
                           description="additional servo time constant")
-    Tg: float = parameter(_FIG13.Tg, unit="s", gt=0, description="gate servo time constant")
-    MXGTOR: float = parameter(_FIG13.MXGTOR, unit="pu/s", gt=0,
+    Tg: float = parameter(_FIG13.Tg, unit="s", **SERVO_TIME, description="gate servo time constant")
+    MXGTOR: float = parameter(_FIG13.MXGTOR, unit="pu/s", **OPENING_RATE,
                               description="maximum gate opening rate")
-    MXGTCR: float = parameter(_FIG13.MXGTCR, unit="pu/s", lt=0,
+    MXGTCR: float = parameter(_FIG13.MXGTCR, unit="pu/s", **CLOSING_RATE,
                               description="maximum gate closing rate (negative)")
-    GMAX: float = parameter(_FIG13.GMAX, unit="pu", gt=0, description="maximum gate limit")
-    GMIN: float = parameter(_FIG13.GMIN, unit="pu", ge=0, description="minimum gate limit")
-    gate_0: float = parameter(_FIG13.gate_0, unit="pu", ge=0,
+    GMAX: float = parameter(_FIG13.GMAX, unit="pu", **GATE_MAXIMUM,
+                            description="maximum gate limit")
+    GMIN: float = parameter(_FIG13.GMIN, unit="pu", **GATE_LIMIT, description="minimum gate limit")
+    gate_0: float = parameter(_FIG13.gate_0, unit="pu", **GATE_LIMIT,
                               description="gate opening held at initialisation")
 
     @classmethod

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet
 from .base import Model
+from .ranges import GAIN, GATE_LIMIT, GATE_MAXIMUM
 from .limits import demand_flag
 from .governor import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
                        check_gate_limits)
@@ -24,10 +25,11 @@ class ProportionalGovernorParameters(Parameters):
     """Fig. 10; K = 2 (the smallest of the paper's Figs. 11-12), Appendix gate limits."""
 
     label = "proportional governor"
-    K: float = parameter(2.0, unit="pu", ge=0, description="gain from speed error to gate")
-    GMAX: float = parameter(_FIG13.GMAX, unit="pu", gt=0, description="maximum gate limit")
-    GMIN: float = parameter(_FIG13.GMIN, unit="pu", ge=0, description="minimum gate limit")
-    gate_0: float = parameter(_FIG13.gate_0, unit="pu", ge=0,
+    K: float = parameter(2.0, unit="pu", **GAIN, description="gain from speed error to gate")
+    GMAX: float = parameter(_FIG13.GMAX, unit="pu", **GATE_MAXIMUM,
+                            description="maximum gate limit")
+    GMIN: float = parameter(_FIG13.GMIN, unit="pu", **GATE_LIMIT, description="minimum gate limit")
+    gate_0: float = parameter(_FIG13.gate_0, unit="pu", **GATE_LIMIT,
                               description="gate opening held at initialisation")
 
     @classmethod

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
+from .ranges import DAMPING, INERTIA
 from .operating_point import appendix_operating_point
 
 STALL_SPEED = 0.05
@@ -32,9 +33,9 @@ class RotorIsolatedLoadParameters(Parameters):
     """Rotor and isolated load; H defaults to the paper's examples (4 s)."""
 
     label = "rotor with isolated load"
-    H: float = parameter(appendix_per_unit().H, unit="s", gt=0,
+    H: float = parameter(appendix_per_unit().H, unit="s", **INERTIA,
                          description="inertia constant of the unit")
-    D_load: float = parameter(0.0, unit="pu", ge=0,
+    D_load: float = parameter(0.0, unit="pu", **DAMPING,
                               description="load frequency sensitivity dPe/dspeed per unit load")
 
 

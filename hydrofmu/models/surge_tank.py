@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from ..params import parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, Port, State
+from .ranges import LOSS_COEFFICIENT, STORAGE_CONSTANT, WATER_STARTING_TIME
 from .limits import CONDUIT_FLAGS, LIMIT_FLAG_PORT, limit_flag
 from .turbine import (GATE_CLOSED, MIN_QUASI_STEADY_GATE, TURBINE_INPUTS, TURBINE_OUTPUTS,
                       TurbineParameters, turbine_values)
@@ -43,17 +44,17 @@ _APPENDIX = surge_chamber_values(appendix_per_unit())
 class SurgeChamberPlantParameters(TurbineParameters):
     """A turbine fed through tunnel, surge chamber and penstock; the Appendix plant."""
 
-    Tw_t: float = parameter(_APPENDIX["Tw_t"], unit="s", gt=0,
+    Tw_t: float = parameter(_APPENDIX["Tw_t"], unit="s", **WATER_STARTING_TIME,
                             description="water starting time of the tunnel")
-    f_t: float = parameter(_APPENDIX["f_t"], unit="pu", ge=0,
+    f_t: float = parameter(_APPENDIX["f_t"], unit="pu", **LOSS_COEFFICIENT,
                            description="tunnel head loss coefficient, loss = f_t q|q|")
-    Cs: float = parameter(_APPENDIX["Cs"], unit="s", gt=0,
+    Cs: float = parameter(_APPENDIX["Cs"], unit="s", **STORAGE_CONSTANT,
                           description="surge tank storage constant As h_base / q_base (eq. 14)")
-    f_o: float = parameter(_APPENDIX["f_o"], unit="pu", ge=0,
+    f_o: float = parameter(_APPENDIX["f_o"], unit="pu", **LOSS_COEFFICIENT,
                            description="surge tank orifice loss coefficient, loss = f_o q|q|")
-    Tw_p: float = parameter(_APPENDIX["Tw_p"], unit="s", gt=0,
+    Tw_p: float = parameter(_APPENDIX["Tw_p"], unit="s", **WATER_STARTING_TIME,
                             description="water starting time of the penstock")
-    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
+    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", **LOSS_COEFFICIENT,
                            description="penstock head loss coefficient, loss = f_p q|q|")
     tank_bottom: float = parameter(0.75, unit="pu",
                                    description="surge tank bottom (level at which it is empty; "
@@ -158,15 +159,20 @@ class SurgeTankTurbine(Model):
         return x
 
     def step_bound(self, x, u):
-        # The penstock mode, -(2 |q_p| / G^2 + 2 f_p |q_p| + 2 f_o |q_s|) / Tw_p: after a
-        # sudden closure the flow is still large and the mode fast, so the bound follows the
-        # state; resolved at half its time constant. The tunnel and tank are far slower.
+        # The fastest of: the penstock mode, -(2 |q_p| / G^2 + 2 f_p |q_p| + 2 f_o |q_s|) / Tw_p
+        # (after a sudden closure the flow is still large and the mode fast, so the bound
+        # follows the state); the tunnel's, -(2 f_t |q_t| + 2 f_o |q_s|) / Tw_t; the mass
+        # oscillation of the tank with the tunnel or the penstock, 1 / sqrt(Tw Cs). Each is
+        # resolved at half its time constant. For a plant like the Appendix one only the
+        # penstock's matters; a short tunnel or a small tank makes the others the fastest.
         p = self.p
-        if u[0] < p.G_quasi_steady:
-            return 0.1
-        q_p, q_s = abs(x[2]), abs(x[0] - x[2])
-        rate = (2.0 * q_p / (u[0] * u[0]) + 2.0 * p.f_p * q_p + 2.0 * p.f_o * q_s) / p.Tw_p
-        return min(0.1, 0.5 / rate) if rate > 0.0 else 0.1
+        q_t, q_p, q_s = abs(x[0]), abs(x[2]), abs(x[0] - x[2])
+        rate = max((2.0 * p.f_t * q_t + 2.0 * p.f_o * q_s) / p.Tw_t,
+                   1.0 / math.sqrt(min(p.Tw_t, p.Tw_p) * p.Cs))
+        if u[0] >= p.G_quasi_steady:
+            rate = max(rate, (2.0 * q_p / (u[0] * u[0]) + 2.0 * p.f_p * q_p
+                              + 2.0 * p.f_o * q_s) / p.Tw_p)
+        return min(0.1, 0.5 / rate)
 
     def output(self, x, u):
         q_t, h_s, q_p = x

@@ -12,8 +12,9 @@ gives the high frequencies (sec. 2.5). At each instant, with the histories of
     tunnel     Tw_t dq_t/dt = 1 - h_j - f_t q_t |q_t|
     tank       Cs dh_s/dt = q_s
 
-Tunnel and tank are integrated with RK4 in sub-steps of at most Te/10, each stage solving the
-junction against the penstock's history. Turbine: upstream conduits only, as in Fig. 4.
+Tunnel and tank are integrated with RK4 in sub-steps of at most Te/10 (and half the time
+constant of the tunnel's own mode, for a short tunnel), each stage solving the junction against
+the penstock's history. Turbine: upstream conduits only, as in Fig. 4.
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from dataclasses import dataclass
 from ..params import parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, State
+from .ranges import WAVE_TRAVEL_TIME
 from .limits import CONDUIT_FLAGS, limit_flag
 from .surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
 from .travelling_wave import turbine_flow
@@ -36,7 +38,7 @@ class SurgeTankElasticTurbineParameters(SurgeTankTurbineParameters):
     """Fig. 6: Fig. 5's parameters and the penstock's wave travel time."""
 
     label = "surge tank turbine with elastic penstock"
-    Te_p: float = parameter(appendix_per_unit().penstock.Te, unit="s", gt=0,
+    Te_p: float = parameter(appendix_per_unit().penstock.Te, unit="s", **WAVE_TRAVEL_TIME,
                             description="wave travel time of the penstock, L/a (eq. 11)")
 
     @classmethod
@@ -70,6 +72,7 @@ class SurgeTankElasticTurbine(Model):
         super().__init__(params)
         self._zo = self.p.Tw_p / self.p.Te_p
         self._max_step = self.p.Te_p / 10.0
+        self._oscillation = 1.0 / math.sqrt(self.p.Tw_t * self.p.Cs)
 
     def initialize(self, u):
         p = self.p
@@ -91,6 +94,16 @@ class SurgeTankElasticTurbine(Model):
         q_s = orifice_flow(drive, p.f_o / self._zo)
         return q_s, h_s + p.f_o * q_s * abs(q_s)
 
+    def _step_bound(self, q_t: float, q_s: float) -> float:
+        """Te/10, or half the time constant of the tunnel's mode if it is faster: its losses,
+        2 (f_t |q_t| + f_o |q_s|) / Tw_t, the penstock's surge impedance seen at the junction,
+        Zo / Tw_t, and the mass oscillation with the tank, 1 / sqrt(Tw_t Cs). Only a tunnel far
+        shorter than the Appendix one's (5.8 s) makes it bind."""
+        p = self.p
+        rate = max((2.0 * p.f_t * abs(q_t) + 2.0 * p.f_o * abs(q_s) + self._zo) / p.Tw_t,
+                   self._oscillation)
+        return min(self._max_step, 0.5 / rate)
+
     def _tunnel_tank(self, line, t, y):
         q_t, h_s = y
         q_s, h_j = self._junction(line, t, q_t, h_s)
@@ -108,7 +121,7 @@ class SurgeTankElasticTurbine(Model):
         if gate != last_gate:  # sharp front: the right limit at the jump
             q, h_wave = self._turbine(line, t, gate)
             line.record(t, line.head_up[-1], h_wave, q)
-        n = max(1, math.ceil(h / self._max_step - 1e-9))
+        n = max(1, math.ceil(h / self._step_bound(q_t, q_s) - 1e-9))
         dt = h / n
         f = self._tunnel_tank
         for k in range(n):

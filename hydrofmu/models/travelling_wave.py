@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from ..params import parameter
 from ..plant import PlantDataSheet, appendix_per_unit, per_unit
 from .base import Model, State
+from .ranges import WAVE_TRAVEL_TIME
 from .turbine import GATE_CLOSED, TURBINE_INPUTS, TURBINE_OUTPUTS, InelasticTurbineParameters
 from .limits import PENSTOCK_FLAGS, limit_flag, limit_flag_port
 from .waves import WaveLine
@@ -33,7 +34,7 @@ class TravellingWaveTurbineParameters(InelasticTurbineParameters):
     """Fig. 4: Fig. 2's parameters and the penstock's wave travel time."""
 
     label = "travelling-wave turbine"
-    Te: float = parameter(appendix_per_unit().penstock.Te, unit="s", gt=0,
+    Te: float = parameter(appendix_per_unit().penstock.Te, unit="s", **WAVE_TRAVEL_TIME,
                           description="wave travel time of the penstock, L/a (eq. 11)")
 
     @property

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from ..params import Parameters, parameter
 from ..plant import PerUnitPlant, PlantDataSheet, appendix_per_unit, per_unit
 from .base import PLAUSIBLE_SPEED, Model, Port, State
+from .ranges import DAMPING, LOSS_COEFFICIENT, TURBINE_GAIN, WATER_STARTING_TIME
 from .limits import GATE_OUTSIDE, flags, limit_flag, limit_flag_port
 
 GATE_CLOSED = 1e-6
@@ -85,9 +86,9 @@ class TurbineParameters(Parameters):
 
     q_nl: float = parameter(_APPENDIX["q_nl"], unit="pu", ge=0, lt=1,
                             description="no-load flow, accounting for fixed turbine losses")
-    At: float = parameter(_APPENDIX["At"], unit="pu", gt=0,
+    At: float = parameter(_APPENDIX["At"], unit="pu", **TURBINE_GAIN,
                           description="turbine gain from flow and head to power (eq. 6)")
-    D: float = parameter(_APPENDIX["D"], unit="pu", ge=0,
+    D: float = parameter(_APPENDIX["D"], unit="pu", **DAMPING,
                          description="speed deviation damping, proportional to gate (eq. 5)")
 
 
@@ -96,9 +97,9 @@ class InelasticTurbineParameters(TurbineParameters):
     """Fig. 2 turbine-penstock; defaults: the Appendix plant's penstock and turbine."""
 
     label = "inelastic turbine"
-    Tw: float = parameter(_APPENDIX["Tw"], unit="s", gt=0,
+    Tw: float = parameter(_APPENDIX["Tw"], unit="s", **WATER_STARTING_TIME,
                           description="water starting time of the penstock (eq. 3)")
-    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", ge=0,
+    f_p: float = parameter(_APPENDIX["f_p"], unit="pu", **LOSS_COEFFICIENT,
                            description="penstock head loss coefficient, loss = f_p q^2")
 
     @classmethod

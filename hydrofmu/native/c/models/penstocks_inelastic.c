@@ -164,33 +164,24 @@ int model_limit(const ModelData *m, double *x, const double *u) {
 }
 
 /* step_bound: each penstock's mode, -2 |q_i| / (G_i^2 Tw_i), follows the state (fast after a
- * sudden closure); resolved at half its time constant. 0 where Python's step_bound divides by
- * G_i^2 = 0 (a closed gate not below G_quasi_steady = 0). */
+ * sudden closure), and the tunnel's, -2 f_t |Q| / Tw_t; the fastest is resolved at half its
+ * time constant (G_i >= G_quasi_steady >= 1e-3 here: no division by zero). */
 static double step_bound(const ModelData *m, const double *x, const double *u) {
-    double rate = 0.0;
-    int i, n_rates = 0;
+    double total = 0.0, rate;
+    int i;
+    for (i = 0; i < N_UNITS; i++) total += x[X_q_penstock_1 + i];
+    rate = 2.0 * m->f_t * fabs(total) / m->Tw_t;
     for (i = 0; i < N_UNITS; i++) {
-        double q = x[X_q_penstock_1 + i], g = gate_of(u, i), unit_rate;
+        double q = x[X_q_penstock_1 + i], g = gate_of(u, i);
         if (!(g >= m->G_quasi_steady)) continue;
-        if (g * g == 0.0) return 0.0;
-        unit_rate = (2.0 * fabs(q) / (g * g) + 2.0 * m->f[i] * fabs(q)) / m->tw[i];
-        rate = n_rates++ ? hf_max(rate, unit_rate) : unit_rate;
+        rate = hf_max(rate, (2.0 * fabs(q) / (g * g) + 2.0 * m->f[i] * fabs(q)) / m->tw[i]);
     }
     return rate > 0.0 ? hf_min(0.1, 0.5 / rate) : 0.1;
 }
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    double bound = step_bound(m, x, u);
-    if (bound == 0.0) { /* Python: ZeroDivisionError, in step_bound or in h / bound */
-        char threshold[HF_REPR_SIZE];
-        hf_repr(m->G_quasi_steady, threshold);
-        return hf_error(instance, "%s: no RK4 step resolves a penstock whose gate is at or near 0 "
-                                  "(float division by zero): the gate is not below "
-                                  "G_quasi_steady = %s pu, where a penstock flow is solved as "
-                                  "steady state", HF_LABEL, threshold);
-    }
     return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                          bound, instance);
+                          step_bound(m, x, u), instance);
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {

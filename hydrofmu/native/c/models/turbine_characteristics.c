@@ -79,10 +79,18 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
     dt = hf_min(p[P_Te_t], p[P_Te_p]) / segments;
     n_tunnel = hf_max(segments, nearbyint(p[P_Te_t] / dt));
     n_penstock = hf_max(segments, nearbyint(p[P_Te_p] / dt));
-    /* Refused before the sizes overflow: 3 lattices of 2 (n_tunnel + n_penstock + 3) doubles
-     * stay below SIZE_MAX. */
-    if (!(n_tunnel + n_penstock + 3.0 <= (double)(SIZE_MAX / 64)))
-        return no_memory(instance, n_tunnel, n_penstock);
+    if ((n_tunnel + n_penstock) / dt > HF_MAX_LATTICE_WORK) { /* check_consistency */
+        char te_t[HF_REPR_SIZE], te_p[HF_REPR_SIZE];
+        hf_repr(p[P_Te_t], te_t);
+        hf_repr(p[P_Te_p], te_p);
+        return hf_error(instance, "%s: the lattice would update %.0f tunnel and %.0f penstock "
+                                  "segments every %.3g s, %.3g segment updates per simulated "
+                                  "second (segments = %g for the conduit of shorter travel "
+                                  "time, Te_t = %s s, Te_p = %s s); at most %.3g: fewer "
+                                  "segments, or travel times closer to each other", HF_LABEL,
+                        n_tunnel, n_penstock, dt, (n_tunnel + n_penstock) / dt, segments, te_t,
+                        te_p, HF_MAX_LATTICE_WORK);
+    }
     m->dt = dt;
     m->n_tunnel = (size_t)n_tunnel;
     m->n_penstock = (size_t)n_penstock;

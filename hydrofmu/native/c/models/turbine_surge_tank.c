@@ -104,32 +104,24 @@ int model_limit(const ModelData *m, double *x, const double *u) {
     return 1;
 }
 
-/* step_bound: the penstock mode, -(2 |q_p| / G^2 + 2 f_p |q_p| + 2 f_o |q_s|) / Tw_p, resolved
- * at half its time constant; the tunnel and tank are far slower. 0 where Python's step_bound
- * divides by G^2 = 0 (a closed gate not below G_quasi_steady = 0). */
+/* step_bound: the fastest of the penstock mode, -(2 |q_p| / G^2 + 2 f_p |q_p| + 2 f_o |q_s|) /
+ * Tw_p (it follows the state), the tunnel's, -(2 f_t |q_t| + 2 f_o |q_s|) / Tw_t, and the mass
+ * oscillation of the tank, 1 / sqrt(Tw Cs); each resolved at half its time constant. */
 static double step_bound(const ModelData *m, const double *x, const double *u) {
-    double gate = u[U_gate], q_p, q_s, rate;
-    if (gate < m->G_quasi_steady) return 0.1;
-    if (gate * gate == 0.0) return 0.0;
-    q_p = fabs(x[X_q_penstock]);
-    q_s = fabs(x[X_q_tunnel] - x[X_q_penstock]);
-    rate = (2.0 * q_p / (gate * gate) + 2.0 * m->f_p * q_p + 2.0 * m->f_o * q_s) / m->Tw_p;
-    return rate > 0.0 ? hf_min(0.1, 0.5 / rate) : 0.1;
+    double gate = u[U_gate];
+    double q_t = fabs(x[X_q_tunnel]), q_p = fabs(x[X_q_penstock]);
+    double q_s = fabs(x[X_q_tunnel] - x[X_q_penstock]);
+    double rate = hf_max((2.0 * m->f_t * q_t + 2.0 * m->f_o * q_s) / m->Tw_t,
+                         1.0 / sqrt(hf_min(m->Tw_t, m->Tw_p) * m->Cs));
+    if (gate >= m->G_quasi_steady)
+        rate = hf_max(rate, (2.0 * q_p / (gate * gate) + 2.0 * m->f_p * q_p
+                             + 2.0 * m->f_o * q_s) / m->Tw_p);
+    return hf_min(0.1, 0.5 / rate);
 }
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    double bound = step_bound(m, x, u);
-    if (bound == 0.0) { /* Python: ZeroDivisionError, in step_bound or in h / bound */
-        char gate[HF_REPR_SIZE], threshold[HF_REPR_SIZE];
-        hf_repr(u[U_gate], gate);
-        hf_repr(m->G_quasi_steady, threshold);
-        return hf_error(instance, "%s: no RK4 step resolves the penstock at gate = %s pu (float "
-                                  "division by zero): the gate is not below G_quasi_steady = %s "
-                                  "pu, where the penstock flow is solved as steady state",
-                        HF_LABEL, gate, threshold);
-    }
     return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                          bound, instance);
+                          step_bound(m, x, u), instance);
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {

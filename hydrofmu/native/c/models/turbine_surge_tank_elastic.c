@@ -92,6 +92,14 @@ static void turbine(const ModelData *m, double t, double gate, double *q, double
     *h_wave = known - m->zo * *q;
 }
 
+/* Te/10, or half the time constant of the tunnel's mode if it is faster (Python's
+ * _step_bound): losses, the penstock's surge impedance and the mass oscillation with the tank. */
+static double step_bound(const ModelData *m, double q_t, double q_s) {
+    double rate = hf_max((2.0 * m->f_t * fabs(q_t) + 2.0 * m->f_o * fabs(q_s) + m->zo) / m->Tw_t,
+                         1.0 / sqrt(m->Tw_t * m->Cs));
+    return hf_min(m->max_step, 0.5 / rate);
+}
+
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     double q_t = x[X_q_tunnel], h_s = x[X_h_surge], q = x[X_q_turbine], h_wave = x[X_h_wave];
     double q_s = x[X_q_tank];
@@ -104,7 +112,7 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
                            instance) != 0)
             return -1;
     }
-    steps = ceil(h / m->max_step - 1e-9);
+    steps = ceil(h / step_bound(m, q_t, q_s) - 1e-9);
     n = steps > 1.0 ? (long)steps : 1;
     dt = h / (double)n;
     for (k = 0; k < n; k++) {

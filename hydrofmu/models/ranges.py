@@ -1,0 +1,43 @@
+"""The valid ranges the models' constants share, each with its reason.
+
+Wide enough for any plant and governor in service (the paper's and the Appendix plant's values
+lie well inside), narrow enough that every model stays solvable with the communication steps
+a power-system study uses: a time constant of a nanosecond would need a billion RK4 sub-steps
+per simulated second, a loss coefficient of a million overflows the head. A value outside is
+refused with a message naming the parameter and its range (``parameter(..., **RANGE)``).
+"""
+from __future__ import annotations
+
+WATER_STARTING_TIME = {"ge": 0.01, "le": 100.0}
+"""s: Tw of a penstock or tunnel (0.5 to 4 s for penstocks, up to some 30 s for tunnels)."""
+WAVE_TRAVEL_TIME = {"ge": 0.01, "le": 60.0}
+"""s: Te = L / a of a conduit (0.1 to 1 s for penstocks, a few seconds for long tunnels)."""
+LOSS_COEFFICIENT = {"ge": 0.0, "le": 10.0}
+"""pu head at rated flow: a head loss coefficient (a few hundredths in practice)."""
+STORAGE_CONSTANT = {"ge": 1.0, "le": 1e12}
+"""s: the surge tank storage constant Cs = As h_base / q_base (the Appendix tank: 138 s); a
+very large one is a reservoir, whose level does not move."""
+TURBINE_GAIN = {"ge": 0.1, "le": 10.0}
+"""pu: At, 1 / (gate at full load - gate at no load) (1 to 2 in practice)."""
+DAMPING = {"ge": 0.0, "le": 10.0}
+"""pu: a speed damping (turbine D, load sensitivity D_load; 0 to 2 in practice)."""
+SERVO_TIME = {"ge": 0.001, "le": 100.0}
+"""s: a pilot, servo, filter or derivative time constant (0.01 to 1 s in practice)."""
+RESET_TIME = {"ge": 0.01, "le": 1000.0}
+"""s: a dashpot (reset) time constant (2 to 20 s in practice)."""
+DROOP = {"ge": 0.0, "le": 10.0}
+"""pu: a permanent or transient droop (0.02 to 1 in practice)."""
+TEMPORARY_DROOP = {"ge": 0.001, "le": 10.0}
+"""pu: HYGOV's temporary droop r, which divides (its PI's integral gain is 1 / (r Tr))."""
+GAIN = {"ge": 0.0, "le": 1000.0}
+"""a controller gain (KP pu, KI 1/s, KD s, the proportional governor's K)."""
+OPENING_RATE = {"gt": 0.0, "le": 100.0}
+"""pu/s: a maximum opening rate (0.05 to 0.5 pu/s in practice)."""
+CLOSING_RATE = {"ge": -100.0, "lt": 0.0}
+"""pu/s: a maximum closing rate, negative."""
+GATE_LIMIT = {"ge": 0.0, "le": 2.0}
+"""pu: a gate limit or opening (1 is fully open; some gates open beyond it)."""
+GATE_MAXIMUM = {"gt": 0.0, "le": 2.0}
+"""pu: the maximum gate limit, above the minimum one."""
+INERTIA = {"ge": 0.1, "le": 100.0}
+"""s: the inertia constant H of a unit (2 to 10 s in practice)."""
