@@ -88,6 +88,15 @@ class CharacteristicsParameters(SurgeChamberPlantParameters):
                       f"{self.segments:g} for the conduit of shorter travel time, Te_t = "
                       f"{self.Te_t!r} s, Te_p = {self.Te_p!r} s); at most {MAX_LATTICE_WORK:.3g}: "
                       "fewer segments, or travel times closer to each other")
+        for name, Tw, f, n in (("tunnel", self.Tw_t, self.f_t, lattice.n_tunnel),
+                               ("penstock", self.Tw_p, self.f_p, lattice.n_penstock)):
+            impedance, friction = Tw / (n * lattice.dt), f / n
+            if friction > 0.5 * impedance:
+                self.fail(f"the {name} lattice is unstable: the friction of one of its {n} "
+                          f"segments, {friction:.3g} pu, exceeds half its surge impedance "
+                          f"Tw / Te = {impedance:.3g} pu (b - r |q| in the characteristics "
+                          "must stay positive for flows up to 2 pu): more segments, or a "
+                          "water starting time consistent with the travel time")
 
 
 MAX_LATTICE_WORK = 2e7

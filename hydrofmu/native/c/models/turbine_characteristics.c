@@ -100,6 +100,17 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
     m->b_p = p[P_Tw_p] / m->penstock_Te_lattice;
     m->r_t = m->f_t / n_tunnel;
     m->r_p = m->f_p / n_penstock;
+    if (m->r_t > 0.5 * m->b_t || m->r_p > 0.5 * m->b_p) { /* check_consistency */
+        int tunnel = m->r_t > 0.5 * m->b_t;
+        return hf_error(instance, "%s: the %s lattice is unstable: the friction of one of its "
+                                  "%.0f segments, %.3g pu, exceeds half its surge impedance "
+                                  "Tw / Te = %.3g pu (b - r |q| in the characteristics must "
+                                  "stay positive for flows up to 2 pu): more segments, or a "
+                                  "water starting time consistent with the travel time",
+                        HF_LABEL, tunnel ? "tunnel" : "penstock",
+                        tunnel ? n_tunnel : n_penstock, tunnel ? m->r_t : m->r_p,
+                        tunnel ? m->b_t : m->b_p);
+    }
     m->stations[0] = (size_t)nearbyint(HF_STATION_25 * n_penstock);
     m->stations[1] = (size_t)nearbyint(HF_STATION_50 * n_penstock);
     m->stations[2] = (size_t)nearbyint(HF_STATION_75 * n_penstock);
