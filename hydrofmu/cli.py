@@ -91,9 +91,9 @@ def _doc(args: argparse.Namespace) -> int:
     model = e.model
     print(f"{e.key}: {e.summary} ({model.figure}); FMU {e.identifier}.fmu\n")
     rows = parameter_table(model.Parameters)
-    print(f"{'parameter':10s} {'unit':6s} {'default':>10s}  {'range':18s} description")
+    print(f"{'parameter':10s} {'unit':6s} {'default':>10s}  {'range':22s} description")
     for row in rows:
-        print(f"{row['name']:10s} {row['unit']:6s} {row['default']:>10s}  {row['range']:18s} "
+        print(f"{row['name']:10s} {row['unit']:6s} {row['default']:>10s}  {row['range']:22s} "
               f"{row['description']}")
     for title, ports in (("inputs", model.inputs), ("outputs", model.outputs)):
         print(f"\n{title}: " + ", ".join(f"{p.name} [{p.unit}]" for p in ports))
