@@ -24,12 +24,14 @@ from xml.etree import ElementTree
 c_double, c_int, c_size_t, c_void_p, c_char_p = (ctypes.c_double, ctypes.c_int, ctypes.c_size_t,
                                                  ctypes.c_void_p, ctypes.c_char_p)
 PROBLEMS: list[str] = []
+LOGGED: list[tuple[int, bytes]] = []
 TRACE = bool(os.environ.get("HYDROFMU_FUZZ_TRACE"))
 LOG2 = ctypes.CFUNCTYPE(None, c_void_p, c_char_p, c_int, c_char_p, c_char_p)
 LOG3 = ctypes.CFUNCTYPE(None, c_void_p, c_int, c_char_p, c_char_p)
 
 
 def _logged(status, category, message):
+    LOGGED.append((status, category))
     if status not in (0, 1, 2, 3) or not category:
         PROBLEMS.append(f"message logged with status {status} and category {category!r}: "
                         f"{(message or b'')[:200]!r}")

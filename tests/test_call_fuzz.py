@@ -79,3 +79,26 @@ def test_the_fuzzer_finds_the_crash_it_found(fmu3_paths, tmp_path):
                              str(seed), str(CALLS)], capture_output=True,
                             timeout=600).returncode for seed in range(1, 9)]
     assert any(code < 0 for code in codes), codes  # killed by a signal: a crash
+
+
+INSTANTIATE_ELSEWHERE = """
+import ctypes, sys
+sys.path.insert(0, {tests!r})
+import call_fuzz
+from pathlib import Path
+fuzz = call_fuzz.Fuzz(Path({fmu!r}), 0)
+instantiate = fuzz.function("fmi2Instantiate", ctypes.c_void_p)
+instance = instantiate(b"x", ctypes.c_int(1), fuzz.token, b"file:///nowhere/resources",
+                       ctypes.byref(fuzz.callbacks), 0, 0)
+print(instance is None, call_fuzz.PROBLEMS, call_fuzz.LOGGED)
+"""
+
+
+def test_a_failed_pythonfmu_instantiation_logs_an_error_with_its_category(python_fmu_paths):
+    """A resources location without the FMU's module: fmi2Instantiate returns NULL and logs an
+    error with a category (before: pythonfmu's failed constructor crashed the host)."""
+    run = subprocess.run([sys.executable, "-c", INSTANTIATE_ELSEWHERE.format(
+        tests=str(HERE), fmu=str(python_fmu_paths["turbine_inelastic"]))],
+        capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, (run.returncode, run.stderr[-2000:])
+    assert run.stdout.split("\n")[0] == "True [] [(3, b'logStatusError')]", run.stdout

@@ -206,6 +206,33 @@ static fmi2Status settle_get(Shim *s, fmi2Status status) {
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
+/* Whether the resources location (a file:// URI, as FMI 2.0 gives it, or a plain path) holds
+ * the slave's module: pythonfmu's binary crashes the host when it does not (a failed
+ * constructor), so the shim looks first. */
+static int has_slave_module(const char *resources) {
+    char path[4096];
+    size_t i, n = 0;
+    FILE *file;
+    if (!resources) return 0;
+    if (strncmp(resources, "file://", 7) == 0) resources += 7;
+    if (strncmp(resources, "localhost/", 10) == 0) resources += 9;
+    for (i = 0; resources[i] && n + 1 < sizeof path; i++) { /* percent-decoding */
+        unsigned int byte;
+        if (resources[i] == '%' && sscanf(resources + i + 1, "%2x", &byte) == 1) {
+            path[n++] = (char)byte;
+            i += 2;
+        } else {
+            path[n++] = resources[i];
+        }
+    }
+    path[n] = '\0';
+    if (n + sizeof "/slavemodule.txt" > sizeof path) return 0;
+    strcat(path, "/slavemodule.txt");
+    file = fopen(path, "r");
+    if (file) fclose(file);
+    return file != NULL;
+}
+
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2String resources, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean logging_on) {
@@ -214,6 +241,14 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     if (type != fmi2CoSimulation) {
         host_log(functions, name, fmi2Error, "logStatusError",
                  "hydrofmu FMUs support co-simulation only");
+        return NULL;
+    }
+    if (!has_slave_module(resources)) {
+        char message[4400];
+        snprintf(message, sizeof message, "fmi2Instantiate: the FMU's resources folder %s has "
+                 "no slavemodule.txt: give the resources location of the unzipped FMU",
+                 resources ? resources : "(NULL)");
+        host_log(functions, name, fmi2Error, "logStatusError", message);
         return NULL;
     }
     s = (Shim *)calloc(1, sizeof *s);
