@@ -40,9 +40,12 @@ def test_two_builds_side_by_side_each_run_their_own_code(tmp_path, python_fmu_pa
                                                             abs=1e-12)
 
 
-def test_twenty_instances_of_several_kinds_keep_separate_states(fmu_paths):
+@pytest.mark.parametrize("flavour", ["native", "python"])
+def test_twenty_instances_of_several_kinds_keep_separate_states(flavour, request):
     """Twenty FMU instances in one master, each driven differently: each ends where the same
-    FMU alone ends with the same input."""
+    FMU alone ends with the same input; with the native FMUs and with the pythonfmu ones."""
+    fmu_paths = request.getfixturevalue("fmu_paths" if flavour == "native"
+                                        else "python_fmu_paths")
     kinds = ["turbine_inelastic", "turbine_travelling_wave", "turbine_characteristics",
              "governor_mechanical", "turbine_surge_tank"]
     fmus = {f"{kind}_{i}": fmu_paths[kind] for i in range(4) for kind in kinds}
