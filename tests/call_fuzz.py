@@ -18,7 +18,7 @@ import random
 import sys
 import zipfile
 from pathlib import Path
-from tempfile import mkdtemp
+from tempfile import TemporaryDirectory
 from xml.etree import ElementTree
 
 c_double, c_int, c_size_t, c_void_p, c_char_p = (ctypes.c_double, ctypes.c_int, ctypes.c_size_t,
@@ -63,9 +63,8 @@ LIBC = ctypes.CDLL(None)
 
 
 class Fuzz:
-    def __init__(self, fmu: Path, seed: int):
+    def __init__(self, fmu: Path, seed: int, folder: Path):
         self.rng = random.Random(seed)
-        folder = Path(mkdtemp(prefix="hydrofmu_fuzz_"))
         zipfile.ZipFile(fmu).extractall(folder)
         root = ElementTree.parse(folder / "modelDescription.xml").getroot()
         self.version = 3 if root.get("fmiVersion") == "3.0" else 2
@@ -411,8 +410,9 @@ class Fuzz:
 
 def main() -> int:
     fmu, seed, calls = Path(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
-    fuzz = Fuzz(fmu, seed)
-    fuzz.run(calls)
+    with TemporaryDirectory(prefix="hydrofmu_fuzz_") as folder:
+        fuzz = Fuzz(fmu, seed, Path(folder))
+        fuzz.run(calls)
     if TRACE:
         for (name, status), n in sorted(fuzz.statuses.items()):
             print(f"{name} -> {status}: {n}", file=sys.stderr)

@@ -12,6 +12,7 @@ its initialisation completed.
 """
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -31,27 +32,34 @@ SEEDS = (1, 2, 3)
 CALLS = 3000
 
 
-def _fuzz(path: Path) -> None:
+def _in(folder: Path) -> dict[str, str]:
+    """The environment of a fuzz process: its temporary files in ``folder`` (a process that
+    crashes cannot remove them)."""
+    return {**os.environ, "TMPDIR": str(folder)}
+
+
+def _fuzz(path: Path, folder: Path) -> None:
     for seed in SEEDS:
         run = subprocess.run([sys.executable, str(HERE / "call_fuzz.py"), str(path), str(seed),
-                              str(CALLS)], capture_output=True, text=True, timeout=600)
+                              str(CALLS)], capture_output=True, text=True, timeout=600,
+                             env=_in(folder))
         assert run.returncode == 0, (f"seed {seed}: exit {run.returncode} (a negative one is a "
                                      f"crash)\n{run.stdout[-3000:]}\n{run.stderr[-3000:]}")
 
 
 @pytest.mark.parametrize("key", NATIVE)
-def test_random_calls_to_a_native_fmi2_fmu(fmu_paths, key):
-    _fuzz(fmu_paths[key])
+def test_random_calls_to_a_native_fmi2_fmu(fmu_paths, key, tmp_path):
+    _fuzz(fmu_paths[key], tmp_path)
 
 
 @pytest.mark.parametrize("key", NATIVE)
-def test_random_calls_to_a_native_fmi3_fmu(fmu3_paths, key):
-    _fuzz(fmu3_paths[key])
+def test_random_calls_to_a_native_fmi3_fmu(fmu3_paths, key, tmp_path):
+    _fuzz(fmu3_paths[key], tmp_path)
 
 
 @pytest.mark.parametrize("key", PYTHON)
-def test_random_calls_to_a_pythonfmu_fmu(python_fmu_paths, key):
-    _fuzz(python_fmu_paths[key])
+def test_random_calls_to_a_pythonfmu_fmu(python_fmu_paths, key, tmp_path):
+    _fuzz(python_fmu_paths[key], tmp_path)
 
 
 def test_the_fuzzer_finds_the_crash_it_found(fmu3_paths, tmp_path):
@@ -76,17 +84,17 @@ def test_the_fuzzer_finds_the_crash_it_found(fmu3_paths, tmp_path):
         for path in folder.rglob("*"):
             fmu.write(path, path.relative_to(folder))
     codes = [subprocess.run([sys.executable, str(HERE / "call_fuzz.py"), str(broken),
-                             str(seed), str(CALLS)], capture_output=True,
-                            timeout=600).returncode for seed in range(1, 9)]
+                             str(seed), str(CALLS)], capture_output=True, timeout=600,
+                            env=_in(tmp_path)).returncode for seed in range(1, 9)]
     assert any(code < 0 for code in codes), codes  # killed by a signal: a crash
 
 
 INSTANTIATE_ELSEWHERE = """
-import ctypes, sys
+import ctypes, sys, tempfile
 sys.path.insert(0, {tests!r})
 import call_fuzz
 from pathlib import Path
-fuzz = call_fuzz.Fuzz(Path({fmu!r}), 0)
+fuzz = call_fuzz.Fuzz(Path({fmu!r}), 0, Path(tempfile.mkdtemp(dir={folder!r})))
 instantiate = fuzz.function("fmi2Instantiate", ctypes.c_void_p)
 instance = instantiate(b"x", ctypes.c_int(1), fuzz.token, b"file:///nowhere/resources",
                        ctypes.byref(fuzz.callbacks), 0, 0)
@@ -94,11 +102,13 @@ print(instance is None, call_fuzz.PROBLEMS, call_fuzz.LOGGED)
 """
 
 
-def test_a_failed_pythonfmu_instantiation_logs_an_error_with_its_category(python_fmu_paths):
+def test_a_failed_pythonfmu_instantiation_logs_an_error_with_its_category(python_fmu_paths,
+                                                                          tmp_path):
     """A resources location without the FMU's module: fmi2Instantiate returns NULL and logs an
     error with a category (before: pythonfmu's failed constructor crashed the host)."""
     run = subprocess.run([sys.executable, "-c", INSTANTIATE_ELSEWHERE.format(
-        tests=str(HERE), fmu=str(python_fmu_paths["turbine_inelastic"]))],
+        tests=str(HERE), fmu=str(python_fmu_paths["turbine_inelastic"]),
+        folder=str(tmp_path))],
         capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, (run.returncode, run.stderr[-2000:])
     assert run.stdout.split("\n")[0] == "True [] [(3, b'logStatusError')]", run.stdout

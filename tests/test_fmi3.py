@@ -16,7 +16,7 @@ from fmpy.validation import validate_fmu
 
 from hydrofmu.native.build import has_native
 from hydrofmu.registry import REGISTRY
-from test_native_equivalence import INPUT_RANGES, _stem
+from test_native_equivalence import moved_inputs
 
 NATIVE = [key for key in REGISTRY if has_native(key)]
 
@@ -61,12 +61,7 @@ def test_the_fmi3_variables_are_the_fmi2_ones_and_what_fmi3_makes_explicit(fmu_p
 def _moved_inputs(model, stop: float) -> np.ndarray:
     """Every input moved at 1 s halfway to the end of its test range and back at 5 s, as an
     fmpy input signal (steps at repeated times)."""
-    moved = {}
-    for port in model.inputs:
-        if _stem(port.name) != "breaker":
-            low, high = INPUT_RANGES[_stem(port.name)]
-            end = high if port.start < high else low
-            moved[port.name] = (port.start, port.start + 0.5 * (end - port.start))
+    moved = moved_inputs(model)
     times = [0.0, 1.0, 1.0, 5.0, 5.0, stop]
     signal = np.zeros(len(times), dtype=[("time", float)] + [(n, float) for n in moved])
     signal["time"] = times

@@ -354,16 +354,11 @@ def test_every_model_exchange_fmu_follows_its_co_simulation(fmu_paths, key):
     range and back at 10 s (gates close, governors run onto their limits and off), against the
     same FMU in co-simulation at 10 ms with the same held inputs: within 1e-6 at every
     communication point (CVode at a relative tolerance of 1e-10), or ME_BOUNDS."""
-    from test_native_equivalence import INPUT_RANGES, _stem
+    from test_native_equivalence import moved_inputs
 
     model = REGISTRY[key].model
     stop, step = 20.0, 0.01
-    moved = {}
-    for port in model.inputs:
-        if _stem(port.name) != "breaker":
-            low, high = INPUT_RANGES[_stem(port.name)]
-            end = high if port.start < high else low
-            moved[port.name] = (port.start, port.start + 0.5 * (end - port.start))
+    moved = moved_inputs(model)
     signals = {f"m.{name}": (lambda t, a=start, b=value: b if 1.0 <= t < 10.0 else a)
                for name, (start, value) in moved.items()}
     with CoSimulation({"m": fmu_paths[key]}) as simulation:

@@ -49,6 +49,19 @@ def _stem(name: str) -> str:
     return re.sub(r"_\d+$", "", name)
 
 
+def moved_inputs(model) -> dict[str, tuple[float, float]]:
+    """Input name -> (start value, a value halfway from it to the end of its test range), for
+    every input but the breaker: a disturbance that closes gates and runs governors onto
+    their limits."""
+    moved = {}
+    for port in model.inputs:
+        if _stem(port.name) != "breaker":
+            low, high = INPUT_RANGES[_stem(port.name)]
+            end = high if port.start < high else low
+            moved[port.name] = (port.start, port.start + 0.5 * (end - port.start))
+    return moved
+
+
 def _input_value(name: str):
     stem = _stem(name)
     if stem == "breaker":

@@ -278,7 +278,6 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
 void fmi2FreeInstance(fmi2Component c) {
     Shim *s = (Shim *)c;
     if (!s) return;
-    if (!s->broken) python_status(s); /* passes on what Python logged since the last call */
     inner.fmi2FreeInstance(s->inner);
     free(s->name);
     free(s);

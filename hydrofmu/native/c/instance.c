@@ -141,7 +141,8 @@ static void warn(HfInstance *in, const char *format, ...) {
 }
 #endif
 
-HfStatus hf_begin(HfInstance *in, const char *function) {
+/* Start a call: HF_ERROR (logged) if the instance has failed, else HF_OK. */
+static HfStatus hf_begin(HfInstance *in, const char *function) {
     if (in->v.failed)
         return hf_fail(in, "%s: the instance is in error state after an earlier error; call "
                            "%sReset or %sFreeInstance", function, in->api->prefix,

@@ -59,8 +59,6 @@ HfStatus hf_fail(HfInstance *in, const char *format, ...)
     ;
 /* A message logged with `status` (as given), nothing else changed. */
 void hf_log(HfInstance *in, HfStatus status, const char *category, const char *text);
-/* Start a call: HF_ERROR (logged) if the instance has failed, else HF_OK. */
-HfStatus hf_begin(HfInstance *in, const char *function);
 double hf_time(const HfInstance *in);
 
 HfStatus hf_set_debug_logging(HfInstance *in, const char *function, int logging_on, size_t n,
