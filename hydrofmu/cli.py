@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .harness.wiring import WiringError
 from .params import ParameterError, parameter_table
 from .registry import REGISTRY, entry
 
@@ -148,13 +149,14 @@ def _paper(args: argparse.Namespace) -> int:
 def _ssp(args: argparse.Namespace) -> int:
     from .files import load_plant_file
     from .fmi.build import build_fmu
-    from .harness.ssp import write_ssp
+    from .harness.ssp import check_system_inputs, write_ssp
 
     components = {role: (s.model, s.parameters)
                   for role, s in load_plant_file(args.plant).components().items()}
+    check_system_inputs(components, args.system_input)
     for key, params in components.values():
         build_fmu(key, args.fmu_dir, params.as_dict())
-    path = write_ssp(args.out, components, args.fmu_dir, system_inputs=["rotor.load_change"])
+    path = write_ssp(args.out, components, args.fmu_dir, system_inputs=args.system_input)
     print(f"wrote {path}")
     return 0
 
@@ -240,6 +242,11 @@ def main(argv: list[str] | None = None) -> int:
     ssp.add_argument("plant", help="a plant file (TOML with a [data_sheet])")
     ssp.add_argument("--out", default="out/plant.ssp", help="the .ssp file to write")
     ssp.add_argument("--fmu-dir", default="fmus", help="where to build the plant's FMUs")
+    ssp.add_argument("--system-input", action="append", default=[], metavar="COMPONENT.INPUT",
+                     help="make a component's input an input connector of the system, for "
+                          "masters that drive those (fmpy's simulate_ssp), e.g. "
+                          "rotor.load_change; repeatable. Without it the package has no "
+                          "system connectors, as libcosim requires")
     ssp.set_defaults(run=_ssp)
 
     sweep = commands.add_parser("sweep", help="a parameter study on dask: one table row per "
@@ -259,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except (ParameterError, KeyError) as error:
+    except (ParameterError, WiringError, KeyError) as error:
         print(f"hydrofmu: error: {error.args[0] if error.args else error}", file=sys.stderr)
         return 2
     except RuntimeError as error:  # SimulationError, BuildError

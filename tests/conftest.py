@@ -1,6 +1,8 @@
 """Shared fixtures: the FMUs are built once per test session, into a temporary folder."""
 from __future__ import annotations
 
+import shutil
+import subprocess
 import tempfile
 from pathlib import Path
 
@@ -8,6 +10,8 @@ import pytest
 
 from hydrofmu.fmi.build import build
 from hydrofmu.registry import REGISTRY
+
+HERE = Path(__file__).parent
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -60,3 +64,18 @@ def fmu3_paths(fmu3_dir) -> dict[str, Path]:
     """Registry key -> its FMI 3.0 FMU (native models only)."""
     return {key: fmu3_dir / f"{e.identifier}.fmu" for key, e in REGISTRY.items()
             if (fmu3_dir / f"{e.identifier}.fmu").exists()}
+
+
+@pytest.fixture(scope="session")
+def c_hosts(tmp_path_factory) -> dict[int, Path]:
+    """The plain C master of the tests (tests/hosts/fmi_host.c) for each FMI version,
+    compiled with the system compiler."""
+    from hydrofmu.fmi.build import fmi_headers
+
+    folder = tmp_path_factory.mktemp("host")
+    for version in (2, 3):
+        subprocess.run([shutil.which("cc") or "gcc", "-std=c99", "-O2", "-Wall", "-Wextra",
+                        "-Werror", f"-DFMI_VERSION={version}", f"-I{fmi_headers()}",
+                        str(HERE / "hosts" / "fmi_host.c"), "-o", str(folder / f"fmi{version}"),
+                        "-ldl", "-lpthread"], check=True, capture_output=True)
+    return {version: folder / f"fmi{version}" for version in (2, 3)}

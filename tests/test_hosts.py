@@ -54,18 +54,6 @@ def fmus(fmi, request) -> Path:
     return request.getfixturevalue("fmu_dir" if fmi == 2 else "fmu3_dir")
 
 
-@pytest.fixture(scope="module")
-def c_hosts(tmp_path_factory) -> dict[int, Path]:
-    """The plain C master for each FMI version, compiled with the system compiler."""
-    folder = tmp_path_factory.mktemp("host")
-    for version in (2, 3):
-        subprocess.run([shutil.which("cc") or "gcc", "-std=c99", "-O2", "-Wall", "-Wextra",
-                        "-Werror", f"-DFMI_VERSION={version}", f"-I{fmi_headers()}",
-                        str(HERE / "hosts" / "fmi_host.c"), "-o", str(folder / f"fmi{version}"),
-                        "-ldl", "-lpthread"], check=True, capture_output=True)
-    return {version: folder / f"fmi{version}" for version in (2, 3)}
-
-
 @pytest.fixture
 def c_host(c_hosts, fmi) -> Path:
     return c_hosts[fmi]

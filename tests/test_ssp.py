@@ -1,4 +1,5 @@
-"""SSP 1.0 packages: written by hydrofmu, run by hydrofmu's master and by fmpy's."""
+"""SSP 1.0 packages: written by hydrofmu, run by hydrofmu's master, by libcosim (libcosimpy)
+and by fmpy's."""
 from __future__ import annotations
 
 import numpy as np
@@ -17,12 +18,87 @@ def _load_step(t):
     return 0.1 if t >= 1.0 - 1e-9 else 0.0
 
 
+def _components():
+    plant = plant_from_sheet(appendix_plant(), gate=0.762)
+    return {name: (s.model, s.parameters) for name, s in plant.components().items()}
+
+
 @pytest.fixture(scope="module")
 def package(fmu_dir, tmp_path_factory):
-    plant = plant_from_sheet(appendix_plant(), gate=0.762)
-    components = {name: (s.model, s.parameters) for name, s in plant.components().items()}
-    return write_ssp(tmp_path_factory.mktemp("ssp") / "plant.ssp", components, fmu_dir,
+    """A package with the system input load_change, as fmpy's simulate_ssp drives it."""
+    return write_ssp(tmp_path_factory.mktemp("ssp") / "plant.ssp", _components(), fmu_dir,
                      system_inputs=["rotor.load_change"])
+
+
+@pytest.fixture(scope="module")
+def plain_package(fmu_dir, tmp_path_factory):
+    """A package as ``hydrofmu ssp`` writes it by default: no connectors of the system."""
+    return write_ssp(tmp_path_factory.mktemp("ssp") / "plain.ssp", _components(), fmu_dir)
+
+
+def _run_in_libcosim(package, stop_time: float, step: float, load_step_at: float | None):
+    """libcosim runs the package file itself (components, connections and parameter set from
+    the SSD and SSV); the rotor's load_change is overridden from ``load_step_at`` on, as a
+    libcosim scenario does. The rotor speed after each step."""
+    libcosim = pytest.importorskip("libcosimpy.CosimExecution")
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = libcosim.CosimExecution.from_ssp_file(str(package.resolve()),
+                                                      step_size=int(round(step * 1e9)))
+    index = {info.name.decode(): info.index for info in execution.slave_infos()}
+    assert set(index) == {"turbine", "governor", "rotor"}
+    variables = {name: {v.name.decode(): v.reference for v in execution.slave_variables(i)}
+                 for name, i in index.items()}
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator)
+    speeds = []
+    for n in range(int(round(stop_time / step))):
+        if load_step_at is not None and n == int(round(load_step_at / step)):
+            manipulator.slave_real_values(index["rotor"], [variables["rotor"]["load_change"]],
+                                          [0.1])
+        assert execution.step()
+        speeds.append(observer.last_real_values(index["rotor"],
+                                                [variables["rotor"]["speed"]])[0])
+    gate_0 = observer.last_real_values(index["governor"], [variables["governor"]["gate_0"]])
+    return np.array(speeds), gate_0[0]
+
+
+def test_libcosim_runs_the_package_as_hydrofmus_master_does(plain_package):
+    """The default package loads in libcosim (before: refused, "No such node
+    (<xmlattr>.startElement)", for the connection from the system's own connector), which
+    applies its parameter set and runs it as hydrofmu's master does: the load step at 1 s, the
+    same rotor speed to 1e-12 pu (both settle the connections during initialisation and
+    exchange once per step; rounding only)."""
+    speeds, gate_0 = _run_in_libcosim(plain_package, 30.0, 0.01, load_step_at=1.0)
+    ours = run_ssp(plain_package, 30.0, 0.01, {"rotor.load_change": _load_step})
+    assert gate_0 == 0.762  # from the package's parameter set, not the FMU's default
+    np.testing.assert_allclose(speeds, ours["rotor.speed"][1:], rtol=0, atol=1e-12)
+    assert speeds.min() < 0.96  # the load step did reach the rotor
+
+
+def test_libcosim_holds_the_steady_state_of_a_package_with_no_disturbance(plain_package):
+    speeds, _ = _run_in_libcosim(plain_package, 60.0, 0.01, load_step_at=None)
+    assert np.max(np.abs(speeds - 1.0)) < 1e-9
+
+
+@pytest.mark.xfail(strict=True, reason="fmpy 0.3.32's simulate_ssp gives every connection "
+                   "0.0 in its first step (a closed gate, no speed, no power), whatever the "
+                   "package says; no FMU can tell that from a real input of 0")
+def test_fmpy_ssp_simulator_holds_the_steady_state_of_a_package_with_no_disturbance(
+        plain_package):
+    """The issue's requirement, which fmpy's SSP master cannot meet today (the speed falls to
+    0.84 pu with the package's parameter set, 0.78 without it); strict, so that an fmpy that
+    starts its connections from the components' outputs turns this test red and the note in
+    README gets revised."""
+    parameters = read_ssv(str(plain_package), resource="resources/parameters.ssv")
+    result = simulate_ssp(str(plain_package), stop_time=60.0, step_size=0.01,
+                          parameter_set=parameters)
+    assert np.max(np.abs(result["rotor.speed"] - 1.0)) < 1e-6
 
 
 def test_the_harness_runs_the_package_as_it_runs_the_fmus(package, fmu_dir):
@@ -87,8 +163,30 @@ def test_fmpy_ssp_simulators_zero_start_is_a_large_disturbance(package):
     assert np.max(np.abs(settled["rotor.speed"] - 1.0)) < 1e-9  # settled: steady state
 
 
-def test_ssp_command_writes_a_package(tmp_path):
+def test_ssp_command_writes_a_package_that_libcosim_loads(tmp_path):
     plant = save_plant(tmp_path / "plant.toml", plant_from_sheet(appendix_plant()))
     out = tmp_path / "plant.ssp"
     assert main(["ssp", str(plant), "--out", str(out), "--fmu-dir", str(tmp_path / "fmus")]) == 0
-    assert read_ssd(str(out)).system.name == "plant"
+    ssd = read_ssd(str(out))
+    assert ssd.system.name == "plant" and ssd.system.connectors == []
+    speeds, _ = _run_in_libcosim(out, 1.0, 0.01, load_step_at=None)
+    assert np.max(np.abs(speeds - 1.0)) < 1e-9
+
+
+def test_ssp_command_makes_the_system_inputs_it_is_asked_for(tmp_path):
+    plant = save_plant(tmp_path / "plant.toml", plant_from_sheet(appendix_plant()))
+    out = tmp_path / "plant.ssp"
+    assert main(["ssp", str(plant), "--out", str(out), "--fmu-dir", str(tmp_path / "fmus"),
+                 "--system-input", "rotor.load_change"]) == 0
+    assert [c.name for c in read_ssd(str(out)).system.connectors] == ["load_change"]
+    result = run_ssp(out, 2.0, 0.01, {"load_change": _load_step})
+    assert result["rotor.speed"][-1] < 0.999
+
+
+def test_ssp_command_names_a_system_input_that_is_no_components_input(tmp_path, capsys):
+    plant = save_plant(tmp_path / "plant.toml", plant_from_sheet(appendix_plant()))
+    code = main(["ssp", str(plant), "--out", str(tmp_path / "p.ssp"),
+                 "--fmu-dir", str(tmp_path / "fmus"), "--system-input", "rotor.load"])
+    error = capsys.readouterr().err
+    assert code == 2 and "'rotor.load'" in error and "rotor.load_change" in error
+    assert not (tmp_path / "p.ssp").exists() and not (tmp_path / "fmus").exists()

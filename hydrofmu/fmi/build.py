@@ -16,14 +16,19 @@ into the building process) with
 
 * ``modelDescription.xml`` from the model's variable table (units, ranges, initial, structure);
 * ``binaries/linux64/<identifier>.so``: the status shim (``shim.c``), compiled for this FMU's
-  variable layout, and ``pythonfmu-export.so``: pythonfmu's binary, which the shim loads;
+  variable layout; ``pythonfmu-export.so``: pythonfmu's binary, which the shim loads; and
+  ``hydrofmu-python.so`` (``python_start.c``), which makes the Python the FMU runs in ready;
 * ``documentation/index.html``: equations, ports, parameters (unit, value, range, meaning);
-* ``resources/``: the generated slave script, pythonfmu's Python runtime, and a copy of the
+* ``resources/``: the generated slave script, pythonfmu's Python runtime, a copy of the
   hydrofmu package under a name unique to its content (``_hydrofmu_<hash>``), so FMUs from
-  different builds or versions never run each other's code in one process.
+  different builds or versions never run each other's code in one process, and
+  ``python.txt``: the Python the FMU needs
+  (:func:`~hydrofmu.fmi.python_runtime.python_requirements`).
 
-A pythonfmu FMU runs Python code: the importing machine needs a Python with hydrofmu's
-requirements (numpy, scipy) installed, and a Linux x86-64 host (the shim is built for it).
+A pythonfmu FMU runs Python code, on Linux x86-64 (the shim is built for it). In a Python host
+(fmpy, libcosimpy, mosaik) it runs in the host's interpreter, which must be new enough
+(:mod:`~hydrofmu.fmi.python_runtime`) and have numpy and scipy; in any other host (a C program,
+a simulation tool) it starts the interpreter it was built with, which must still be there.
 """
 from __future__ import annotations
 
@@ -31,6 +36,7 @@ import hashlib
 import os
 import shutil
 import subprocess
+import sysconfig
 import tempfile
 import uuid
 import zipfile
@@ -43,6 +49,7 @@ from .. import __version__
 from ..registry import REGISTRY, entry
 from .documentation import documentation_html
 from .model_description import model_description
+from .python_runtime import python_requirements, python_version, running_text
 from .variables import STATUS_VR, variable_table
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent
@@ -92,27 +99,46 @@ def fmi_headers() -> Path:
     return Path(fmpy.__file__).resolve().parent / "c-code"
 
 
-def compile_shim(output: Path, *, last_real_vr: int, input_vrs: list[int],
-                 integer_output_vr: int = -1) -> None:
-    """Compile the status shim for one FMU's variable layout."""
+def _compiler() -> str:
     compiler = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
     if compiler is None:
         raise BuildError("no C compiler found (set CC, or install gcc): the FMU binary is "
                          "compiled at build time")
-    first, last = (min(input_vrs), max(input_vrs)) if input_vrs else (1, 0)
-    if input_vrs and input_vrs != list(range(first, last + 1)):
-        raise BuildError(f"input value references {input_vrs} are not contiguous")
-    command = [compiler, "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Werror",
-               f"-I{fmi_headers()}", f"-I{FMI_DIR}", f"-DHYDROFMU_STATUS_VR={STATUS_VR}",
-               f"-DHYDROFMU_LAST_REAL_VR={last_real_vr}", f"-DHYDROFMU_FIRST_INPUT_VR={first}",
-               f"-DHYDROFMU_LAST_INPUT_VR={last}",
-               f"-DHYDROFMU_INTEGER_OUTPUT_VR={integer_output_vr}", str(FMI_DIR / "shim.c"),
-               "-o", str(output),
-               "-ldl", "-lm"]
+    return compiler
+
+
+def _compile(command: list[str]) -> None:
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(f"compiling the FMU binary failed:\n{' '.join(command)}\n"
                          f"{result.stderr}")
+
+
+def compile_shim(output: Path, *, last_real_vr: int, input_vrs: list[int],
+                 integer_output_vr: int = -1) -> None:
+    """Compile the status shim for one FMU's variable layout."""
+    first, last = (min(input_vrs), max(input_vrs)) if input_vrs else (1, 0)
+    if input_vrs and input_vrs != list(range(first, last + 1)):
+        raise BuildError(f"input value references {input_vrs} are not contiguous")
+    _compile([_compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Werror",
+               f"-I{fmi_headers()}", f"-I{FMI_DIR}", f"-DHYDROFMU_STATUS_VR={STATUS_VR}",
+               f"-DHYDROFMU_LAST_REAL_VR={last_real_vr}", f"-DHYDROFMU_FIRST_INPUT_VR={first}",
+               f"-DHYDROFMU_LAST_INPUT_VR={last}",
+               f"-DHYDROFMU_INTEGER_OUTPUT_VR={integer_output_vr}", str(FMI_DIR / "shim.c"),
+               "-o", str(output), "-ldl", "-lm", "-pthread"])
+
+
+def compile_python_starter(output: Path) -> None:
+    """Compile ``python_start.c`` against this interpreter's headers (for the layout of its
+    start configuration; the library links no Python)."""
+    include = Path(sysconfig.get_paths()["include"])
+    if not (include / "Python.h").exists():
+        raise BuildError(f"Python.h not found in {include}: a pythonfmu FMU's binary is "
+                         f"compiled against the headers of the Python it runs (install "
+                         f"this Python's development files, e.g. python{python_version()}-dev)")
+    _compile([_compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror",
+              "-fvisibility=hidden", f"-I{include}", str(FMI_DIR / "python_start.c"),
+              "-o", str(output), "-ldl", "-pthread"])
 
 
 def slave_script(*, identifier: str, package: str, model_module: str, model_class: str,
@@ -191,13 +217,15 @@ def build_python_fmu(key: str, dest: str | Path = "fmus",
     guid = uuid.uuid5(uuid.NAMESPACE_URL, f"hydrofmu:{module}")
     xml = model_description(
         identifier=spec.identifier, guid=guid, table=table, version=__version__,
-        description=f"{spec.summary}; paper: {model.figure}. Needs Python with numpy and "
-                    f"scipy on the importing machine (a pythonfmu FMU).",
+        description=f"{spec.summary}; paper: {model.figure}. A pythonfmu FMU: it "
+                    f"{running_text()}.",
         generation_tool=f"hydrofmu {__version__} (pythonfmu {pythonfmu.__version__})",
         step_size=DEFAULT_STEP, stop_time=DEFAULT_STOP)
     target = fmu_path(key, dest)
     with tempfile.TemporaryDirectory(prefix="hydrofmu_build_") as temp:
         shim = Path(temp) / f"{spec.identifier}.so"
+        starter = Path(temp) / "hydrofmu-python.so"
+        compile_python_starter(starter)
         reals = [v.vr for v in table if v.kind != "status"]
         integer_outputs = [v.vr for v in table if v.integer and v.kind == "output"]
         if len(integer_outputs) > 1:
@@ -211,7 +239,9 @@ def build_python_fmu(key: str, dest: str | Path = "fmus",
             ("documentation/index.html", documentation_html(spec, params)),
             (f"binaries/linux64/{spec.identifier}.so", shim),
             ("binaries/linux64/pythonfmu-export.so", PYTHONFMU_BINARY),
+            ("binaries/linux64/hydrofmu-python.so", starter),
             ("resources/slavemodule.txt", module),
+            ("resources/python.txt", python_requirements()),
             (f"resources/{module}.py", script),
             *((f"resources/pythonfmu/{path.name}", path)
               for path in sorted(PYTHONFMU_DIR.glob("*.py"))),

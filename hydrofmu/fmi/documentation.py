@@ -12,10 +12,9 @@ from html import escape
 from .. import __version__
 from ..params import Parameters, parameter_table
 from ..registry import Entry
+from .python_runtime import running_text
 
 
-_RUNNING_PYTHON = ("needs Python 3 with numpy and scipy on the importing machine (a pythonfmu "
-                   "FMU, Linux x86-64).")
 _RUNNING_NATIVE = ("needs nothing but this FMU: the model is compiled C in its binary (a native "
                    "FMU).")
 
@@ -65,7 +64,7 @@ pre{{background:#f4f4f4;padding:1em;white-space:pre-wrap}}</style></head><body>
 <p>{escape(entry.summary)}. Paper: IEEE Working Group, "Hydraulic Turbine and Turbine Control
 Models for System Dynamic Studies", IEEE Trans. Power Systems 7(1), 1992, {escape(model.figure)}.
 Built by hydrofmu {escape(__version__)} (model key <code>{escape(entry.key)}</code>).</p>
-<p><b>Running it</b> {_RUNNING_NATIVE if native else _RUNNING_PYTHON}
+<p><b>Running it</b> {_RUNNING_NATIVE if native else escape(running_text()) + " (a pythonfmu FMU)."}
 All quantities are per unit on the plant's bases (head: static head;
 flow: flow at full gate and base head; power: generator MVA) unless a unit says otherwise.</p>
 <p>FMI {fmi_version}.0.</p>

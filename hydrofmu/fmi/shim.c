@@ -3,8 +3,9 @@
  *
  * pythonfmu's binary reports any Python exception as fmi2Fatal (and frees the Python object),
  * and has no way for Python code to return fmi2Error. This small library sits in front of it:
- * it loads pythonfmu's binary from the same folder (RTLD_LOCAL, so two FMUs never share it),
- * forwards every FMI 2.0 co-simulation call, and after the calls that can fail reads the
+ * at the first fmi2Instantiate it has the Python the FMU runs in made ready (python_start.c:
+ * the host's, or in a host without Python the interpreter the FMU was built with), loads
+ * pythonfmu's binary from the same folder (RTLD_LOCAL, so two FMUs never share it), forwards every FMI 2.0 co-simulation call, and after the calls that can fail reads the
  * Integer variable fmu_status (value reference HYDROFMU_STATUS_VR) that the Python slave sets
  * (0 OK, 1 warning, 2 discard, 3 error). An error makes the call return fmi2Error, and the
  * instance refuses further work until fmi2Reset, as the FMI standard asks.
@@ -20,6 +21,7 @@
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,6 +42,7 @@
 #define HYDROFMU_INTEGER_OUTPUT_VR -1 /* an Integer output among the Real ones (limit_flag) */
 #endif
 #define INNER_LIBRARY "pythonfmu-export.so"
+#define PYTHON_STARTER "hydrofmu-python.so"
 
 typedef struct {
     void *handle;
@@ -63,6 +66,8 @@ typedef struct {
 
 static Inner inner;
 static int inner_loaded = 0;
+static int live_instances = 0; /* of this FMU's binary: fmi2Instantiate minus fmi2FreeInstance */
+static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER; /* guards the three above */
 static void release_inner(void);
 
 static void host_log(const fmi2CallbackFunctions *host, const char *name, fmi2Status status,
@@ -71,21 +76,53 @@ static void host_log(const fmi2CallbackFunctions *host, const char *name, fmi2St
         host->logger(host->componentEnvironment, name, status, category, "%s", message);
 }
 
-static int load_inner(const fmi2CallbackFunctions *host, const char *name) {
+/* The path of file `name` in the folder of this binary (binaries/linux64), in `path`. */
+static int binary_folder_file(const char *name, char *path, size_t size) {
     Dl_info info;
-    char path[4096];
     const char *slash;
     size_t length;
+    if (!dladdr((void *)&binary_folder_file, &info) || !info.dli_fname) return 0;
+    slash = strrchr(info.dli_fname, '/');
+    length = slash ? (size_t)(slash - info.dli_fname + 1) : 0;
+    if (length + strlen(name) + 1 > size) return 0;
+    memcpy(path, info.dli_fname, length);
+    strcpy(path + length, name);
+    return 1;
+}
+
+/* Make the Python this FMU runs in ready (python_start.c): the first copy of
+ * hydrofmu-python.so in the process's global scope does it for every FMU, under one lock. */
+static int start_python(const fmi2CallbackFunctions *host, const char *name,
+                        const char *resources) {
+    char path[4096], requirements[4200], message[4096];
+    int (*start)(const char *, char *, size_t);
+    if (!binary_folder_file(PYTHON_STARTER, path, sizeof path)
+        || !dlopen(path, RTLD_NOW | RTLD_GLOBAL | RTLD_NODELETE)) {
+        snprintf(message, sizeof message, "hydrofmu: cannot load %s: %s", PYTHON_STARTER,
+                 dlerror());
+        host_log(host, name, fmi2Error, "logStatusError", message);
+        return 0;
+    }
+    start = (int (*)(const char *, char *, size_t))dlsym(RTLD_DEFAULT,
+                                                         "hydrofmu_python_start_v1");
+    if (!start) {
+        host_log(host, name, fmi2Error, "logStatusError",
+                 "hydrofmu: " PYTHON_STARTER " has no hydrofmu_python_start_v1");
+        return 0;
+    }
+    snprintf(requirements, sizeof requirements, "%s/python.txt", resources);
+    if (start(requirements, message, sizeof message)) return 1;
+    host_log(host, name, fmi2Error, "logStatusError", message);
+    return 0;
+}
+
+static int load_inner(const fmi2CallbackFunctions *host, const char *name) {
+    char path[4096];
     if (inner_loaded) return 1;
-    if (!dladdr((void *)&load_inner, &info) || !info.dli_fname) {
+    if (!binary_folder_file(INNER_LIBRARY, path, sizeof path)) {
         host_log(host, name, fmi2Error, "logStatusError", "hydrofmu: cannot locate the FMU binary");
         return 0;
     }
-    slash = strrchr(info.dli_fname, '/');
-    length = slash ? (size_t)(slash - info.dli_fname + 1) : 0;
-    if (length + strlen(INNER_LIBRARY) + 1 > sizeof path) return 0;
-    memcpy(path, info.dli_fname, length);
-    strcpy(path + length, INNER_LIBRARY);
     inner.handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!inner.handle) {
         char message[4608];
@@ -117,14 +154,24 @@ static int load_inner(const fmi2CallbackFunctions *host, const char *name) {
  * with pythonfmu's own function, from a handler registered with atexit after pythonfmu was
  * loaded: exit handlers run in reverse order of registration, so this one runs before
  * pythonfmu's; and atexit in a shared library is bound to it, so the handler also runs when
- * the host unloads this FMU, while pythonfmu's binary is still loaded. */
+ * the host unloads this FMU, while pythonfmu's binary is still loaded.
+ *
+ * Clearing it never ends Python (pythonfmu finalises only an interpreter it started, and
+ * python_start.c starts it first) nor an instance (which does not hold that state). While
+ * instances live (a host that frees them from its own exit handler, registered before it
+ * loaded the FMU, frees them after this one ran), pythonfmu's binary stays loaded. */
 static void release_inner(void) {
     void (*finalize)(void);
-    if (!inner_loaded) return;
-    inner_loaded = 0;
-    finalize = (void (*)(void))dlsym(inner.handle, "finalizePythonInterpreter");
-    if (finalize) finalize();
-    dlclose(inner.handle);
+    pthread_mutex_lock(&lock);
+    if (inner_loaded) {
+        finalize = (void (*)(void))dlsym(inner.handle, "finalizePythonInterpreter");
+        if (finalize) finalize();
+        if (live_instances == 0) {
+            inner_loaded = 0;
+            dlclose(inner.handle);
+        }
+    }
+    pthread_mutex_unlock(&lock);
 }
 
 /* The logger given to pythonfmu: filter, then pass the message on as data. */
@@ -206,18 +253,16 @@ static fmi2Status settle_get(Shim *s, fmi2Status status) {
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
-/* Whether the resources location (a file:// URI, as FMI 2.0 gives it, or a plain path) holds
- * the slave's module: pythonfmu's binary crashes the host when it does not (a failed
- * constructor), so the shim looks first. */
-static int has_slave_module(const char *resources) {
-    char path[4096];
+/* The folder a resources location names (a file:// URI, as FMI 2.0 gives it, or a plain
+ * path), in `path`. */
+static int resources_folder(const char *resources, char *path, size_t size) {
     size_t i, n = 0;
-    FILE *file;
     if (!resources) return 0;
     if (strncmp(resources, "file://", 7) == 0) resources += 7;
     if (strncmp(resources, "localhost/", 10) == 0) resources += 9;
-    for (i = 0; resources[i] && n + 1 < sizeof path; i++) { /* percent-decoding */
+    for (i = 0; resources[i]; i++) { /* percent-decoding */
         unsigned int byte;
+        if (n + 1 >= size) return 0;
         if (resources[i] == '%' && sscanf(resources + i + 1, "%2x", &byte) == 1) {
             path[n++] = (char)byte;
             i += 2;
@@ -226,31 +271,51 @@ static int has_slave_module(const char *resources) {
         }
     }
     path[n] = '\0';
-    if (n + sizeof "/slavemodule.txt" > sizeof path) return 0;
-    strcat(path, "/slavemodule.txt");
+    return 1;
+}
+
+/* Whether the resources folder holds the slave's module: pythonfmu's binary crashes the host
+ * when it does not (a failed constructor), so the shim looks first. */
+static int has_slave_module(const char *folder) {
+    char path[4200];
+    FILE *file;
+    snprintf(path, sizeof path, "%s/slavemodule.txt", folder);
     file = fopen(path, "r");
     if (file) fclose(file);
     return file != NULL;
+}
+
+/* Everything an instance needs before pythonfmu's binary can make one: its resources, the
+ * Python it runs in, and pythonfmu's binary itself. Under the lock: two threads may
+ * instantiate at once. */
+static int ready_to_instantiate(fmi2Type type, fmi2String resources,
+                                const fmi2CallbackFunctions *functions, fmi2String name) {
+    char folder[4096];
+    int ready;
+    if (type != fmi2CoSimulation) {
+        host_log(functions, name, fmi2Error, "logStatusError",
+                 "hydrofmu FMUs support co-simulation only");
+        return 0;
+    }
+    if (!resources_folder(resources, folder, sizeof folder) || !has_slave_module(folder)) {
+        char message[4400];
+        snprintf(message, sizeof message, "fmi2Instantiate: the FMU's resources folder %s has "
+                 "no slavemodule.txt: give the resources location of the unzipped FMU",
+                 resources ? resources : "(NULL)");
+        host_log(functions, name, fmi2Error, "logStatusError", message);
+        return 0;
+    }
+    pthread_mutex_lock(&lock);
+    ready = start_python(functions, name, folder) && load_inner(functions, name);
+    pthread_mutex_unlock(&lock);
+    return ready;
 }
 
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2String resources, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean logging_on) {
     Shim *s;
-    if (!load_inner(functions, name)) return NULL;
-    if (type != fmi2CoSimulation) {
-        host_log(functions, name, fmi2Error, "logStatusError",
-                 "hydrofmu FMUs support co-simulation only");
-        return NULL;
-    }
-    if (!has_slave_module(resources)) {
-        char message[4400];
-        snprintf(message, sizeof message, "fmi2Instantiate: the FMU's resources folder %s has "
-                 "no slavemodule.txt: give the resources location of the unzipped FMU",
-                 resources ? resources : "(NULL)");
-        host_log(functions, name, fmi2Error, "logStatusError", message);
-        return NULL;
-    }
+    if (!ready_to_instantiate(type, resources, functions, name)) return NULL;
     s = (Shim *)calloc(1, sizeof *s);
     if (!s) return NULL;
     if (functions) s->host = *functions;
@@ -272,6 +337,9 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
         free(s);
         return NULL;
     }
+    pthread_mutex_lock(&lock);
+    live_instances++;
+    pthread_mutex_unlock(&lock);
     return s;
 }
 
@@ -281,6 +349,9 @@ void fmi2FreeInstance(fmi2Component c) {
     inner.fmi2FreeInstance(s->inner);
     free(s->name);
     free(s);
+    pthread_mutex_lock(&lock);
+    live_instances--;
+    pthread_mutex_unlock(&lock);
 }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,

@@ -2,11 +2,18 @@
 
 ``write_ssp`` writes ``SystemStructure.ssd`` (components, connectors, connections, a system
 ParameterBinding to ``resources/parameters.ssv`` with every parameter and the steady-state
-values of the connected inputs) and the FMUs under ``resources/``. Inputs named
-in ``system_inputs`` ("component.input") become connectors of the system named after the input
-("load_change"), connected to it, so a master can drive them. ``run_ssp`` runs a package
-with hydrofmu's master; fmpy's ``simulate_ssp`` runs the same package (see the tests for how
-the two masters differ).
+values of the connected inputs, by their qualified names "component.variable") and the FMUs
+under ``resources/``. Each component also binds its own share of those values,
+``resources/<component>.ssv``, by the variables' own names: libcosim reads only bindings of
+components, fmpy and hydrofmu the system's (both hold the same values, written from one table).
+
+By default a package has no connectors of its own: libcosim (the Open Simulation Platform's
+engine) reads only connections between components, and refuses a package with any other, so
+disturbances are applied to a component's input (``rotor.load_change``) by the host. Inputs
+named in ``system_inputs`` ("component.input") become connectors of the system named after the
+input ("load_change"), connected to it, for masters that drive system inputs (fmpy's
+``simulate_ssp``). ``run_ssp`` runs a package with hydrofmu's master; libcosim and fmpy's
+``simulate_ssp`` run the same package (see the tests for how the masters differ).
 """
 from __future__ import annotations
 
@@ -21,7 +28,7 @@ from ..params import Parameters
 from ..registry import REGISTRY
 from .cosim import CoSimulation
 from .results import Result, atomic_path
-from .wiring import Connection, connect_by_name
+from .wiring import Connection, WiringError, connect_by_name
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -50,6 +57,40 @@ def _steady_inputs(components, driven) -> dict[tuple[str, str], float]:
             for target, port in [(link.target, link.port)] if (target, port) in driven}
 
 
+def _bind(element: Element, source: str) -> None:
+    """Bind the parameter set in file ``source`` (relative to the package) to ``element``."""
+    bindings = SubElement(element, _q("ssd", "ParameterBindings"))
+    SubElement(bindings, _q("ssd", "ParameterBinding"), {"source": source})
+
+
+def _parameter_set(values: Mapping[str, float]) -> bytes:
+    """An SSV file of Real values by name."""
+    root = Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": "parameters"})
+    parameters = SubElement(root, _q("ssv", "Parameters"))
+    for name, value in values.items():
+        entry = SubElement(parameters, _q("ssv", "Parameter"), {"name": name})
+        SubElement(entry, _q("ssv", "Real"), {"value": repr(float(value))})
+    return _xml(root)
+
+
+def _ports(components) -> dict[str, tuple[list[str], list[str]]]:
+    """Component -> (input names, output names)."""
+    return {n: ([p.name for p in REGISTRY[k].model.inputs],
+                [p.name for p in REGISTRY[k].model.outputs]) for n, (k, _) in components.items()}
+
+
+def check_system_inputs(components: Mapping[str, tuple[str, Parameters]],
+                        system_inputs: Sequence[str]) -> None:
+    """Raise WiringError unless every system input names an input of a component."""
+    ports = _ports(components)
+    for signal in system_inputs:
+        component, _, port = signal.partition(".")
+        if component not in ports or port not in ports[component][0]:
+            choices = ", ".join(f"{c}.{p}" for c, (inputs, _) in ports.items() for p in inputs)
+            raise WiringError(f"system input {signal!r}: expected COMPONENT.INPUT, one of "
+                              f"{choices}")
+
+
 def write_ssp(path: str | Path, components: Mapping[str, tuple[str, Parameters]],
               fmu_dir: str | Path, system_inputs: Sequence[str] = (), name: str = "plant",
               stop_time: float = 60.0) -> Path:
@@ -59,8 +100,8 @@ def write_ssp(path: str | Path, components: Mapping[str, tuple[str, Parameters]]
     for prefix, uri in NS.items():
         register_namespace(prefix, uri)
     fmu_dir = Path(fmu_dir)
-    ports = {n: ([p.name for p in REGISTRY[k].model.inputs],
-                 [p.name for p in REGISTRY[k].model.outputs]) for n, (k, _) in components.items()}
+    ports = _ports(components)
+    check_system_inputs(components, system_inputs)
     root = Element(_q("ssd", "SystemStructureDescription"), {"version": "1.0", "name": name})
     system = SubElement(root, _q("ssd", "System"), {"name": name})
     if system_inputs:
@@ -69,11 +110,12 @@ def write_ssp(path: str | Path, components: Mapping[str, tuple[str, Parameters]]
             connector = SubElement(connectors, _q("ssd", "Connector"),
                                    {"name": signal.partition(".")[2], "kind": "input"})
             SubElement(connector, _q("ssc", "Real"))
-    bindings = SubElement(system, _q("ssd", "ParameterBindings"))
-    SubElement(bindings, _q("ssd", "ParameterBinding"), {"source": "resources/parameters.ssv"})
+    _bind(system, "resources/parameters.ssv")
     links = connect_by_name(ports)
     driven = {(link.target, link.port) for link in links} | {
         tuple(signal.split(".", 1)) for signal in system_inputs}
+    start = {**{(c, n): v for c, (_, p) in components.items() for n, v in p.as_dict().items()},
+             **_steady_inputs(components, driven)}
     elements = SubElement(system, _q("ssd", "Elements"))
     for component, (key, _) in components.items():
         element = SubElement(elements, _q("ssd", "Component"), {
@@ -89,6 +131,7 @@ def write_ssp(path: str | Path, components: Mapping[str, tuple[str, Parameters]]
                 connector = SubElement(connectors, _q("ssd", "Connector"),
                                        {"name": port, "kind": kind})
                 SubElement(connector, _q("ssc", "Real"))
+        _bind(element, f"resources/{component}.ssv")
     connections = SubElement(system, _q("ssd", "Connections"))
     for link in links:
         SubElement(connections, _q("ssd", "Connection"), {
@@ -100,18 +143,14 @@ def write_ssp(path: str | Path, components: Mapping[str, tuple[str, Parameters]]
             "startConnector": port, "endElement": component, "endConnector": port})
     SubElement(root, _q("ssd", "DefaultExperiment"), {"startTime": "0.0",
                                                       "stopTime": repr(float(stop_time))})
-    values = Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": "parameters"})
-    parameters = SubElement(values, _q("ssv", "Parameters"))
-    start = {**{(c, n): v for c, (_, p) in components.items() for n, v in p.as_dict().items()},
-             **_steady_inputs(components, driven)}
-    for (component, variable), value in start.items():
-        entry = SubElement(parameters, _q("ssv", "Parameter"),
-                           {"name": f"{component}.{variable}"})
-        SubElement(entry, _q("ssv", "Real"), {"value": repr(float(value))})
     with atomic_path(path) as temp:
         with zipfile.ZipFile(temp, "w", zipfile.ZIP_DEFLATED) as package:
             package.writestr("SystemStructure.ssd", _xml(root))
-            package.writestr("resources/parameters.ssv", _xml(values))
+            package.writestr("resources/parameters.ssv", _parameter_set(
+                {f"{c}.{v}": value for (c, v), value in start.items()}))
+            for component in components:
+                package.writestr(f"resources/{component}.ssv", _parameter_set(
+                    {v: value for (c, v), value in start.items() if c == component}))
             for key in {k for k, _ in components.values()}:
                 identifier = REGISTRY[key].identifier
                 package.write(fmu_dir / f"{identifier}.fmu", f"resources/{identifier}.fmu")
@@ -128,20 +167,29 @@ class SspSystem:
 
 
 def read_ssp(path: str | Path, folder: str | Path) -> SspSystem:
-    """Unpack an SSP package into ``folder``; its components, parameters and connections."""
+    """Unpack an SSP package into ``folder``; its components, parameters and connections.
+    Parameter bindings of the system (qualified names) apply first, then each component's
+    (the component's own names)."""
     folder = Path(folder)
     with zipfile.ZipFile(path) as package:
         package.extractall(folder)
     root = fromstring((folder / "SystemStructure.ssd").read_bytes())
     system = root.find("ssd:System", NS)
-    fmus = {c.get("name"): folder / c.get("source")
-            for c in system.findall("ssd:Elements/ssd:Component", NS)}
+    elements = system.findall("ssd:Elements/ssd:Component", NS)
+    fmus = {c.get("name"): folder / c.get("source") for c in elements}
     parameters: dict[str, dict[str, float]] = {name: {} for name in fmus}
-    for binding in system.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
-        values = fromstring((folder / binding.get("source")).read_bytes())
-        for parameter in values.findall("ssv:Parameters/ssv:Parameter", NS):
-            component, _, variable = parameter.get("name").partition(".")
-            parameters[component][variable] = float(parameter.find("ssv:Real", NS).get("value"))
+
+    def bound_values(element: Element) -> list[tuple[str, float]]:
+        return [(parameter.get("name"), float(parameter.find("ssv:Real", NS).get("value")))
+                for binding in element.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS)
+                for parameter in fromstring((folder / binding.get("source")).read_bytes())
+                .findall("ssv:Parameters/ssv:Parameter", NS)]
+
+    for name, value in bound_values(system):
+        component, _, variable = name.partition(".")
+        parameters[component][variable] = value
+    for element in elements:
+        parameters[element.get("name")].update(bound_values(element))
     connections, system_inputs = [], {}
     for c in system.findall("ssd:Connections/ssd:Connection", NS):
         if c.get("startElement") is None:
@@ -156,15 +204,20 @@ def run_ssp(path: str | Path, stop_time: float, step: float,
             inputs: Mapping[str, Callable[[float], float]] | None = None,
             initial_connections: str = "settled") -> Result:
     """Co-simulate an SSP package with hydrofmu's master; ``inputs`` drive its system inputs
+    ("load_change") or its components' inputs ("rotor.load_change")
     (``initial_connections``: see :meth:`CoSimulation.run`)."""
     with tempfile.TemporaryDirectory(prefix="hydrofmu_ssp_") as temp:
         system = read_ssp(path, temp)
         signals = {}
         for name, function in (inputs or {}).items():
-            if name not in system.system_inputs:
-                raise ValueError(f"{path}: no system input {name!r}; inputs: "
-                                 f"{', '.join(system.system_inputs)}")
-            component, port = system.system_inputs[name]
+            if name in system.system_inputs:
+                component, port = system.system_inputs[name]
+            elif name.partition(".")[0] in system.fmus:
+                component, _, port = name.partition(".")
+            else:
+                raise ValueError(f"{path}: no system input or component {name!r}; system "
+                                 f"inputs: {', '.join(system.system_inputs) or 'none'}; "
+                                 f"components: {', '.join(system.fmus)}")
             signals[f"{component}.{port}"] = function
         with CoSimulation(system.fmus, system.parameters,
                           connections=system.connections) as simulation:
