@@ -2,6 +2,8 @@
 FMUs."""
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -179,7 +181,13 @@ def test_paper_command_writes_report_and_json(tmp_path):
 
     assert main(["paper", "--no-fmus", "--out", str(tmp_path)]) == 0
     report = (tmp_path / "report.md").read_text()
-    assert "| PID, travelling wave | 0.54 | 0.535 | 13.8 | 13.8 |" in report
+    row = re.search(r"\| PID, travelling wave \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+                    report)
+    paper_crossover, crossover, paper_margin, margin = map(float, row.groups())
+    # The paper's printed numbers, and ours within their rounding (half a unit of the last
+    # printed digit): 0.54 rad/s, 13.8 deg.
+    assert (paper_crossover, paper_margin) == (0.54, 13.8)
+    assert abs(crossover - 0.54) <= 0.005 and abs(margin - 13.8) <= 0.05
     numbers = json.loads((tmp_path / "figures.json").read_text())
     assert round(numbers["table1"]["PI, lumped"]["phase_margin"], 1) == 19.5
     for name in ("fig11", "fig12", "fig14", "fig16", "fig17", "fig19"):

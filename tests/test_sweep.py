@@ -291,3 +291,22 @@ def test_sweep_builds_missing_fmus(study_file, tmp_path):
     output = sweep(study_file, tmp_path / "fmus", tmp_path / "out", serial=True,
                    show_progress=False)
     assert len(output.rows) == 4 and sorted((tmp_path / "fmus").glob("*.fmu"))
+
+
+def test_the_rt_tr_study_quotes_what_the_tuning_rules_give_for_the_appendix_plant():
+    """The study's description: eqs. 19-20, and refs. 11 and 12, for the Appendix plant's
+    penstock Tw (derived from its data sheet) and H = 4 s, to the digits printed."""
+    from hydrofmu.plant import appendix_plant, per_unit
+    from hydrofmu.tuning import (transient_droop_hovey, transient_droop_ref7,
+                                 transient_droop_schleif_wilbor)
+
+    text = " ".join(load_study("rt_tr_rejection").description.split())
+    sheet = appendix_plant()
+    Tw, H = per_unit(sheet).penstock.Tw, sheet.generator.inertia_constant
+    eq19_20, hovey, schleif = (rule(Tw, H) for rule in (
+        transient_droop_ref7, transient_droop_hovey, transient_droop_schleif_wilbor))
+    assert f"Tw = {Tw:.2f} s and H = {H:g} s" in text
+    assert f"eq. 19-20 give Rt = {eq19_20.Rt:.2f} with TR = {eq19_20.TR:.1f} s" in text
+    assert hovey.Rt == schleif.Rt
+    assert (f"Rt = Tw/H = {hovey.Rt:.2f} with TR = 4 Tw = {hovey.TR:.1f} s or "
+            f"5 Tw = {schleif.TR:.1f} s") in text
