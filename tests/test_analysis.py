@@ -181,14 +181,13 @@ def test_paper_command_writes_report_and_json(tmp_path):
 
     assert main(["paper", "--no-fmus", "--out", str(tmp_path)]) == 0
     report = (tmp_path / "report.md").read_text()
-    row = re.search(r"\| PID, travelling wave \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+    row = re.search(r"\| PID, travelling wave \| ([\d.]+) \| [\d.]+ \| ([\d.]+) \| [\d.]+ \|",
                     report)
-    paper_crossover, crossover, paper_margin, margin = map(float, row.groups())
-    # The paper's printed numbers, and ours within their rounding (half a unit of the last
-    # printed digit): 0.54 rad/s, 13.8 deg.
-    assert (paper_crossover, paper_margin) == (0.54, 13.8)
-    assert abs(crossover - 0.54) <= 0.005 and abs(margin - 13.8) <= 0.05
+    assert tuple(map(float, row.groups())) == (0.54, 13.8)  # the paper's printed numbers
     numbers = json.loads((tmp_path / "figures.json").read_text())
+    ours = numbers["table1"]["PID, travelling wave"]
+    # ours, to the digits the paper prints
+    assert (round(ours["crossover"], 2), round(ours["phase_margin"], 1)) == (0.54, 13.8)
     assert round(numbers["table1"]["PI, lumped"]["phase_margin"], 1) == 19.5
     for name in ("fig11", "fig12", "fig14", "fig16", "fig17", "fig19"):
         assert (tmp_path / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
