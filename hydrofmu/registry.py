@@ -8,6 +8,7 @@ from .models.characteristics import Characteristics
 from .models.enhanced_governor import EnhancedGovernor
 from .models.governor import MechanicalHydraulicGovernor
 from .models.hygov import Hygov
+from .models.ieeeg3_turbine import Ieeeg3Turbine
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.penstocks import penstock_family
 from .models.pid_governor import PIDGovernor
@@ -36,6 +37,8 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "Turbine linearised about its initial operating point (Fig. 3, eq. 7)"),
     Entry("turbine_linear_classical", ClassicalLinearTurbine, "HydroTurbineLinearClassical",
           "Classical linear turbine, ideal and lossless (eq. 8)"),
+    Entry("turbine_ieeeg3", Ieeeg3Turbine, "HydroTurbineIEEEG3",
+          "PSS/E IEEEG3's linearised turbine, coefficients A11..A23 fixed at every gate"),
     Entry("turbine_travelling_wave", TravellingWaveTurbine, "HydroTurbineTravellingWave",
           "Nonlinear turbine on an elastic penstock, travelling waves (Fig. 4)"),
     Entry("turbine_surge_tank", SurgeTankTurbine, "HydroTurbineSurgeTank",

@@ -41,3 +41,11 @@ GATE_MAXIMUM = {"gt": 0.0, "le": 2.0}
 """pu: the maximum gate limit, above the minimum one."""
 INERTIA = {"ge": 0.1, "le": 100.0}
 """s: the inertia constant H of a unit (2 to 10 s in practice)."""
+TURBINE_COEFFICIENT = {"ge": 0.0, "le": 10.0}
+"""pu/pu: a partial derivative of a linearised turbine's flow or power, as PSS/E's IEEEG3 takes
+them (A13 = dq/dG, A21 = dP/dh; 1 and 1.5 for the ideal turbine at full gate, 0 to 3 in
+practice)."""
+TURBINE_COEFFICIENT_POSITIVE = {"ge": 0.01, "le": 10.0}
+"""pu/pu: IEEEG3's A11 = dq/dh, whose product with TW is the flow lag's time constant, and
+A23 = dP/dG, the static gain from gate to power (the operating gate is Pm0 / A23): both must be
+positive (0.5 and 1 for the ideal turbine at full gate)."""
