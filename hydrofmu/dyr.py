@@ -4,16 +4,38 @@ A record is ``IBUS 'MODEL' ID CON(J) ... CON(J+n) /``, over one or more lines, e
 slash; ``//`` and text after the slash are comments. Records hydrofmu knows become parameter
 sets of its models; every other record is skipped with a warning naming it.
 
-* ``HYGOV``: R, r, Tr, Tf, Tg, VELM, GMAX, GMIN, TW, At, Dturb, qNL -> ``hygov``;
-* ``IEEEG3``: TG, TP, UO, UC, PMAX, PMIN, SIGMA, DELTA, TR, TW, A11, A13, A21, A23 -> the Fig. 13
-  governor (``governor_mechanical``: Tg, Tp, MXGTOR, MXGTCR, GMAX, GMIN, Rp, Rt, TR) and, when
-  the A coefficients are the ideal turbine's (A11 = 0.5, A13 = 1, A21 = 1.5, A23 = 1), the
-  classical linear turbine of eq. 8 with TW; other A coefficients have no hydrofmu model and are
-  reported;
-* the HYGOV record has no initial power: ``Pm_0`` keeps its default until set from the
-  power flow (``dataclasses.replace`` on the parameter set);
-* ``PIDGOV`` is not covered: its gate-power curve (G0..P3) and its servo differ from Fig. 15,
-  so it is skipped with a warning rather than mapped approximately.
+``HYGOV``: R, r, Tr, Tf, Tg, VELM, GMAX, GMIN, TW, At, Dturb, qNL -> ``hygov``, CON for CON
+and with PSS/E's meaning (see :mod:`hydrofmu.models.hygov`): VELM limits the rate of the
+desired gate, the PI's output; At, Dturb and the power are on the machine MVA base (MBASE), so
+a turbine rated otherwise has the ratio folded into At, as in PSS/E; ``load_ref_change`` is a
+change of PSS/E's Pref. The record has no initial power: ``Pm_0`` keeps its default until set
+from the power flow (``dataclasses.replace`` on the parameter set).
+
+``IEEEG3``: TG, TP, UO, UC, PMAX, PMIN, SIGMA, DELTA, TR, TW, A11, A13, A21, A23 -> two sets:
+
+* the turbine ``turbine_ieeeg3`` (TW, A11, A13, A21, A23): IEEEG3's turbine block
+  ``(A23 + (A11 A23 - A13 A21) TW s)/(1 + A11 TW s)`` at every gate, all four coefficients
+  as given;
+* the Fig. 13 governor ``governor_mechanical``: TG -> Tg, TP -> Tp, UO -> MXGTOR, UC -> MXGTCR,
+  PMAX -> GMAX, PMIN -> GMIN, SIGMA -> Rp, DELTA -> Rt, TR -> TR. IEEEG3's error
+  ``Pref - dw - SIGMA G - DELTA TR s/(1 + TR s) G`` is Fig. 13's with the load reference
+  ``Pref = SIGMA G_ref`` (so a change of Pref is ``SIGMA * load_ref_change``); its pilot
+  ``(1/TG)/(1 + TP s)`` gives the gate velocity, UO and UC (negative) are gate rates in pu/s with
+  the paper's sign convention, and PMAX, PMIN limit the gate (in gate units, whatever PSS/E's
+  manual calls them; the power limits are A23 PMAX and A23 PMIN), held without wind-up in both.
+  One difference remains, and each IEEEG3 record warns of it: PSS/E holds the pilot lag itself
+  at UO and UC (a non-windup lag), while Fig. 13 as hydrofmu reads it limits the gate rate
+  after the lag, whose state can pass the limit. Below the rate limits the two are the same;
+  after a disturbance that drives the gate at a rate limit, hydrofmu's lag first comes back
+  from beyond it, so the gate leaves the limit later and lags PSS/E's by less than UO TP
+  (``tests/test_ieeeg3.py``: 5.7e-4 pu for speed steps of 0.05 pu with UO = 0.1 pu/s,
+  TP = 0.04 s, where the gate responses agree to 4e-6 pu without the difference);
+* the record has no initial power either: the governor's ``gate_0`` keeps its default, brought
+  within [PMIN, PMAX]; set it from the power flow, ``gate_0 = Pm0 / A23`` (the turbine sits
+  at the gate it is given).
+
+``PIDGOV`` is not covered: its gate-power curve (G0..P3) and its servo differ from Fig. 15,
+so it is skipped with a warning rather than mapped approximately.
 """
 from __future__ import annotations
 
@@ -31,7 +53,8 @@ IEEEG3_CONS = ("TG", "TP", "UO", "UC", "PMAX", "PMIN", "SIGMA", "DELTA", "TR", "
                "A13", "A21", "A23")
 IEEEG3_TO_FIG13 = {"TG": "Tg", "TP": "Tp", "UO": "MXGTOR", "UC": "MXGTCR", "PMAX": "GMAX",
                    "PMIN": "GMIN", "SIGMA": "Rp", "DELTA": "Rt", "TR": "TR"}
-IDEAL_TURBINE = {"A11": 0.5, "A13": 1.0, "A21": 1.5, "A23": 1.0}
+IEEEG3_TURBINE_CONS = ("TW", "A11", "A13", "A21", "A23")
+"""named alike in ``turbine_ieeeg3``"""
 
 
 class DyrWarning(UserWarning):
@@ -101,6 +124,16 @@ def _parameter_set(path, line, key, values) -> ParameterSet:
         raise ParameterError(f"{path}:{line}: {error}") from None
 
 
+def _ieeeg3_governor(cons: dict[str, float]) -> dict[str, float]:
+    """The Fig. 13 governor's parameters of an IEEEG3 record; ``gate_0``, which the record does
+    not give, is the default brought within [PMIN, PMAX]."""
+    governor = {IEEEG3_TO_FIG13[k]: cons[k] for k in IEEEG3_TO_FIG13}
+    default = REGISTRY["governor_mechanical"].model.Parameters().gate_0
+    if cons["PMIN"] < cons["PMAX"]:  # otherwise the governor's own check names the limits
+        governor["gate_0"] = min(max(default, cons["PMIN"]), cons["PMAX"])
+    return governor
+
+
 def read_dyr(path: str | Path) -> list[DyrRecord]:
     """The hydro records hydrofmu covers, as parameter sets; others give a DyrWarning."""
     path = Path(path)
@@ -128,17 +161,15 @@ def read_dyr(path: str | Path) -> list[DyrRecord]:
             sets = (_parameter_set(path, line, "hygov", cons),)
         elif model == "IEEEG3":
             cons = _numbers(path, line, model, values, IEEEG3_CONS)
-            governor = {IEEEG3_TO_FIG13[k]: cons[k] for k in IEEEG3_TO_FIG13}
-            sets = [_parameter_set(path, line, "governor_mechanical", governor)]
-            if all(abs(cons[k] - v) < 1e-9 for k, v in IDEAL_TURBINE.items()):
-                # The ideal IEEEG3 turbine has unit gain: power equals gate at rest.
-                sets.append(_parameter_set(path, line, "turbine_linear_classical",
-                                           {"Tw": cons["TW"], "At": 1.0}))
-            else:
-                warnings.warn(f"{path}:{line}: IEEEG3 at bus {bus}: its turbine coefficients "
-                              f"A11..A23 are not the ideal turbine's; only the governor is read",
-                              DyrWarning, stacklevel=2)
-            sets = tuple(sets)
+            sets = (_parameter_set(path, line, "governor_mechanical", _ieeeg3_governor(cons)),
+                    _parameter_set(path, line, "turbine_ieeeg3",
+                                   {k: cons[k] for k in IEEEG3_TURBINE_CONS}))
+            warnings.warn(f"{path}:{line}: IEEEG3 at bus {bus}: PSS/E holds its pilot lag "
+                          f"(1/TG)/(1 + TP s) at UO = {cons['UO']:g} and UC = {cons['UC']:g} "
+                          "pu/s, the Fig. 13 governor only the gate rate after it: where the "
+                          "gate runs at a rate limit it leaves it later, behind PSS/E's by up "
+                          f"to UO TP = {cons['UO'] * cons['TP']:.3g} pu",
+                          DyrWarning, stacklevel=2)
         else:
             warnings.warn(f"{path}:{line}: skipped {model} at bus {bus} (machine {machine}): "
                           "not a hydro model hydrofmu covers", DyrWarning, stacklevel=2)

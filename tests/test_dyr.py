@@ -18,8 +18,13 @@ DYR = Path(__file__).parent / "data" / "plant.dyr"
 
 
 def test_reads_hygov_and_ieeeg3_and_warns_about_the_rest():
-    with pytest.warns(DyrWarning, match=r"plant.dyr:2: skipped GENROU at bus 101"):
+    with pytest.warns(DyrWarning) as warned:
         records = read_dyr(DYR)
+    assert [str(w.message) for w in warned] == [
+        f"{DYR}:2: skipped GENROU at bus 101 (machine 1): not a hydro model hydrofmu covers",
+        f"{DYR}:5: IEEEG3 at bus 102: PSS/E holds its pilot lag (1/TG)/(1 + TP s) at UO = 0.1 "
+        "and UC = -0.1 pu/s, the Fig. 13 governor only the gate rate after it: where the gate "
+        "runs at a rate limit it leaves it later, behind PSS/E's by up to UO TP = 0.004 pu"]
     hygov, ieeeg3 = records
     assert (hygov.bus, hygov.model, hygov.machine, hygov.line) == (101, "HYGOV", "1", 3)
     p = hygov.parameter_sets[0].parameters
@@ -30,7 +35,33 @@ def test_reads_hygov_and_ieeeg3_and_warns_about_the_rest():
     g = governor.parameters
     assert (g.Tg, g.Tp, g.MXGTOR, g.MXGTCR, g.GMAX, g.GMIN, g.Rp, g.Rt, g.TR) == \
         (0.5, 0.04, 0.1, -0.1, 1.0, 0.0, 0.05, 0.4, 8.0)
-    assert turbine.model == "turbine_linear_classical" and turbine.parameters.Tw == 2.0
+    assert g.gate_0 == 0.9  # the default: the record has no power
+    t = turbine.parameters
+    assert turbine.model == "turbine_ieeeg3"
+    assert (t.TW, t.A11, t.A13, t.A21, t.A23) == (2.0, 0.5, 1.0, 1.5, 1.0)
+
+
+def test_ieeeg3_takes_every_turbine_coefficient_and_keeps_the_gate_within_its_limits(tmp_path):
+    """Non-ideal A coefficients are read as they are (no warning about them), and the
+    governor's initial gate, which the record does not give, lies within [PMIN, PMAX]."""
+    path = tmp_path / "francis.dyr"
+    path.write_text("7 'IEEEG3' 1 0.5 0.04 0.1 -0.1 0.85 0.1 0.05 0.4 8.0 1.5 0.58 1.1 1.4 "
+                    "1.25 /\n")
+    with pytest.warns(DyrWarning) as warned:
+        (record,) = read_dyr(path)
+    assert len(warned) == 1 and "pilot lag" in str(warned[0].message)
+    governor, turbine = (s.parameters for s in record.parameter_sets)
+    assert (turbine.TW, turbine.A11, turbine.A13, turbine.A21, turbine.A23) == \
+        (1.5, 0.58, 1.1, 1.4, 1.25)
+    assert (governor.GMAX, governor.GMIN, governor.gate_0) == (0.85, 0.1, 0.85)
+
+
+def test_ieeeg3_coefficient_out_of_range_names_it(tmp_path):
+    path = tmp_path / "bad.dyr"
+    path.write_text("7 'IEEEG3' 1 0.5 0.04 0.1 -0.1 1.0 0.0 0.05 0.4 8.0 2.0 0.0 1.0 1.5 1.0 /\n")
+    with pytest.raises(ParameterError, match=r"bad.dyr:1: IEEEG3 turbine parameter A11 = 0.0 "
+                                             r"pu is out of range: expected >= 0.01 and <= 10"):
+        read_dyr(path)
 
 
 @pytest.mark.parametrize("record, message", [
