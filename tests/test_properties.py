@@ -73,7 +73,7 @@ def test_random_valid_sets_start_steady_and_stay(data):
 @SETTINGS
 @given(data=st.data())
 def test_surge_tank_continuity_and_rotor_balance(data):
-    from hydrofmu.models.rotor import RotorIsolatedLoad
+    from hydrofmu.models.rotor import RotorIsolatedLoad, RotorIsolatedLoadParameters
     from hydrofmu.models.surge_tank import SurgeTankTurbine
 
     params = data.draw(parameter_sets("turbine_surge_tank"))
@@ -84,10 +84,25 @@ def test_surge_tank_continuity_and_rotor_balance(data):
         x = model.advance(x, (gate, 1.0), 0.5)
         power, flow, head, level, tunnel, inflow, flag = model.output(x, (gate, 1.0))
         assert inflow == tunnel - x[2]  # continuity at the tank, exactly
-    rotor = RotorIsolatedLoad()
-    mech = data.draw(st.floats(0.0, 1.2))
-    y = rotor.output(rotor.initialize((mech, 0.0, 1.0)), (mech, 0.0, 1.0))
-    assert y[1] == mech  # the load balances the mechanical power at initialisation
+    # Rotor: the power balance of the swing equation, 2 H w dw/dt = Pm - Pe (torque form, as
+    # rotor.py states it), from quantities the model does not tie together: central differences
+    # of its speed output, its elec_power output and the mechanical power put in, after a load
+    # step from the initial balance, with random H, D_load and operating point.
+    inertia, damping = data.draw(st.floats(1.0, 10.0)), data.draw(st.floats(0.0, 2.0))
+    rotor = RotorIsolatedLoad(RotorIsolatedLoadParameters(H=inertia, D_load=damping))
+    mech, change = data.draw(st.floats(0.2, 1.2)), data.draw(st.floats(-0.2, 0.2))
+    dt, u = 1e-3, (mech, change, 1.0)
+    x = rotor.initialize((mech, 0.0, 1.0))
+    trace = []
+    for _ in range(200):
+        trace.append(rotor.output(x, u))
+        x = rotor.advance(x, u, dt)
+    speed, elec = np.array(trace).T
+    stored = 2.0 * inertia * speed[1:-1] * (speed[2:] - speed[:-2]) / (2.0 * dt)
+    # The central difference errs by 2 H w w''' dt^2 / 6 (dt^2 / 6 = 1.7e-7 s^2): measured below
+    # 5e-8 pu at the corners of the drawn ranges. A wrong factor of H (H for 2H) or a load term
+    # missing from the derivative is an error of |Pm - Pe|, up to 0.2 pu.
+    assert np.max(np.abs(stored - (mech - elec[1:-1]))) < 1e-7
 
 
 @SETTINGS
