@@ -1,5 +1,7 @@
-"""The pure models against independent references: closed-form steady states and steps,
-and high-accuracy solutions of the same equations (scipy solve_ivp, rtol 1e-12)."""
+"""The pure models against closed-form steady states and steps, and, as regression references
+(they check the stepping, not the equations), high-accuracy solutions of the models' own
+derivatives (scipy solve_ivp, rtol 1e-12). The governors and the rotor against independent
+references: tests/test_independent_control.py."""
 from __future__ import annotations
 
 import math
@@ -51,8 +53,10 @@ def test_turbine_steady_state_is_the_closed_form(gate):
 
 
 @pytest.mark.parametrize("g0, g1", [(0.9, 0.7), (0.762, 0.772), (0.5, 1.0), (0.9, 1e-3)])
-def test_turbine_exact_step_matches_high_accuracy_solution(g0, g1):
-    """The Riccati closed form against solve_ivp of Tw dq/dt = 1 - (q/G)^2 - f q^2."""
+def test_turbine_exact_step_regression_against_solve_ivp_of_its_own_derivatives(g0, g1):
+    """Regression reference: the Riccati closed form against solve_ivp of the model's own
+    derivatives (Tw dq/dt = 1 - (q/G)^2 - f q^2, Fig. 2, eq. 2): it checks the exact step, not
+    the equation (a wrong coefficient in derivatives() would be in both)."""
     turbine = InelasticTurbine()
     x0 = turbine.initialize((g0, 1.0, 0.0, 1.0))
     u = (g1, 1.0, 0.0, 1.0)
@@ -118,8 +122,10 @@ def test_governor_respects_rate_and_gate_limits_without_windup():
     assert back[:, 1].min() >= p.GMIN and back[-1, 1] == p.GMIN
 
 
-def test_governor_matches_high_accuracy_solution_when_unlimited():
-    """A small speed step keeps the governor linear: RK4 sub-steps against solve_ivp."""
+def test_governor_regression_rk4_against_solve_ivp_of_its_own_derivatives():
+    """Regression reference (Fig. 13): a small speed step keeps the governor linear; its RK4
+    sub-steps against solve_ivp of the same derivatives(). It checks the stepping, not the
+    equations; the closed form of Fig. 13 is in tests/test_independent_control.py."""
     governor = Governor()
     x0 = governor.initialize((1.0, 1.0, 0.0))
     u = (0.999, 1.0, 0.0)
@@ -172,8 +178,10 @@ def test_turbine_relief_valve_and_deflector_eqs_22_23():
     assert power == pytest.approx(p.At * head * (flow - p.q_nl), rel=1e-14)
 
 
-def test_rotor_without_load_damping_is_advanced_exactly():
-    """D_load = 0: w^2 grows linearly, so the step is exact (against solve_ivp at 1e-12)."""
+def test_rotor_exact_step_regression_against_solve_ivp_of_its_own_derivatives():
+    """Regression reference: with D_load = 0, w^2 grows linearly, so the step is exact; checked
+    against solve_ivp of the model's own derivatives() at 1e-12, so it checks the step, not the
+    swing equation (whose closed form is in tests/test_independent_control.py)."""
     rotor = RotorIsolatedLoad()
     x0 = rotor.initialize((0.9, 0.0, 1.0))
     u = (0.9, -0.3, 1.0)
