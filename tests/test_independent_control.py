@@ -169,6 +169,42 @@ def test_fig15_gate_follows_the_closed_form_for_small_speed_signals(fmus, gains)
     assert _max_difference(stepped, closed) < 1e-9  # the reference's RK4 at 1 ms
 
 
+@pytest.mark.parametrize("key", ["governor_mechanical", "governor_enhanced", "governor_pid",
+                                 "governor_proportional"])
+def test_speed_and_load_references_enter_as_the_block_diagrams_say(fmus, key):
+    """Figs. 10, 13, 15, 18: the speed reference enters the summing junction opposite to the
+    speed, the load reference (in gate units, the gate held at reference speed) through the
+    permanent droop: e = dw_ref - dw - Rp (G - G_set - dL_ref), so the gate answers a load
+    reference step dL as it answers a speed drop of Rp dL; the proportional governor adds
+    K dw_ref + dL_ref to its gate. Steps of 0.001 pu (speed reference) at 1 s and 0.02 pu (load
+    reference) at 15 s, against the closed forms."""
+    times = np.arange(int(round(30.0 / STEP)) + 1) * STEP
+    speed_ref = 1.0 + 1e-3 * (times >= 1.0 - 1e-9)
+    load_ref = 0.02 * (times >= 15.0 - 1e-9)
+    events = [Event(1.0, "g", "speed_ref", 1.001), Event(15.0, "g", "load_ref_change", 0.02)]
+    parameters = {"governor_proportional": {"K": 3.0},
+                  "governor_pid": {"KP": 2.0, "KI": 0.25}}.get(key, {})
+    with CoSimulation({"g": fmus[key]}, {"g": parameters}) as simulation:
+        gate = simulation.run(30.0, STEP, events)["g.gate"]
+    if key == "governor_proportional":
+        # the output at the end of a step from the inputs held over it: shifted by one step
+        closed = 0.9 + 3.0 * (speed_ref[:-1] - 1.0) + load_ref[:-1]
+        assert _max_difference(gate[1:], closed) < 1e-14  # one multiplication and a sum
+        return
+    if key == "governor_pid":
+        settings = ref.PIDSettings(Rp=0.05, **parameters)
+        system = ref.fig15_gate_per_speed(settings)
+    else:
+        settings = ref.appendix_governor()
+        system = ref.fig13_gate_per_speed(settings)
+    # the equivalent speed drop: -(dw_ref + Rp dL_ref)
+    closed = settings.gate_0 + ref.held_response(
+        system, times, -((speed_ref - 1.0) + settings.Rp * load_ref))
+    assert np.ptp(gate) > 1e-3
+    # as for the small speed signals above (the FMUs' RK4 at 0.01 s, measured 1e-8 pu)
+    assert _max_difference(gate, closed) < 1e-7
+
+
 def test_fig10_gate_is_the_limited_gain_of_the_held_speed(fmus):
     """Fig. 10 (sec. 3.0): dG = -K dw, inside [GMIN, GMAX]. The FMU's gate at the end of a
     step is computed from the speed held over it (direct feedthrough, read after the step)."""
