@@ -278,8 +278,12 @@ def test_fig15_large_speed_steps_hit_rate_and_gate_limits_without_windup(fmus):
 ])
 def test_fig18_devices_on_a_large_speed_rise(fmus, devices, checks):
     """Fig. 18 (sec. 3.3) on a 0.5 pu speed rise for 25 s (the servo velocity saturates): the
-    gate's closing ramps, the relief valve and the deflector, against closed forms of their
-    ramps (sec. 4.4's rates) and the fixed-step reference."""
+    gate's closing ramps, the relief valve and the deflector against closed forms of their
+    ramps (sec. 4.4's rates; eq. 22's constant discharge: G + RV held while the gate closes),
+    and the whole traces against the fixed-step reference. For the relief valve and the
+    deflector that trace part is a regression check: how they follow the servo is not legible
+    in the figure, and the reference takes hydrofmu's documented reading (see the module
+    docstring of tests/independent/control.py)."""
     settings = ref.appendix_governor(**devices)
     times, speeds = _speeds(40.0, [(1.0, 1.5), (26.0, 1.0)])
     result = _run_governor_fmu(fmus["governor_enhanced"], speeds, devices)

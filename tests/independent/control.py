@@ -101,20 +101,23 @@ def sub_steps(h: float, dt: float = SUB_STEP) -> tuple[int, float]:
 # ------------------------------------------------------------------ settings
 @dataclass(frozen=True)
 class GovernorSettings:
-    """The Fig. 13 / Fig. 18 names; defaults from the Appendix data sheet (read below)."""
+    """The Fig. 13 / Fig. 18 names. The Fig. 13 data come from the data sheet
+    (:func:`appendix_governor`); the devices are off unless switched on, with sec. 4.4's
+    values where it gives them (buffer below 0.15 pu, relief valve closing at -0.01 pu/s,
+    deflector at +-0.5 pu/s)."""
 
-    Rp: float = 0.05
-    Rt: float = 0.45
-    TR: float = 8.0
-    Tp: float = 0.02
-    Tg: float = 0.5
-    MXGTOR: float = 0.1
-    MXGTCR: float = -0.1
-    GMAX: float = 1.0
-    GMIN: float = 0.0
-    gate_0: float = 0.9
-    MXBGOR: float = 0.1
-    MXBGCR: float = -0.1
+    Rp: float
+    Rt: float
+    TR: float
+    Tp: float
+    Tg: float
+    MXGTOR: float
+    MXGTCR: float
+    GMAX: float
+    GMIN: float
+    gate_0: float
+    MXBGOR: float
+    MXBGCR: float
     GBUF: float = 0.15
     RVLVCR: float = -0.01
     RVLMAX: float = 0.0
@@ -185,22 +188,11 @@ def appendix_inertia() -> float:
 
 
 # ------------------------------------------------------------------ blocks
-class Block:
-    """A block of the loop: ``start(inputs)`` sets its steady state, ``outputs(inputs)`` gives
-    its outputs for the current state, ``advance(inputs, h)`` moves it on by ``h`` with the
-    inputs held (as over a communication step)."""
-
-    def start(self, inputs: dict) -> None:
-        raise NotImplementedError
-
-    def outputs(self, inputs: dict) -> dict:
-        raise NotImplementedError
-
-    def advance(self, inputs: dict, h: float) -> None:
-        raise NotImplementedError
-
-
-class ProportionalGovernor(Block):
+# Every block has ``start(inputs)`` (its steady state for these inputs), ``outputs(inputs)``
+# (its outputs from the current state and the inputs held over the last step) and
+# ``advance(inputs, h)`` (moves on by h with the inputs held, as over a communication step);
+# inputs and outputs are dicts by port name (the FMUs' port names).
+class ProportionalGovernor:
     """Fig. 10: the gate is the set point plus K times the speed error, limited."""
 
     def __init__(self, K: float, GMAX: float = 1.0, GMIN: float = 0.0, gate_0: float = 0.9):
@@ -216,10 +208,10 @@ class ProportionalGovernor(Block):
         return {"gate": clip(demand, self.GMIN, self.GMAX)}
 
     def advance(self, inputs, h):
-        pass
+        """No state: the gate follows the held speed at once (see :meth:`outputs`)."""
 
 
-class TransientDroopGovernor(Block):
+class TransientDroopGovernor:
     """Fig. 13, and Fig. 18 when ``s`` switches on buffering, relief valve or deflector.
 
     State: servo velocity ``v``, gate ``G``, transient droop feedback ``y``, relief valve
@@ -275,7 +267,7 @@ class TransientDroopGovernor(Block):
         return {"gate": self.x[1], "relief_valve": self.x[3], "deflector": self.x[4]}
 
 
-class PIDGovernor(Block):
+class PIDGovernor:
     """Fig. 15. State: integral ``I`` (already times KI), derivative filter ``d``, pilot
     ``p``, additional servo ``a``, gate ``G``."""
 
@@ -315,7 +307,7 @@ class PIDGovernor(Block):
         return {"gate": self.x[4]}
 
 
-class Rotor(Block):
+class Rotor:
     """Swing equation in torque form with an isolated, frequency-sensitive load."""
 
     def __init__(self, H: float, D_load: float = 0.0, dt: float = 0.01):
@@ -350,7 +342,7 @@ CLOSED = 1e-3
 own mode, 2 q / (G^2 Tw), is then faster than 1 / ms and has settled within a sub-step)."""
 
 
-class Turbine(Block):
+class Turbine:
     """Fig. 2 with eqs. 22-23. State: penstock flow ``q``. RK4 sub-steps shortened where the
     closing gate makes the water column stiff."""
 
@@ -408,7 +400,7 @@ FREE_INPUTS = {"governor": {"speed_ref": 1.0, "load_ref_change": 0.0},
                "turbine": {}, "rotor": {"load_change": 0.0, "breaker": 1.0}}
 
 
-def run_loop(blocks: dict[str, Block], stop: float, step: float,
+def run_loop(blocks: dict, stop: float, step: float,
              events: list[tuple[float, str, str, float]] = ()) -> dict[str, np.ndarray]:
     """Governor, turbine and rotor in a loop, exchanged once per communication ``step``
     (Jacobi: every block's inputs over ``[t_n, t_n + step)`` are the others' outputs at
@@ -462,7 +454,7 @@ def run_loop(blocks: dict[str, Block], stop: float, step: float,
     return {"time": table[:, 0], **{name: table[:, i + 1] for i, name in enumerate(names)}}
 
 
-def run_governor(governor: Block, speeds: np.ndarray, step: float) -> np.ndarray:
+def run_governor(governor, speeds: np.ndarray, step: float) -> np.ndarray:
     """A governor alone, its speed input set to ``speeds[n]`` at each communication point
     ``n step`` and held over the step; the gate at every point (``len(speeds) + 1`` values),
     with the other outputs as further columns."""
