@@ -6,7 +6,7 @@
 * IEEEG3's governor: the Fig. 13 governor FMU of an imported record against the transcription
   in tests/independent/pss_e.py, below and at the rate and gate limits;
 * HYGOV: the hygov FMU of an imported record with a rotor written here, 2H d(dw)/dt = Pm - Pe,
-  against the transcription of PSS/E's HYGOV, on a load step and on one the gate cannot meet.
+  against the transcription of PSS/E's HYGOV, on a load step and through its limits.
 """
 from __future__ import annotations
 
@@ -276,7 +276,7 @@ def test_governor_at_its_rate_and_gate_limits(tmp_path):
 
 # ---------------------------------------------------------------- HYGOV
 
-ROTOR_STEP = 1e-3   # s, the FMU loop's communication step (speed held over it)
+ROTOR_STEP = 5e-4   # s, the FMU loop's communication step (speed held over it)
 
 
 def _hygov_runs(tmp_path, load, stop):
@@ -315,24 +315,29 @@ def _hygov_runs(tmp_path, load, stop):
 
 
 def test_hygov_load_step_is_pss_es_hygov(tmp_path):
-    """A 0.1 pu load step: the speed falls to a minimum and settles at the droop's offset; the
-    FMU agrees with PSS/E's diagram to 5e-5 pu in speed (of a 0.043 pu dip) and 1.2e-4 pu in
-    gate (of a 0.085 pu move): the first-order error of holding the speed over the FMU loop's
-    1 ms steps (measured 2.5e-5 pu and 5.8e-5 pu; 1.2e-5 and 2.8e-5 at 0.5 ms steps), the
-    transcription's forward Euler at 0.1 ms adding a tenth of that."""
+    """A 0.1 pu load step, no limit reached: the speed falls to a minimum and settles at the
+    droop's offset. The FMU agrees with PSS/E's diagram to 5e-5 pu in speed (of a 0.043 pu
+    dip) and 1.2e-4 pu in gate (of a 0.085 pu move), the tolerances of the limits case below
+    (measured here 1.2e-5 pu and 2.8e-5 pu)."""
     fmu, transcribed = _hygov_runs(tmp_path, lambda t: 0.8 if t < 1.0 else 0.9, 40.0)
-    assert transcribed[:, 0].min() < -0.005  # the load step did pull the speed down
+    assert transcribed[:, 0].min() < -0.04  # the load step did pull the speed down
     assert np.max(np.abs(fmu[:, 0] - transcribed[:, 0])) < 5e-5
     assert np.max(np.abs(fmu[:, 1] - transcribed[:, 1])) < 1.2e-4
 
 
-def test_hygov_on_its_gate_limit_is_pss_es_hygov(tmp_path):
-    """A 0.3 pu load step that needs more than GMAX: the desired gate runs at VELM into GMAX
-    and stays; the speed falls until the turbine's damping Dturb g dw closes the gap. Same
-    tolerances and reasons as the load step (measured 3.1e-5 pu in speed, 6.6e-5 pu in gate;
-    1.5e-5 and 3.3e-5 at 0.5 ms steps)."""
-    fmu, transcribed = _hygov_runs(tmp_path, lambda t: 0.8 if t < 1.0 else 1.1, 40.0)
-    assert transcribed[-1, 1] == pytest.approx(0.98, abs=1e-3)  # the servo follows GMAX
+def test_hygov_at_its_velocity_and_gate_limits_is_pss_es_hygov(tmp_path):
+    """The load rises from 0.8 to 1.2 pu for 7 s, more than the gate can meet, then falls to
+    0.5 pu: the desired gate runs into GMAX and stays there while the speed falls (to 0.81 pu,
+    the turbine's damping Dturb g dw helping), then closes at -VELM, the servo following at
+    that rate. The FMU agrees with PSS/E's diagram to 5e-5 pu in speed and 1.2e-4 pu in gate:
+    the first-order error of holding the speed over the FMU loop's 0.5 ms steps (measured
+    2.5e-5 pu and 6.0e-5 pu; 5.6e-5 and 1.3e-4 pu at 1 ms steps), the transcription's forward
+    Euler at 0.1 ms adding a fraction of that."""
+    fmu, transcribed = _hygov_runs(tmp_path,
+                                   lambda t: 0.8 if t < 1.0 else 1.2 if t < 8.0 else 0.5, 40.0)
+    gate = transcribed[:, 1]
+    assert gate.max() == pytest.approx(0.98, abs=1e-5)  # the servo follows GMAX
+    assert np.min(np.diff(gate)) / 0.01 == pytest.approx(-0.12, rel=0.01)  # at -VELM
     assert np.max(np.abs(fmu[:, 0] - transcribed[:, 0])) < 5e-5
     assert np.max(np.abs(fmu[:, 1] - transcribed[:, 1])) < 1.2e-4
 
