@@ -76,14 +76,32 @@ def test_surge_tank_continuity_and_rotor_balance(data):
     from hydrofmu.models.rotor import RotorIsolatedLoad, RotorIsolatedLoadParameters
     from hydrofmu.models.surge_tank import SurgeTankTurbine
 
+    # Surge tank (Fig. 5, eq. 14): the water stored, Cs times the change of the tank level,
+    # against the volume that came in, the integral of the tunnel's flow minus the turbine's
+    # (outputs at both ends of the tank, integrated here by the trapezoidal rule, not by the
+    # model), after a random gate step from 0.9, with random parameters.
     params = data.draw(parameter_sets("turbine_surge_tank"))
     model = SurgeTankTurbine(params)
-    gate = data.draw(st.floats(0.05, 1.0))
+    gate, dt = data.draw(st.floats(0.05, 1.0)), 0.01
     x = model.initialize((0.9, 1.0))
-    for _ in range(20):
-        x = model.advance(x, (gate, 1.0), 0.5)
-        power, flow, head, level, tunnel, inflow, flag = model.output(x, (gate, 1.0))
-        assert inflow == tunnel - x[2]  # continuity at the tank, exactly
+    trace = []
+    for _ in range(300):
+        trace.append(model.output(x, (gate, 1.0)))
+        x = model.advance(x, (gate, 1.0), dt)
+    trace.append(model.output(x, (gate, 1.0)))
+    _, flow, _, level, tunnel, inflow, _ = np.array(trace[50:]).T
+    # From 0.5 s on: the first instants after the step, where the penstock's flow changes by
+    # up to 4 pu/s, would need a finer sampling than 10 ms for the rules below.
+    came_in = np.trapezoid(tunnel - flow, dx=dt)
+    stored = params.Cs * (level[-1] - level[0])
+    # The trapezoidal rule errs by T dt^2 max|q''| / 12: measured below 1e-5 pu s over these
+    # 2.5 s; a wrong sign or a wrong Cs in the tank's equation is an error of the whole exchange.
+    assert abs(came_in) > 1e-3  # a real exchange
+    assert abs(stored - came_in) < 1e-4 * max(1.0, abs(came_in))
+    # and the inflow output is the rate of the level: Cs dh_s/dt by central differences (error
+    # Cs dt^2 d3h_s/dt3 / 6, measured below 2e-5 pu)
+    rate = params.Cs * (level[2:] - level[:-2]) / (2 * dt)
+    assert np.max(np.abs(rate - inflow[1:-1])) < 1e-4
     # Rotor: the power balance of the swing equation, 2 H w dw/dt = Pm - Pe (torque form, as
     # rotor.py states it), from quantities the model does not tie together: central differences
     # of its speed output, its elec_power output and the mechanical power put in, after a load
