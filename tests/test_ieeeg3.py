@@ -64,7 +64,6 @@ class Driven:
         self.fmu.enterInitializationMode()
         self.set(inputs)
         self.fmu.exitInitializationMode()
-        self.time = 0.0
 
     def set(self, values: dict[str, float]) -> None:
         self.fmu.setReal([self.refs[k] for k in values], list(values.values()))
@@ -233,7 +232,8 @@ def _governor_runs(tmp_path, speed_of_time, stop, pilot_windup):
 def test_governor_below_its_limits_is_ieeeg3s(tmp_path):
     """A 0.002 pu speed drop: the pilot asks 0.01 pu/s, a tenth of UO, and the gate stays
     inside [PMIN, PMAX]: the FMU and PSS/E's diagram agree to 1e-6 pu of a 0.024 pu
-    response (forward Euler's first-order error at 0.1 ms, measured 2.2e-7 pu)."""
+    response (forward Euler's first-order error at 0.1 ms, measured 2.2e-7 pu, 1.1e-7 pu at
+    0.05 ms)."""
     fmu, transcribed = _governor_runs(tmp_path, lambda t: 0.998 if t >= 1.0 else 1.0, 60.0,
                                       pilot_windup=False)
     assert transcribed[-1] - transcribed[0] > 0.02  # the gate did move
@@ -254,8 +254,8 @@ def test_governor_at_its_rate_and_gate_limits(tmp_path):
     * Against the same diagram with the rate limit on the pilot lag's output only (its state
       runs on, ``pilot_windup=True``): the FMU agrees to 1e-5 pu, forward Euler's first-order
       error at 0.1 ms (measured 3.7e-6 pu, 1.9e-6 pu at 0.05 ms). The FMU's own error, RK4
-      stepping over a limit's switch, is first order in its step too: 1.1e-4 pu at 10 ms
-      steps, 3.7e-6 at 2 ms, hence the 2 ms steps here.
+      stepping over a limit's switch, falls with its step: 1.1e-4 pu at 10 ms steps, 2.2e-5
+      pu at 5 ms, below Euler's at 2 ms, hence the 2 ms steps here.
     * Against PSS/E's IEEEG3, which holds the lag's state at UO and UC: in hydrofmu the lag
       first comes back from beyond the limit, so the gate leaves a rate limit later (what
       read_dyr warns of) and lags by less than UO TP, the limit's rate over the pilot's time
