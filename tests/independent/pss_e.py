@@ -59,7 +59,6 @@ class Hygov:
             Dturb, qNL
         gate = Pm0 / At + qNL
         self.pref = R * gate
-        self.load_reference_change = 0.0
         self.filtered = 0.0
         self.desired = gate
         self.gate = gate
@@ -70,7 +69,7 @@ class Hygov:
         return self.At * head * (self.flow - self.qNL) - self.Dturb * self.gate * dw
 
     def step(self, dt: float, dw: float) -> None:
-        error = self.pref + self.load_reference_change - dw - self.R * self.desired
+        error = self.pref - dw - self.R * self.desired
         d_filtered = (error - self.filtered) / self.Tf
         rate = (self.filtered + self.Tr * d_filtered) / (self.r * self.Tr)
         rate = min(max(rate, -self.VELM), self.VELM)
