@@ -372,13 +372,17 @@ KINKED = {"governor.gate": 1e-4, "turbine.mech_power": 2e-4, "rotor.speed": 1e-4
 
 @pytest.mark.parametrize("events, stop, gate_0, D_load, tolerance", [
     # Fig. 22 (short-term model): 0.1 pu load increase at G0 = 0.762
-    ([(1.0, "rotor", "load_change", 0.1)], 60.0, 0.762, 0.0, SMOOTH),
+    pytest.param([(1.0, "rotor", "load_change", 0.1)], 60.0, 0.762, 0.0, SMOOTH,
+                 id="fig22_load_increase"),
     # Fig. 24: 0.2 pu load increase; the gate reaches its opening rate limit
-    ([(1.0, "rotor", "load_change", 0.2)], 30.0, 0.762, 0.0, KINKED),
+    pytest.param([(1.0, "rotor", "load_change", 0.2)], 30.0, 0.762, 0.0, KINKED,
+                 id="fig24_load_increase"),
     # 0.2 pu load rejection at the rated gate, with a frequency-sensitive load
-    ([(1.0, "rotor", "load_change", -0.2)], 60.0, 0.9, 1.5, SMOOTH),
+    pytest.param([(1.0, "rotor", "load_change", -0.2)], 60.0, 0.9, 1.5, SMOOTH,
+                 id="load_rejection_damped_load"),
     # total load rejection (the breaker opens): closing at MXGTCR to GMIN, Fig. 25's event
-    ([(1.0, "rotor", "breaker", 0.0)], 20.0, 0.9, 0.0, KINKED),
+    pytest.param([(1.0, "rotor", "breaker", 0.0)], 20.0, 0.9, 0.0, KINKED,
+                 id="fig25_total_rejection"),
 ])
 def test_fig13_closed_loop_against_the_reference_loop(fmus, events, stop, gate_0, D_load,
                                                       tolerance):
