@@ -81,15 +81,29 @@ def test_slow_gate_movements_approach_the_inelastic_model():
 
 
 def test_continuity_at_the_surge_chamber():
-    """Stepping at the lattice step, the tank's trapezoidal rule is what the samples show:
-    Cs (h_s(T) - h_s(0)) equals the trapezoid of the tank inflow to rounding."""
+    """Volume from the flows at both ends of chamber and penstock: the integral of the flow
+    leaving the tunnel minus the flow at the turbine (trapezoid on the lattice steps) equals
+    what the chamber stored, Cs (h_s(T) - h_s(0)), plus what the elastic penstock stored,
+    its capacitance g A L / a^2 = Te_p^2 / Tw_p per unit (0.10 s) times the change of its
+    mean head, (h_j + h) / 2 with the friction spread along it, at quasi-static flow (63 s
+    after a 0.4 pu gate step); constants from the data sheet (tests/independent). The
+    penstock's share is 6.7e-3 pu s of 8.9 pu s; measured residual 7e-6 pu s (the mean of
+    a profile the waves have not quite left); tolerance 5e-5."""
+    from independent.hydraulics import per_unit_constants
+
+    pu = per_unit_constants()
     model = Characteristics()
     dt = model.lattice.dt
-    rows = _run(model, lambda t: (0.9 if t < 0.5 * dt else 0.5, 1.0, 0.0, 1.0), 2000 * dt,
+    rows = _run(model, lambda t: (0.9 if t < 0.5 * dt else 0.5, 1.0, 0.0, 1.0), 1500 * dt,
                 step=dt)
-    volume = np.trapezoid(rows[:, 5], dx=dt)
-    assert model.p.Cs * (rows[-1, 3] - rows[0, 3]) == pytest.approx(volume, abs=1e-12)
-    assert abs(volume) > 0.1
+    head, level, tunnel, inflow, flow = (rows[:, i] for i in (2, 3, 4, 5, 6))
+    volume = np.trapezoid(tunnel - flow, dx=dt)
+    junction = level + pu["f_o"] * inflow * np.abs(inflow)
+    mean_head = (junction + head) / 2
+    chamber = pu["Cs"] * (level[-1] - level[0])
+    penstock = pu["Te_p"] ** 2 / pu["Tw_p"] * (mean_head[-1] - mean_head[0])
+    assert chamber > 1.0 and penstock > 5e-3
+    assert volume == pytest.approx(chamber + penstock, abs=5e-5)
 
 
 def test_any_communication_step_meets_the_lattice_at_common_points():

@@ -68,25 +68,70 @@ def test_identical_units_moving_together_behave_like_one(elastic):
 
 
 def test_inelastic_continuity_at_the_manifold():
-    model = penstock_family(3, False)()
-    _, out = _run(model, _gates(3, [0.5, 0.9, 0.7]), 20.0)
-    flows = out[:, [1, 4, 7]]
-    assert out[:, -2] == pytest.approx(flows.sum(axis=1), abs=1e-15)  # tunnel flow
+    """Fig. 8 eliminates the manifold head through continuity (the tunnel carries the sum of
+    the penstock flows); the outputs must then obey each conduit's own momentum equation
+    with the manifold head the model reports: Tw_t dQ/dt = 1 - h_m - f_t Q|Q| for the tunnel
+    and Tw_i dq_i/dt = h_m - h_i - f_i q_i^2 for each penstock, rates by central differences
+    of the 10 ms samples, constants from the data sheet (tests/independent). Tolerances:
+    tunnel 2e-4 pu, penstocks 1e-3 pu (the O(h^2) central differences in the first
+    seconds' fast transient; measured 7.0e-5 and 2.8e-4)."""
+    from independent.hydraulics import per_unit_constants
+
+    pu, n, h = per_unit_constants(), 3, 0.01
+    model = penstock_family(n, False)()
+    _, out = _run(model, _gates(n, [0.5, 0.9, 0.7]), 20.0, step=h)
+    manifold, tunnel = out[:, -3], out[:, -2]
+    tw_t, f_t = pu["Tw_t"] / n, pu["f_t"] / n ** 2  # the Appendix tunnel with n times its area
+    mid = slice(1, -1)
+
+    def rate(x):
+        return (x[2:] - x[:-2]) / (2 * h)
+
+    residual = tw_t * rate(tunnel) - (1 - manifold[mid] - f_t * tunnel[mid] * abs(tunnel[mid]))
+    assert np.max(np.abs(residual)) < 2e-4
+    for i in range(n):
+        flow, head = out[:, 3 * i + 1], out[:, 3 * i + 2]
+        residual = pu["Tw_p"] * rate(flow) - (manifold[mid] - head[mid]
+                                               - pu["f_p"] * flow[mid] * abs(flow[mid]))
+        assert np.max(np.abs(residual)) < 1e-3, i
+    assert np.ptp(tunnel) > 0.3  # a real transient
 
 
 def test_elastic_continuity_at_the_manifold():
-    """Tunnel outflow equals the sum of the penstocks' inflows at every instant (solver
-    precision: the closed-form manifold solution)."""
-    model = penstock_family(3, True)()
+    """Fig. 9, three units without friction, against an independent method of
+    characteristics (tests/independent/moc.py, SI units, manifold continuity as its
+    junction boundary), the tunnel's travel time set to the lattice's whole number of steps:
+    tunnel flow and manifold head at every lattice step. Tolerance 1e-9 pu outside the
+    neighbouring lattice values (a front that comes back exactly on a sample may be put on
+    it or the next by rounding); measured ~1e-10."""
+    from dataclasses import replace
+
+    from independent.hydraulics import appendix, step
+    from independent.moc import MocNetwork
+
+    static_head, tunnel, _, penstock, turbine, bases = appendix()
+    n = 3
+    network = MocNetwork(static_head, [replace(penstock, loss=0.0)] * n, turbine, bases,
+                         tunnel=replace(tunnel, area=n * tunnel.area, loss=0.0))
+    dt = network.dt
+    gates = [step(0.9, 0.5, 24 * dt), lambda t: 0.9, step(0.9, 0.7, 60 * dt)]
+    ref = network.simulate(300 * dt, gates)
+    cls = penstock_family(n, True)
+    model = cls(cls.Parameters(f_t=0.0, f_1=0.0, f_2=0.0, f_3=0.0,
+                               Te_t=network.counts[-1] * dt))
     x = model.initialize(model.default_inputs())
-    u = _gates(3, [0.5, 0.9, 0.7])
-    for _ in range(500):
-        x = model.advance(x, u, 0.01)
-        lines, h_m, q_t = x[9], x[6], x[7]
-        t = lines[0].now
-        inflows = [line.upstream_known(t) + h_m / line.Zo for line in lines]
-        # upstream_known(t) looks Te back: the samples just recorded do not change it
-        assert q_t == pytest.approx(sum(inflows), abs=1e-12)
+    rows = [model.output(x, model.default_inputs())]
+    for k in range(300):
+        u = _gates(n, [g(k * dt) for g in gates])
+        x = model.advance(x, u, dt)
+        rows.append(model.output(x, u))
+    rows = np.array(rows)
+    for column, name in ((-2, "tunnel_flow"), (-3, "junction_head")):
+        r, f = ref[name], rows[:, column]
+        low = np.minimum(np.minimum(r[:-2], r[1:-1]), r[2:])
+        high = np.maximum(np.maximum(r[:-2], r[1:-1]), r[2:])
+        assert np.max(np.maximum(low - f[1:-1], f[1:-1] - high).clip(0)) < 1e-9, name
+    assert np.ptp(ref["tunnel_flow"]) > 0.2
 
 
 def test_elastic_joukowsky_at_one_turbine():

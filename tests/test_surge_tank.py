@@ -35,15 +35,36 @@ def test_surge_period_agrees_with_eq25(fmu_dir):
 
 
 def test_continuity_at_the_surge_tank(fmu_dir):
-    """Cs (h_s(T) - h_s(0)) equals the volume that flowed in, tunnel minus penstock, to the
-    accuracy of Simpson's rule on the 10 ms samples (1e-9 pu s)."""
+    """Tunnel, orifice, tank and penstock from the outputs alone, constants from the data
+    sheet (tests/independent): the tunnel's momentum Tw_t dq_t/dt = 1 - h_j - f_t q_t|q_t|
+    and the penstock's Tw_p dq_p/dt = h_j - h - f_p q_p|q_p|, with the junction head
+    h_j = h_s + f_o q_s|q_s| and the tank inflow q_s = q_t - q_p from the flows at both ends
+    (rates by central differences of the 10 ms samples: tolerances 1e-5 and 5e-4 pu, measured
+    2.4e-6 and 1.8e-4, the samples next to the gate step left out); and the volume,
+    Cs (h_s(T) - h_s(0)) with Cs = As h_base / q_base from the data sheet, equals the
+    integral of q_t - q_p (Simpson on the 10 ms samples, 1e-9 pu s)."""
+    from independent.hydraulics import per_unit_constants
+
+    pu, h = per_unit_constants(), 0.01
     result = _gate_step(fmu_dir, stop_time=300.0, gate=0.6)
     t = result.time
-    inflow = result["turbine.tunnel_flow"] - result["turbine.flow"]
-    assert result["turbine.tank_inflow"] == pytest.approx(inflow, abs=1e-15)
+    tunnel, flow = result["turbine.tunnel_flow"], result["turbine.flow"]
+    level, head = result["turbine.tank_level"], result["turbine.head"]
+    inflow = tunnel - flow
+    junction = level + pu["f_o"] * inflow * np.abs(inflow)
+    mid, away = slice(1, -1), np.abs(t[1:-1] - 1.0) > 0.015
+
+    def rate(x):
+        return (x[2:] - x[:-2]) / (2 * h)
+
+    residual = pu["Tw_t"] * rate(tunnel) - (1 - junction[mid]
+                                             - pu["f_t"] * tunnel[mid] * np.abs(tunnel[mid]))
+    assert np.max(np.abs(residual)) < 1e-5
+    residual = pu["Tw_p"] * rate(flow) - (junction[mid] - head[mid]
+                                          - pu["f_p"] * flow[mid] * np.abs(flow[mid]))
+    assert np.max(np.abs(residual[away])) < 5e-4
     volume = simpson(inflow, x=t)
-    stored = SurgeTankTurbineParameters().Cs * (result["turbine.tank_level"][-1]
-                                                - result["turbine.tank_level"][0])
+    stored = pu["Cs"] * (level[-1] - level[0])
     assert abs(stored) > 0.1  # a real exchange
     assert volume == pytest.approx(stored, abs=1e-9)
 

@@ -46,17 +46,27 @@ def test_joukowsky_rise_at_the_turbine_before_the_reflection(fmu_dir):
 
 
 def test_continuity_at_the_surge_tank(fmu_dir):
-    """Cs (h_s(T) - h_s(0)) against the volume that flowed in (Simpson on the 10 ms samples
-    of the tank inflow). The inflow has a kink wherever a wave front reaches the junction
-    between two samples; RK4 inside the model and Simpson on the samples integrate those
-    differently, by O(kink x step): measured 4.4e-4 pu s at 10 ms steps (2.7e-4 at 2 ms) on a
-    2.66 pu s exchange. Without the waves (Fig. 5) the same balance holds to 1e-9."""
-    result = _run(fmu_dir, "turbine_surge_tank_elastic", 100.0, 0.6)
-    volume = simpson(result["turbine.tank_inflow"], x=result.time)
-    stored = SurgeTankElasticTurbineParameters().Cs * (result["turbine.tank_level"][-1]
-                                                       - result["turbine.tank_level"][0])
-    assert stored > 2.0
-    assert volume == pytest.approx(stored, abs=1e-3)
+    """Volume from the flows at both ends of tank and penstock: the integral of the tunnel
+    flow minus the turbine flow (Simpson on the 10 ms samples) equals what the tank stored,
+    Cs (h_s(T) - h_s(0)), plus what the elastic penstock stored, its capacitance
+    g A L / a^2 in per unit Te_p^2 / Tw_p (0.10 s) times the change of its head, which at
+    quasi-static flow (60 s on, the waves gone) is the junction head
+    h_j = h_s + f_o q_s|q_s| (Fig. 6 lumps the friction at the turbine); constants from the
+    data sheet (tests/independent). The penstock's share is 5.2e-3 pu s of a 7.2 pu s
+    exchange. The inflow has a kink wherever a wave front reaches the junction between two
+    samples, which Simpson integrates only to O(kink x step): measured 4.2e-4 pu s;
+    tolerance 1e-3 (without the penstock's storage: 4.8e-3)."""
+    from independent.hydraulics import per_unit_constants
+
+    pu = per_unit_constants()
+    result = _run(fmu_dir, "turbine_surge_tank_elastic", 60.0, 0.6)
+    volume = simpson(result["turbine.tunnel_flow"] - result["turbine.flow"], x=result.time)
+    level, inflow = result["turbine.tank_level"], result["turbine.tank_inflow"]
+    junction = level + pu["f_o"] * inflow * np.abs(inflow)
+    tank = pu["Cs"] * (level[-1] - level[0])
+    penstock = pu["Te_p"] ** 2 / pu["Tw_p"] * (junction[-1] - junction[0])
+    assert tank > 2.0 and penstock > 2e-3
+    assert volume == pytest.approx(tank + penstock, abs=1e-3)
 
 
 def test_steady_state_equals_the_inelastic_one():
