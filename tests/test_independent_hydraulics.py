@@ -2,7 +2,7 @@
 
 The references (:mod:`independent.hydraulics`, :mod:`independent.moc`) are the paper's plant
 written afresh in SI units from the data sheet (IEEE WG 1992, Appendix): a lumped model
-integrated by scipy (Radau) for the inelastic families, a plain-loop method of characteristics
+integrated by scipy (DOP853) for the inelastic families, a plain-loop method of characteristics
 for the elastic ones, closed-form transfer functions (scipy.signal) for the linear ones. The
 FMUs run through hydrofmu's co-simulation master only; their parameters are their defaults
 (the Appendix plant as hydrofmu derives it), checked first against the constants computed
@@ -148,9 +148,9 @@ def _single_unit(**changes):
 @pytest.mark.parametrize("final", [G0 - 0.01, G0 - 0.2, G0 + 0.1])
 def test_fig2_inelastic_turbine_gate_steps_against_si(fmu_paths, final):
     """Fig. 2 (eqs. 2-6): gate steps of 0.01 and 0.2 pu (Figs. 20-21) and an opening, with
-    the rotor at 1.01 pu speed (the damping term D G dw). Reference: the SI plant by Radau at
+    the rotor at 1.01 pu speed (the damping term D G dw). Reference: the SI plant by DOP853 at
     rtol 1e-10. Tolerance 1e-7 pu: the FMU's exact Riccati step against the integrator
-    (measured ~5e-10)."""
+    (measured 8.6e-10)."""
     h, stop = 0.01, 20.0
     gate, speed = step(G0, final, 1.0), (lambda t: 1.01)
     fmu = run(fmu_paths, "turbine_inelastic", stop, h, {"gate": gate, "speed": speed})
@@ -165,8 +165,8 @@ def test_fig2_full_closure_relief_valve_and_deflector_against_si(fmu_paths):
     discharges through gate and valve, the runner gets Q G/(G+RV) min(1, DEF/G). The ramp is
     held over each 2 ms step by the master; the reference follows it delayed by half a step
     (the held staircase's mean) and reports with the held value. Tolerance 5e-6 pu: that
-    half-step approximation of a 0.1 pu/s staircase, O(h^2) (measured 9.6e-7 pu of head at
-    2 ms, 2.4e-5 at 10 ms)."""
+    half-step approximation of a 0.1 pu/s staircase, O(h^2) (measured 7.1e-7 pu of head at
+    2 ms; 2.4e-5 at 10 ms)."""
     h, stop = 0.002, 16.0
     gate = ramp(G0, 0.0, 1.0, G0 / 0.1)
     relief = step(0.0, 0.3, 2.0)
@@ -256,8 +256,8 @@ def test_eq7_with_friction_against_the_linearised_si_plant(fmu_paths):
 @pytest.mark.parametrize("size, agrees", [(0.01, True), (0.2, False)])
 def test_figs20_21_linear_against_the_nonlinear_si_plant(fmu_paths, size, agrees):
     """Figs. 20-21: the linear model follows the nonlinear plant for a 0.01 pu gate step
-    (differences of second order, measured 3.4e-4 pu of power; tolerance 1e-3) and departs
-    from it for a 0.2 pu step (measured 0.05 pu; the paper's point: at least 0.02)."""
+    (differences of second order, measured 3.3e-4 pu of power; tolerance 1e-3) and departs
+    from it for a 0.2 pu step (measured 0.18 pu; the paper's point: at least 0.02)."""
     h, stop = 0.01, 15.0
     gate = step(G0, G0 - size, 1.0)
     fmu = run(fmu_paths, "turbine_linear", stop, h, {"gate": gate})
@@ -290,7 +290,7 @@ def test_fig4_travelling_wave_frictionless_against_moc(fmu_paths):
     """Fig. 4 (eqs. 9-13) without friction against the method of characteristics on the
     penstock (10 segments, reservoir at the top): gate steps 0.9 -> 0.6 -> 0.8 pu. At the
     Courant number 1 the lattice is exact for a frictionless line, and the FMU is run at the
-    lattice step so that its delays fall on samples. Tolerance 1e-9 pu (measured ~2e-15)."""
+    lattice step so that its delays fall on samples. Tolerance 1e-9 pu (measured 1.1e-14)."""
     network = MocNetwork(STATIC_HEAD, [replace(PENSTOCK, loss=0.0)], TURBINE, BASES)
     dt = network.dt
     gate = lambda t: G0 if t < 24 * dt - 1e-9 else (0.6 if t < 124 * dt - 1e-9 else 0.8)  # noqa
@@ -336,8 +336,8 @@ SURGE_PORTS = (("mech_power", "power_1"), ("flow", "flow_1"), ("head", "head_1")
 def test_fig5_surge_tank_gate_step_against_si(fmu_paths):
     """Fig. 5 (eq. 14): a 0.3 pu gate step and 400 s, two periods of the ~3 min mass
     oscillation (eq. 25), against the SI plant (tunnel, chamber with orifice, penstock).
-    Tolerance 1e-7 pu: the FMU's RK4 sub-steps against Radau at rtol 1e-10 (measured
-    1.7e-9)."""
+    Tolerance 1e-7 pu: the FMU's RK4 sub-steps against DOP853 at rtol 1e-10 (measured
+    2.7e-8)."""
     h, stop = 0.01, 400.0
     gate = step(G0, 0.6, 1.0)
     fmu = run(fmu_paths, "turbine_surge_tank", stop, h, {"gate": gate})
@@ -352,13 +352,13 @@ def test_fig5_surge_tank_full_closure_against_si(fmu_paths):
     """Fig. 5, load rejection: full closure at 0.1 pu/s, then 200 s of the tank swinging
     above the lake level with the flow reversing. The FMU solves the penstock as steady
     state below G_quasi_steady (sec. 4.4; set to its lowest, 1e-3 pu, here: at the default
-    0.02 the tank and tunnel differ by 3.6e-4 pu, the lost penstock momentum), the
-    reference keeps its momentum to the end; and a ramp held over 5 ms master steps is
-    followed by the reference half a step late, which costs a fraction of the gate itself as
-    it closes. So the last 0.2 s of the closure (G < 0.02 pu) are left out; elsewhere the
-    tolerance is 2e-3 pu for the turbine and the tank inflow (measured 1.4e-3 pu of head
-    between G = 0.1 and 0.02, 6e-5 before), 5e-6 pu for tank level and tunnel flow
-    (measured 1.4e-6: the FMU's closed gate leaks 1e-6 pu)."""
+    0.02 the tank and tunnel differ by about 4e-4 pu, the lost penstock momentum), the
+    reference keeps its momentum to the end; the ramp, held over 5 ms master steps, is
+    followed by the reference half a step late but as the staircase itself over the last
+    0.5 s (see as_the_master_holds_it). The last 0.2 s of the closure (G < 0.02 pu) are
+    left out: there the turbine's head is (q/G)^2 of a vanishing gate. Tolerances: 1e-3 pu
+    for the turbine and the tank inflow (measured 2.4e-4 pu of head), 5e-6 pu for tank level
+    and tunnel flow (measured 1.4e-6: the FMU's shut gate leaks 1e-6 pu)."""
     h, stop = 0.005, 200.0
     gate = ramp(G0, 0.0, 1.0, G0 / 0.1)
     fmu = run(fmu_paths, "turbine_surge_tank", stop, h, {"gate": gate},
@@ -372,7 +372,7 @@ def test_fig5_surge_tank_full_closure_against_si(fmu_paths):
     assert ref["tank_level"].max() > 1.05 and ref["tunnel_flow"].min() < -0.05
     away = np.abs(fmu.time[k] - shut) > 0.2
     for port, name in SURGE_PORTS:
-        tolerance = 5e-6 if port in ("tank_level", "tunnel_flow") else 2e-3
+        tolerance = 5e-6 if port in ("tank_level", "tunnel_flow") else 1e-3
         assert worst(fmu[f"u.{port}"][k], ref[name], away) < tolerance, port
 
 
@@ -424,7 +424,7 @@ def test_figs7_8_inelastic_penstocks_against_si(fmu_paths, n):
     5 ms master steps, the last 0.2 s of the full closure left out (as for Fig. 5).
     Tolerance 2e-3 pu (measured 1.3e-3 pu, the heads after the closure for n = 2: what is
     left of the quasi-steady switch at 1e-3, see the next test; ~1e-5 before the closure,
-    1.2e-9 for n = 1, which has no closure)."""
+    6e-10 for n = 1, which has no closure)."""
     h, stop = 0.005, 20.0
     fmu_gates = _unit_gates(n)
     fmu = run(fmu_paths, f"penstocks_inelastic_{n}", stop, h,
@@ -481,7 +481,7 @@ def test_fig9_elastic_penstocks_frictionless_against_moc(fmu_paths, n):
     same conduits. Where a reflected front comes back exactly on a sample, the FMU's history
     lookup puts it on that sample or the next by rounding (the step input is a jump): so
     the comparison allows the neighbouring lattice values. Tolerance 1e-9 pu (measured
-    ~2e-13; pointwise, 3e-2 at those single samples)."""
+    1.0e-10; pointwise, 0.12 at those single samples)."""
     tunnel = replace(_scaled_tunnel(n), loss=0.0)
     network = MocNetwork(STATIC_HEAD, [replace(PENSTOCK, loss=0.0)] * n, TURBINE, BASES,
                          tunnel=tunnel)
