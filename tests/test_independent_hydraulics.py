@@ -539,10 +539,12 @@ def test_characteristics_load_rejection_against_moc(fmu_paths):
     a surge period). The reference lattice is written independently with the paper's
     prescription (at least ten segments on the shortest conduit, the tunnel's wave speed
     adjusted to a whole number, 76, of segments), run at the lattice step, inputs held from
-    the step's start. Tolerance 1e-10 pu: two implementations of the same scheme (measured
-    ~3e-14); once the gate is shut 1e-5 pu, as the FMU's shut gate is 1e-6 pu open (its
-    guard against dividing by zero) and passes 1.1e-6 pu of flow, the lattice's none
-    (measured 5.0e-6 pu of head, Zo times that flow)."""
+    the step's start. The same scheme as the FMU's, written apart: the lattice itself is
+    checked against the exact travelling-wave solution (the frictionless Fig. 4 test), its
+    surge chamber against the lumped SI plant (the next test). Tolerance 1e-10 pu: two
+    implementations of one scheme (measured ~3e-14); once the gate is shut 1e-5 pu, as the
+    FMU's shut gate is 1e-6 pu open (its guard against dividing by zero) and passes 1.1e-6
+    pu of flow, the lattice's none (measured 5.0e-6 pu of head, Zo times that flow)."""
     network = _chamber_network()
     dt = network.dt
     stop = 4000 * dt
@@ -554,6 +556,27 @@ def test_characteristics_load_rejection_against_moc(fmu_paths):
     for port, name in CHARACTERISTICS_PORTS:
         assert worst(fmu[f"u.{port}"], ref[name], ~shut) < 1e-10, port
         assert worst(fmu[f"u.{port}"], ref[name], shut) < 1e-5, port
+
+
+def test_the_two_references_agree_on_the_surge_tank():
+    """The references checked against each other (no FMU): the lattice with its surge
+    chamber boundary and a stiffened tunnel (as for Fig. 6) against the lumped SI plant of
+    Fig. 5, 0.3 pu gate step, 300 s: tank level and tunnel flow, the slow mass oscillation
+    (eqs. 14, 25), where the conduits' elasticity matters little. Tolerances 4e-4 pu for
+    the level (measured 2.2e-4 during the water hammer, 1e-4 after 30 s), 2e-3 for the
+    tunnel flow (the stiffened tunnel's residual waves; measured 8.3e-4)."""
+    stiff = replace(TUNNEL, wave_speed=TUNNEL.length / (PENSTOCK.length / PENSTOCK.wave_speed))
+    network = MocNetwork(STATIC_HEAD, [PENSTOCK], TURBINE, BASES, tunnel=stiff,
+                         chamber_area=CHAMBER_AREA, orifice_loss=ORIFICE)
+    dt = network.dt
+    stop = round(300.0 / dt) * dt
+    gate = step(G0, 0.6, 24 * dt)
+    lattice = network.simulate(stop, [gate])
+    k = slice(None, None, 10)
+    lumped = _surge_plant().simulate(lattice["time"][k], [gate], breaks=[24 * dt])
+    assert np.ptp(lumped["tank_level"]) > 0.05
+    assert worst(lattice["tank_level"][k], lumped["tank_level"]) < 4e-4
+    assert worst(lattice["tunnel_flow"][k], lumped["tunnel_flow"]) < 2e-3
 
 
 def test_characteristics_relief_valve_and_deflector_against_moc(fmu_paths):

@@ -120,15 +120,12 @@ class MocNetwork:
         return pipes, level
 
     def simulate(self, stop_time: float, gates: Sequence[Schedule], speeds=None, reliefs=None,
-                 deflectors=None, sharp_jumps=False):
+                 deflectors=None):
         """Run from rest to ``stop_time``; per-unit results at every lattice step.
 
-        The inputs are held over each step from their values at its start. ``sharp_jumps``:
-        an opening that changes at a lattice time t changes the turbine node at t itself
-        (its right limit, from the C+ that arrived there), so the front leaves at t, as for
-        an instantaneous valve movement; the results at t are still reported before the
-        change (what a master reads at the end of the step). Without it the new opening
-        first acts on the node at t + dt."""
+        The inputs are held over each step from their values at its start: an opening that
+        changes at a lattice time t first acts on the turbine node at t + dt, and the
+        results at t + dt are what a master reads at the end of that step."""
         n_units = len(self.penstocks)
         speeds = speeds or [lambda t: 1.0] * n_units
         reliefs = reliefs or [lambda t: 0.0] * n_units
@@ -136,12 +133,11 @@ class MocNetwork:
         pipes, level = self._pipes_at_rest([g(0.0) + r(0.0) for g, r in zip(gates, reliefs)])
         penstocks, tunnel = pipes[:n_units], (pipes[n_units] if self.tunnel else None)
         inflow = 0.0
-        arrived = [pipe.c_plus(pipe.segments - 1) for pipe in penstocks]  # C+ at the turbines
-        used = [g(0.0) + r(0.0) for g, r in zip(gates, reliefs)]  # openings at the nodes
         steps = int(round(stop_time / self.dt))
         rows = []
 
-        def record(t, openings):
+        def record(t, openings, t_inputs):
+            """The results at t, with the inputs held since t_inputs."""
             row = {"time": t, "junction_head": penstocks[0].heads[0],
                    "tank_level": level if level is not None else math.nan,
                    "tank_inflow": inflow,
@@ -165,15 +161,10 @@ class MocNetwork:
                         + w * pipe.heads[j + 1]
             rows.append(row)
 
-        t_inputs = 0.0
-        record(0.0, [(g(0.0), r(0.0)) for g, r in zip(gates, reliefs)])
+        record(0.0, [(g(0.0), r(0.0)) for g, r in zip(gates, reliefs)], 0.0)
         for k in range(steps):
             t_inputs = k * self.dt  # inputs held over the step from here
             openings = [(g(t_inputs), r(t_inputs)) for g, r in zip(gates, reliefs)]
-            for i, pipe in enumerate(penstocks):
-                if sharp_jumps and sum(openings[i]) != used[i]:
-                    pipe.heads[-1], pipe.flows[-1] = self._turbine_node(
-                        arrived[i], pipe.B, sum(openings[i]))
             new = [pipe.interior() for pipe in pipes]
             # junction (or reservoir) at the penstocks' upstream ends
             cms = [pipe.c_minus(1) for pipe in penstocks]
@@ -202,11 +193,11 @@ class MocNetwork:
                 heads, flows = new[i]
                 heads[0], flows[0] = junction, (junction - cms[i]) * inv_b[i]
                 # turbine: Q = K G' sqrt(H) with H = C+ - B Q, a quadratic in Q
-                arrived[i], used[i] = pipe.c_plus(pipe.segments - 1), sum(openings[i])
-                heads[-1], flows[-1] = self._turbine_node(arrived[i], pipe.B, used[i])
+                heads[-1], flows[-1] = self._turbine_node(pipe.c_plus(pipe.segments - 1),
+                                                          pipe.B, sum(openings[i]))
             for pipe, (heads, flows) in zip(pipes, new):
                 pipe.heads, pipe.flows = heads, flows
-            record((k + 1) * self.dt, openings)
+            record((k + 1) * self.dt, openings, t_inputs)
         return self._per_unit(rows)
 
     def _turbine_node(self, cp: float, B: float, opening: float):
