@@ -351,18 +351,17 @@ def test_fig5_surge_tank_gate_step_against_si(fmu_paths):
 def test_fig5_surge_tank_full_closure_against_si(fmu_paths):
     """Fig. 5, load rejection: full closure at 0.1 pu/s, then 200 s of the tank swinging
     above the lake level with the flow reversing. The FMU solves the penstock as steady
-    state below G_quasi_steady (sec. 4.4; set to its lowest, 1e-3 pu, here: at the default
-    0.02 the tank and tunnel differ by about 4e-4 pu, the lost penstock momentum), the
-    reference keeps its momentum to the end; the ramp, held over 5 ms master steps, is
-    followed by the reference half a step late but as the staircase itself over the last
-    0.5 s (see as_the_master_holds_it). The last 0.2 s of the closure (G < 0.02 pu) are
-    left out: there the turbine's head is (q/G)^2 of a vanishing gate. Tolerances: 1e-3 pu
-    for the turbine and the tank inflow (measured 2.4e-4 pu of head), 5e-6 pu for tank level
-    and tunnel flow (measured 1.4e-6: the FMU's shut gate leaks 1e-6 pu)."""
+    state below G_quasi_steady = 0.02 pu (sec. 4.4), the reference keeps its momentum to the
+    end; the ramp, held over 5 ms master steps, is followed by the reference half a step
+    late but as the staircase itself over the last 0.5 s (see as_the_master_holds_it). The
+    last 0.2 s of the closure (G < 0.02 pu) are left out: there the turbine's head is
+    (q/G)^2 of a vanishing gate. Tolerances: 1e-3 pu for the turbine and the tank inflow
+    (measured 2.4e-4 pu of head), 1e-5 pu for tank level and tunnel flow (measured 5e-7 and
+    3.6e-6: the tank takes up the penstock momentum the quasi-steady switch drops, and the
+    FMU's shut gate leaks 1e-6 pu)."""
     h, stop = 0.005, 200.0
     gate = ramp(G0, 0.0, 1.0, G0 / 0.1)
-    fmu = run(fmu_paths, "turbine_surge_tank", stop, h, {"gate": gate},
-              {"G_quasi_steady": 1e-3})
+    fmu = run(fmu_paths, "turbine_surge_tank", stop, h, {"gate": gate})
     shut = 1.0 + G0 / 0.1
     reference_gate, breaks = as_the_master_holds_it(gate, h, [1.0, shut], shut - 0.5,
                                                     shut + 2 * h)
@@ -372,7 +371,7 @@ def test_fig5_surge_tank_full_closure_against_si(fmu_paths):
     assert ref["tank_level"].max() > 1.05 and ref["tunnel_flow"].min() < -0.05
     away = np.abs(fmu.time[k] - shut) > 0.2
     for port, name in SURGE_PORTS:
-        tolerance = 5e-6 if port in ("tank_level", "tunnel_flow") else 1e-3
+        tolerance = 1e-5 if port in ("tank_level", "tunnel_flow") else 1e-3
         assert worst(fmu[f"u.{port}"][k], ref[name], away) < tolerance, port
 
 
