@@ -23,13 +23,11 @@ from the power flow (``dataclasses.replace`` on the parameter set).
   ``(1/TG)/(1 + TP s)`` gives the gate velocity, UO and UC (negative) are gate rates in pu/s with
   the paper's sign convention, and PMAX, PMIN limit the gate (in gate units, whatever PSS/E's
   manual calls them; the power limits are A23 PMAX and A23 PMIN), held without wind-up in both.
-  One difference remains, and each IEEEG3 record warns of it: PSS/E holds the pilot lag itself
-  at UO and UC (a non-windup lag), while Fig. 13 as hydrofmu reads it limits the gate rate
-  after the lag, whose state can pass the limit. Below the rate limits the two are the same;
-  after a disturbance that drives the gate at a rate limit, hydrofmu's lag first comes back
-  from beyond it, so the gate leaves the limit later and lags PSS/E's by less than UO TP
-  (``tests/test_ieeeg3.py``: 5.7e-4 pu for speed steps of 0.05 pu with UO = 0.1 pu/s,
-  TP = 0.04 s, where the gate responses agree to 4e-6 pu without the difference);
+  PSS/E holds the pilot lag itself at UO and UC (a non-windup lag), so the governor is set to
+  ``pilot_limited = 1``, which does the same (by default Fig. 13 limits the gate's velocity
+  after the lag, whose state can pass the limits; ``tests/test_ieeeg3.py`` shows the two
+  readings differ by 5.7e-4 pu after speed steps of 0.05 pu, and the imported governor equal
+  to PSS/E's diagram);
 * the record has no initial power either: the governor's ``gate_0`` keeps its default, brought
   within [PMIN, PMAX]; set it from the power flow, ``gate_0 = Pm0 / A23`` (the turbine sits
   at the gate it is given).
@@ -128,6 +126,7 @@ def _ieeeg3_governor(cons: dict[str, float]) -> dict[str, float]:
     """The Fig. 13 governor's parameters of an IEEEG3 record; ``gate_0``, which the record does
     not give, is the default brought within [PMIN, PMAX]."""
     governor = {IEEEG3_TO_FIG13[k]: cons[k] for k in IEEEG3_TO_FIG13}
+    governor["pilot_limited"] = 1.0  # PSS/E's non-windup pilot lag
     default = REGISTRY["governor_mechanical"].model.Parameters().gate_0
     if cons["PMIN"] < cons["PMAX"]:  # otherwise the governor's own check names the limits
         governor["gate_0"] = min(max(default, cons["PMIN"]), cons["PMAX"])
@@ -164,12 +163,6 @@ def read_dyr(path: str | Path) -> list[DyrRecord]:
             sets = (_parameter_set(path, line, "governor_mechanical", _ieeeg3_governor(cons)),
                     _parameter_set(path, line, "turbine_ieeeg3",
                                    {k: cons[k] for k in IEEEG3_TURBINE_CONS}))
-            warnings.warn(f"{path}:{line}: IEEEG3 at bus {bus}: PSS/E holds its pilot lag "
-                          f"(1/TG)/(1 + TP s) at UO = {cons['UO']:g} and UC = {cons['UC']:g} "
-                          "pu/s, the Fig. 13 governor only the gate rate after it: where the "
-                          "gate runs at a rate limit it leaves it later, behind PSS/E's by up "
-                          f"to UO TP = {cons['UO'] * cons['TP']:.3g} pu",
-                          DyrWarning, stacklevel=2)
         else:
             warnings.warn(f"{path}:{line}: skipped {model} at bus {bus} (machine {machine}): "
                           "not a hydro model hydrofmu covers", DyrWarning, stacklevel=2)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -21,10 +22,7 @@ def test_reads_hygov_and_ieeeg3_and_warns_about_the_rest():
     with pytest.warns(DyrWarning) as warned:
         records = read_dyr(DYR)
     assert [str(w.message) for w in warned] == [
-        f"{DYR}:2: skipped GENROU at bus 101 (machine 1): not a hydro model hydrofmu covers",
-        f"{DYR}:5: IEEEG3 at bus 102: PSS/E holds its pilot lag (1/TG)/(1 + TP s) at UO = 0.1 "
-        "and UC = -0.1 pu/s, the Fig. 13 governor only the gate rate after it: where the gate "
-        "runs at a rate limit it leaves it later, behind PSS/E's by up to UO TP = 0.004 pu"]
+        f"{DYR}:2: skipped GENROU at bus 101 (machine 1): not a hydro model hydrofmu covers"]
     hygov, ieeeg3 = records
     assert (hygov.bus, hygov.model, hygov.machine, hygov.line) == (101, "HYGOV", "1", 3)
     p = hygov.parameter_sets[0].parameters
@@ -35,6 +33,7 @@ def test_reads_hygov_and_ieeeg3_and_warns_about_the_rest():
     g = governor.parameters
     assert (g.Tg, g.Tp, g.MXGTOR, g.MXGTCR, g.GMAX, g.GMIN, g.Rp, g.Rt, g.TR) == \
         (0.5, 0.04, 0.1, -0.1, 1.0, 0.0, 0.05, 0.4, 8.0)
+    assert g.pilot_limited == 1.0  # PSS/E holds the pilot lag at UO and UC
     assert g.gate_0 == 0.9  # the default: the record has no power
     t = turbine.parameters
     assert turbine.model == "turbine_ieeeg3"
@@ -47,9 +46,9 @@ def test_ieeeg3_takes_every_turbine_coefficient_and_keeps_the_gate_within_its_li
     path = tmp_path / "francis.dyr"
     path.write_text("7 'IEEEG3' 1 0.5 0.04 0.1 -0.1 0.85 0.1 0.05 0.4 8.0 1.5 0.58 1.1 1.4 "
                     "1.25 /\n")
-    with pytest.warns(DyrWarning) as warned:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DyrWarning)  # nothing of the record is left out
         (record,) = read_dyr(path)
-    assert len(warned) == 1 and "pilot lag" in str(warned[0].message)
     governor, turbine = (s.parameters for s in record.parameter_sets)
     assert (turbine.TW, turbine.A11, turbine.A13, turbine.A21, turbine.A23) == \
         (1.5, 0.58, 1.1, 1.4, 1.25)

@@ -43,7 +43,8 @@ def _ieeeg3_record(tmp_path, turbine, governor=GOVERNOR):
              "A13", "A21", "A23")
     path = tmp_path / "ieeeg3.dyr"
     path.write_text(f"102 'IEEEG3' 'G2' {' '.join(repr(cons[k]) for k in names)} /\n")
-    with pytest.warns(DyrWarning, match="PSS/E holds its pilot lag"):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DyrWarning)  # an IEEEG3 record maps whole: no warning
         (record,) = read_dyr(path)
     return record
 
@@ -199,12 +200,14 @@ GOVERNOR_STEP = 0.002  # s, communication step of the governor FMU (one RK4 sub-
 EULER_STEP = 1e-4     # s, the transcription's forward-Euler step
 
 
-def _governor_runs(tmp_path, speed_of_time, stop, pilot_windup):
-    """The gate of the imported governor's FMU and of the transcription, every 2 ms."""
+def _governor_runs(tmp_path, speed_of_time, stop, pilot_windup, pilot_limited=1.0):
+    """The gate of the imported governor's FMU (``pilot_limited`` as imported, 1, or as given)
+    and of the transcription, every 2 ms."""
     record = _ieeeg3_record(tmp_path, IDEAL)
     governor = record.parameter_sets[0]
     assert governor.model == "governor_mechanical"
-    params = dataclasses.replace(governor.parameters, gate_0=0.9)
+    assert governor.parameters.pilot_limited == 1.0  # PSS/E's non-windup pilot lag
+    params = dataclasses.replace(governor.parameters, gate_0=0.9, pilot_limited=pilot_limited)
     driven = Driven(build_fmu("governor_mechanical", tmp_path, params.as_dict()),
                     {"speed": 1.0, "speed_ref": 1.0, "load_ref_change": 0.0})
     n_steps = round(stop / GOVERNOR_STEP)
@@ -251,25 +254,28 @@ def test_governor_at_its_rate_and_gate_limits(tmp_path):
     """Speed steps of 0.05 pu, the pilot asking 2.5 times UO and UC and the gate running into
     PMAX and PMIN.
 
-    * Against the same diagram with the rate limit on the pilot lag's output only (its state
-      runs on, ``pilot_windup=True``): the FMU agrees to 1e-5 pu, forward Euler's first-order
-      error at 0.1 ms (measured 3.7e-6 pu, 1.9e-6 pu at 0.05 ms). The FMU's own error, RK4
-      stepping over a limit's switch, falls with its step: 1.1e-4 pu at 10 ms steps, 2.2e-5
-      pu at 5 ms, below Euler's at 2 ms, hence the 2 ms steps here.
-    * Against PSS/E's IEEEG3, which holds the lag's state at UO and UC: in hydrofmu the lag
-      first comes back from beyond the limit, so the gate leaves a rate limit later (what
-      read_dyr warns of) and lags by less than UO TP, the limit's rate over the pilot's time
-      constant (4e-3 pu); measured 5.7e-4 pu, just after the speed reverses at 4 s. The
-      difference then decays with the dashpot (TR = 8 s): 5.4e-5 pu after 20 s."""
-    fmu, windup = _governor_runs(tmp_path, _limits_case, 30.0, pilot_windup=True)
-    _, pss_e = _governor_runs(tmp_path, _limits_case, 30.0, pilot_windup=False)
+    * The imported governor (``pilot_limited = 1``, the pilot lag held at UO and UC) against
+      PSS/E's IEEEG3: 1e-5 pu, forward Euler's first-order error at 0.1 ms (measured 3.7e-6
+      pu, 1.9e-6 pu at 0.05 ms). The FMU's own error, RK4 stepping over a limit's switch,
+      falls with its step: 1.1e-4 pu at 10 ms steps, 2.2e-5 pu at 5 ms, below Euler's at 2 ms,
+      hence the 2 ms steps here.
+    * The Fig. 13 governor's default reading (``pilot_limited = 0``: the rate limits act on the
+      gate's velocity after the lag, whose state runs on) against the same diagram with that
+      reading (``pilot_windup=True``): the same 1e-5 pu. Against PSS/E's it leaves a rate
+      limit later, by less than UO TP, the limit's rate over the pilot's time constant (4e-3
+      pu; measured 5.7e-4 pu just after the speed reverses at 4 s), which then decays with
+      the dashpot (TR = 8 s): the test that the import's ``pilot_limited`` matters."""
+    fmu, pss_e = _governor_runs(tmp_path, _limits_case, 30.0, pilot_windup=False)
     t = np.arange(fmu.size) * GOVERNOR_STEP
     assert fmu.max() == pytest.approx(GOVERNOR["PMAX"], abs=1e-12)
     assert fmu.min() == pytest.approx(GOVERNOR["PMIN"], abs=1e-12)
     opening = (t > 1.1) & (t < 1.3)
     assert np.diff(fmu[opening]) == pytest.approx(GOVERNOR["UO"] * GOVERNOR_STEP, rel=1e-9)
-    assert np.max(np.abs(fmu - windup)) < 1e-5
-    difference = np.abs(fmu - pss_e)
+    assert np.max(np.abs(fmu - pss_e)) < 1e-5
+    fig13, windup = _governor_runs(tmp_path, _limits_case, 30.0, pilot_windup=True,
+                                   pilot_limited=0.0)
+    assert np.max(np.abs(fig13 - windup)) < 1e-5
+    difference = np.abs(fig13 - pss_e)
     assert 1e-4 < difference.max() < GOVERNOR["UO"] * GOVERNOR["TP"]
     assert np.max(difference[t > 20.0]) < 1e-4
 

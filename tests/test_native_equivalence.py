@@ -197,3 +197,36 @@ def test_the_native_fmu_computes_what_the_python_model_computes(fmu_paths, key, 
         other.fmu.doStep(t, h)
         t += h
         assert other.get(outputs) == trajectory[n], (key, "restored", n)
+
+
+@pytest.mark.parametrize("key, values", [
+    ("governor_mechanical", {"pilot_limited": 1.0}),
+    ("governor_enhanced", {"JDEF": 1.0, "RVLMAX": 0.3, "MXBGCR": -0.02, "GBUF": 0.3}),
+    ("governor_pid", {"droop_on_power": 1.0}),
+])
+def test_switches_other_than_the_default_compute_what_the_python_model_computes(tmp_path, key,
+                                                                                 values):
+    """The model switches (flags among the parameters) that the random test above leaves at
+    their defaults: the FMU built with them against the Python model with them, through speed
+    steps that drive the gate to its rate and position limits and back."""
+    from hydrofmu.fmi.build import build_fmu
+
+    model_class = REGISTRY[key].model
+    params = model_class.Parameters(**values)
+    model = model_class(params)
+    native = _Native(build_fmu(key, tmp_path, params.as_dict()), "switched")
+    outputs = [p.name for p in model_class.outputs]
+    u = {p.name: p.start for p in model_class.inputs}
+    x = model.initialize(tuple(u.values()))
+    native.start(u)
+    t = 0.0
+    for speed, steps in ((0.9, 300), (1.1, 400), (1.0, 600)):
+        u["speed"] = speed
+        native.set({"speed": speed})
+        for _ in range(steps):
+            x = model.advance(x, tuple(u.values()), 0.01)
+            native.fmu.doStep(t, 0.01)
+            t += 0.01
+            _agree(native.get(outputs), model.output(x, tuple(u.values())), outputs, key, t)
+    native.fmu.terminate()
+    native.fmu.freeInstance()

@@ -37,7 +37,7 @@ def parameter_sets(draw, key):
     values = {}
     for f, info in cls.fields():
         default = f.default
-        if f.name in ("segments", "JDEF", "droop_on_power"):
+        if f.name in ("segments", "JDEF", "droop_on_power", "pilot_limited"):
             values[f.name] = default
             continue
         values[f.name] = _valid_value(info, default, draw(st.floats(0.7, 1.3)))

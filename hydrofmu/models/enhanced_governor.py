@@ -86,6 +86,7 @@ class EnhancedGovernorParameters(Parameters):
         """The plant's Fig. 13 governor data; the devices stay off (they are not in the data
         sheet's governor section unless given there)."""
         fig13 = MechanicalHydraulicGovernorParameters.from_plant(sheet).as_dict()
+        del fig13["pilot_limited"]  # Fig. 18's pilot drives servos of different rates
         return cls(**fig13, MXBGOR=fig13["MXGTOR"], MXBGCR=fig13["MXGTCR"])
 
     def check_consistency(self) -> None:

@@ -6,6 +6,7 @@ PSS/E IEEEG3 and PSLF HYGOV4)::
     error  e  = (speed_ref - speed) - Rp (G - G_ref) - Rt (G - z)
     pilot     Tp dv/dt = e / Tg - v                 (pilot valve and servomotor, Tp; servo Tg)
     rate      v_lim = min(max(v, MXGTCR), MXGTOR)   (gate closing / opening rate limits)
+              with pilot_limited = 1, v itself is held inside [MXGTCR, MXGTOR]
     gate      dG/dt = v_lim, held inside [GMIN, GMAX] without wind-up
     dashpot   TR dz/dt = G - z                      (so Rt (G - z) = Rt TR s/(1 + TR s) G)
 
@@ -17,6 +18,13 @@ closing rate is negative, as the paper writes it.
 
 The non-windup gate limit: the gate velocity is zero while the gate sits on a limit and the
 demand pushes further out, so the gate leaves the limit as soon as the demand reverses.
+
+Where the rate limits act is a reading of the figure. By default (``pilot_limited = 0``) they
+limit the gate's velocity after the pilot lag, whose state runs on beyond them (as Fig. 18,
+whose pilot drives servos of different rates, needs). With ``pilot_limited = 1`` the pilot lag
+itself is held at MXGTOR and MXGTCR (a non-windup lag: its state stops at a limit and leaves it
+as soon as its input turns back), as PSS/E's IEEEG3 draws it; after a rate-limited movement
+the gate then leaves the limit up to MXGTOR Tp earlier. Below the rate limits the two agree.
 """
 from __future__ import annotations
 
@@ -80,6 +88,10 @@ class MechanicalHydraulicGovernorParameters(Parameters):
                             description="minimum gate limit")
     gate_0: float = parameter(_SHEET.turbine.rated_gate, unit="pu", **GATE_LIMIT,
                               description="gate opening held at initialisation")
+    pilot_limited: float = parameter(0.0, unit="1", ge=0, le=1,
+                                     description="1: the pilot lag itself is held at the rate "
+                                                 "limits (PSS/E IEEEG3); 0: the limits act on "
+                                                 "the gate's velocity after it")
 
     @classmethod
     def from_plant(cls, sheet: PlantDataSheet) -> "MechanicalHydraulicGovernorParameters":
@@ -90,6 +102,9 @@ class MechanicalHydraulicGovernorParameters(Parameters):
 
     def check_consistency(self) -> None:
         check_gate_limits(self)
+        if self.pilot_limited not in (0.0, 1.0):
+            self.fail(f"pilot_limited = {self.pilot_limited} must be 0 (rate limits on the "
+                      f"gate's velocity) or 1 (on the pilot lag)")
 
 
 class MechanicalHydraulicGovernor(Model):
@@ -123,6 +138,7 @@ class MechanicalHydraulicGovernor(Model):
         p = self.p
         # Unpacked once: derivatives() runs four times per RK4 sub-step.
         self._coefficients = (p.Rp, p.Rt, p.TR, p.Tp, p.Tg, p.MXGTOR, p.MXGTCR, p.GMAX, p.GMIN)
+        self._pilot_limited = bool(p.pilot_limited)
         # RK4 resolves the pilot mode (-1/Tp) and the servo loop (-(Rp + Rt)/Tg) at half their
         # time constants.
         self._max_step = 0.5 * min(p.Tp, p.TR, p.Tg / max(p.Rp + p.Rt, 1e-12))
@@ -142,11 +158,17 @@ class MechanicalHydraulicGovernor(Model):
         rate = MXGTOR if v > MXGTOR else MXGTCR if v < MXGTCR else v
         if (gate >= GMAX and rate > 0.0) or (gate <= GMIN and rate < 0.0):
             rate = 0.0
-        return ((error / Tg - v) / Tp, rate, (gate - z) / TR)
+        pilot = (error / Tg - v) / Tp
+        if self._pilot_limited and ((v >= MXGTOR and pilot > 0.0)
+                                    or (v <= MXGTCR and pilot < 0.0)):
+            pilot = 0.0
+        return (pilot, rate, (gate - z) / TR)
 
     def limit(self, x, u):
         v, gate, z = x
-        GMAX, GMIN = self._coefficients[7:]
+        MXGTOR, MXGTCR, GMAX, GMIN = self._coefficients[5:]
+        if self._pilot_limited:
+            v = MXGTOR if v > MXGTOR else MXGTCR if v < MXGTCR else v
         return (v, GMAX if gate > GMAX else GMIN if gate < GMIN else gate, z)
 
     def event_indicators(self, x, u):

@@ -3,11 +3,12 @@
  * mirror of hydrofmu/models/governor.py (MechanicalHydraulicGovernor):
  *
  *   error   e = (speed_ref - speed) - Rp (G - G_ref - dG_ref) - Rt (G - z)
- *   pilot   Tp dv/dt = e / Tg - v
+ *   pilot   Tp dv/dt = e / Tg - v; with pilot_limited, v held inside [MXGTCR, MXGTOR]
  *   gate    dG/dt = min(max(v, MXGTCR), MXGTOR), zero while on GMIN/GMAX pushing out
  *   dashpot TR dz/dt = G - z
  *
- * Co-simulation: RK4 sub-steps, the gate projected onto [GMIN, GMAX] after each. Model Exchange:
+ * Co-simulation: RK4 sub-steps, the gate (and with pilot_limited the pilot) projected onto
+ * its limits after each. Model Exchange:
  * the same derivatives; event indicators at every switch in them (the rate limits, the gate
  * limits, the sign of the rate), and the same projection at each event.
  */
@@ -18,6 +19,7 @@
 
 struct ModelData {
     double Rp, Rt, TR, Tp, Tg, MXGTOR, MXGTCR, GMAX, GMIN, gate_0;
+    int pilot_limited;
     double max_step;
     double gate_ref; /* setpoint */
 };
@@ -35,6 +37,13 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
     m->GMAX = p[P_GMAX];
     m->GMIN = p[P_GMIN];
     m->gate_0 = p[P_gate_0];
+    if (p[P_pilot_limited] != 0.0 && p[P_pilot_limited] != 1.0) {
+        char value[HF_REPR_SIZE];
+        hf_repr(p[P_pilot_limited], value);
+        return hf_error(instance, "%s: pilot_limited = %s must be 0 (rate limits on the "
+                        "gate's velocity) or 1 (on the pilot lag)", HF_LABEL, value);
+    }
+    m->pilot_limited = p[P_pilot_limited] == 1.0;
     /* RK4 resolves the pilot mode (-1/Tp) and the servo loop (-(Rp + Rt)/Tg) at half their
      * time constants. */
     m->max_step = 0.5 * hf_min(hf_min(m->Tp, m->TR), m->Tg / hf_max(m->Rp + m->Rt, 1e-12));
@@ -68,8 +77,12 @@ void model_derivatives(const ModelData *m, const double *x, const double *u, dou
     double error = (u[U_speed_ref] - u[U_speed])
                    - m->Rp * (gate - m->gate_ref - u[U_load_ref_change]) - m->Rt * (gate - z);
     double rate = rate_limited(m, v);
+    double pilot = (error / m->Tg - v) / m->Tp;
     if ((gate >= m->GMAX && rate > 0.0) || (gate <= m->GMIN && rate < 0.0)) rate = 0.0;
-    dx[X_pilot_velocity] = (error / m->Tg - v) / m->Tp;
+    if (m->pilot_limited
+        && ((v >= m->MXGTOR && pilot > 0.0) || (v <= m->MXGTCR && pilot < 0.0)))
+        pilot = 0.0;
+    dx[X_pilot_velocity] = pilot;
     dx[X_gate_position] = rate;
     dx[X_dashpot_gate] = (gate - z) / m->TR;
 }
@@ -85,11 +98,13 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
 }
 
 int model_limit(const ModelData *m, double *x, const double *u) {
-    double gate = x[X_gate_position];
+    double gate = x[X_gate_position], v = x[X_pilot_velocity];
     double held = gate > m->GMAX ? m->GMAX : gate < m->GMIN ? m->GMIN : gate;
+    double pilot = m->pilot_limited ? rate_limited(m, v) : v;
     (void)u;
     x[X_gate_position] = held;
-    return held != gate;
+    x[X_pilot_velocity] = pilot;
+    return held != gate || pilot != v;
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
