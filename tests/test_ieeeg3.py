@@ -23,7 +23,7 @@ from scipy import signal
 
 from hydrofmu.dyr import DyrWarning, read_dyr
 from hydrofmu.fmi.build import build_fmu
-from tests.independent.pss_e import Hygov, Ieeeg3Governor
+from independent.pss_e import Hygov, Ieeeg3Governor
 
 IDEAL = {"TW": 2.0, "A11": 0.5, "A13": 1.0, "A21": 1.5, "A23": 1.0}
 FRANCIS = {"TW": 1.5, "A11": 0.58, "A13": 1.1, "A21": 1.4, "A23": 1.25}

@@ -24,7 +24,7 @@ from fmpy import read_model_description
 from hydrofmu.harness.cosim import CoSimulation
 from hydrofmu.harness.scenario import Event
 from hydrofmu.native.build import build_native_fmu
-from tests.independent import control as ref
+from independent import control as ref
 
 STEP = 0.01
 """s: the communication step of the shipped scenarios (hydrofmu/scenarios/*.toml)."""

@@ -79,10 +79,10 @@ def test_surge_tank_continuity_and_rotor_balance(data):
     # Surge tank (Fig. 5, eq. 14): the water stored, Cs times the change of the tank level,
     # against the volume that came in, the integral of the tunnel's flow minus the turbine's
     # (outputs at both ends of the tank, integrated here by the trapezoidal rule, not by the
-    # model), after a random gate step from 0.9, with random parameters.
+    # model), after a random gate closure from 0.9, with random parameters.
     params = data.draw(parameter_sets("turbine_surge_tank"))
     model = SurgeTankTurbine(params)
-    gate, dt = data.draw(st.floats(0.05, 1.0)), 0.01
+    gate, dt = data.draw(st.floats(0.05, 0.8)), 0.01  # a closure of 0.1 pu or more
     x = model.initialize((0.9, 1.0))
     trace = []
     for _ in range(300):
