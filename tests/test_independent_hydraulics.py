@@ -600,13 +600,11 @@ def test_characteristics_relief_valve_and_deflector_against_moc(fmu_paths):
         assert worst(fmu[f"u.{port}"], ref[name]) < 1e-10, port
 
 
-@pytest.mark.xfail(strict=True, reason="finding: with 10 penstock segments the FMU's "
-                   "head_penstock_25 and head_penstock_75 are the nodes at 20 % and 80 % of "
-                   "the length (round(2.5) = 2, round(7.5) = 8), not 25 % and 75 %")
 def test_characteristics_station_heads_at_a_quarter_and_three_quarters(fmu_paths):
     """At rest the head falls linearly with the friction along the penstock: the stations
     at 25 % and 75 % against the lattice interpolated there. Tolerance 1e-9 pu (the static
-    head drop between 20 % and 25 % is 5e-4 pu)."""
+    head drop between 20 % and 25 % is 5e-4 pu: with 10 segments the FMU gave the heads of
+    the nodes at 20 % and 80 %, round(2.5) = 2 and round(7.5) = 8, until it interpolated)."""
     network = _chamber_network()
     dt = network.dt
     fmu = run(fmu_paths, "turbine_characteristics", 10 * dt, dt, {"gate": lambda t: G0})

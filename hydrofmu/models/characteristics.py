@@ -55,6 +55,13 @@ STATIONS = (0.25, 0.5, 0.75)
 are outputs."""
 
 
+def _between(heads, node: int, fraction: float) -> float:
+    """The head ``fraction`` of a segment beyond lattice node ``node``, linearly."""
+    if fraction == 0.0:
+        return float(heads[node])
+    return float(heads[node] + fraction * (heads[node + 1] - heads[node]))
+
+
 @dataclass(frozen=True)
 class CharacteristicsParameters(SurgeChamberPlantParameters):
     """Fig. 23 plant; defaults: the Appendix plant (tunnel, surge chamber, penstock)."""
@@ -175,7 +182,10 @@ class Characteristics(Model):
         self._b_t = p.Tw_t / self.tunnel_Te_lattice
         self._b_p = p.Tw_p / self.penstock_Te_lattice
         self._r_t, self._r_p = p.f_t / lat.n_tunnel, p.f_p / lat.n_penstock
-        self._stations = [round(s * lat.n_penstock) for s in STATIONS]
+        # Each station between two lattice nodes: the node below and the fraction to the next
+        # (the head between nodes is interpolated linearly).
+        self._stations = [(int(s * lat.n_penstock), s * lat.n_penstock - int(s * lat.n_penstock))
+                          for s in STATIONS]
         self._conduit_step = None  # (lattice, its conduits' step, C+ at the turbine)
 
     def restore_setpoints(self, values):
@@ -279,7 +289,7 @@ class Characteristics(Model):
         power = p.At * head * (runner - p.q_nl) - p.D * gate * (speed - 1.0)
         lowest = min(head, float(h_p.min()))  # column separation anywhere in the penstock
         return (power, runner, head, h_s, float(q_t[-1]), q_s, q_pen, q_pen - through_gate,
-                *(float(h_p[i]) for i in self._stations),
+                *(_between(h_p, i, w) for i, w in self._stations),
                 limit_flag(h_s, lowest, p.tank_bottom, p.tank_top, gate))
 
     # ------------------------------------------------------------------ FMU state

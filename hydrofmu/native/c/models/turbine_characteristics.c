@@ -41,7 +41,8 @@ struct ModelData {
     size_t n_tunnel, n_penstock;
     double tunnel_Te_lattice, penstock_Te_lattice;
     double b_t, b_p, r_t, r_p; /* B = Zo on the lattice, R per segment */
-    size_t stations[3];        /* penstock nodes of the outputs head_penstock_25/50/75 */
+    size_t stations[3];        /* the penstock node below each output head_penstock_25/50/75 */
+    double fractions[3];       /* and the fraction of a segment to the station beyond it */
     size_t size;               /* values of one lattice */
     Layout at;
     double *values;            /* committed, ahead and view, one allocation */
@@ -111,9 +112,15 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
                         tunnel ? n_tunnel : n_penstock, tunnel ? m->r_t : m->r_p,
                         tunnel ? m->b_t : m->b_p);
     }
-    m->stations[0] = (size_t)nearbyint(HF_STATION_25 * n_penstock);
-    m->stations[1] = (size_t)nearbyint(HF_STATION_50 * n_penstock);
-    m->stations[2] = (size_t)nearbyint(HF_STATION_75 * n_penstock);
+    {
+        const double at[3] = {HF_STATION_25 * n_penstock, HF_STATION_50 * n_penstock,
+                              HF_STATION_75 * n_penstock};
+        int k;
+        for (k = 0; k < 3; k++) {
+            m->stations[k] = (size_t)at[k];
+            m->fractions[k] = at[k] - (double)m->stations[k];
+        }
+    }
     nt = m->n_tunnel + 1;
     np = m->n_penstock + 1;
     m->at.q_t = nt;
@@ -303,6 +310,14 @@ static double array_min(const double *v, size_t n) {
     return lowest;
 }
 
+/* The head at station k, between its node and the next, linearly (characteristics.py's
+ * _between). */
+static double station_head(const ModelData *m, const double *h_p, int k) {
+    size_t node = m->stations[k];
+    if (m->fractions[k] == 0.0) return h_p[node];
+    return h_p[node] + m->fractions[k] * (h_p[node + 1] - h_p[node]);
+}
+
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     const double *view = m->view, *h_p = view + m->at.h_p;
     double gate = u[U_gate], speed = u[U_speed], relief = u[U_relief_valve];
@@ -322,9 +337,9 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
     y[Y_tank_inflow] = view[m->at.q_s];
     y[Y_penstock_flow] = q_pen;
     y[Y_relief_flow] = q_pen - through_gate;
-    y[Y_head_penstock_25] = h_p[m->stations[0]];
-    y[Y_head_penstock_50] = h_p[m->stations[1]];
-    y[Y_head_penstock_75] = h_p[m->stations[2]];
+    y[Y_head_penstock_25] = station_head(m, h_p, 0);
+    y[Y_head_penstock_50] = station_head(m, h_p, 1);
+    y[Y_head_penstock_75] = station_head(m, h_p, 2);
     y[Y_limit_flag] = hf_limit_flag_tank(h_s, lowest, m->tank_bottom, m->tank_top, gate);
 }
 
