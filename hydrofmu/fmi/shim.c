@@ -3,10 +3,11 @@
  *
  * pythonfmu's binary reports any Python exception as fmi2Fatal (and frees the Python object),
  * and has no way for Python code to return fmi2Error. This small library sits in front of it:
- * at the first fmi2Instantiate it has the Python the FMU runs in made ready (python_start.c:
+ * at each fmi2Instantiate it has the Python the FMU runs in made ready (python_start.c:
  * the host's, or in a host without Python the interpreter the FMU was built with), loads
- * pythonfmu's binary from the same folder (RTLD_LOCAL, so two FMUs never share it), forwards every FMI 2.0 co-simulation call, and after the calls that can fail reads the
- * Integer variable fmu_status (value reference HYDROFMU_STATUS_VR) that the Python slave sets
+ * pythonfmu's binary from the same folder (RTLD_LOCAL, so two FMUs never share it), forwards
+ * every FMI 2.0 co-simulation call, and after the calls that can fail reads the Integer
+ * variable fmu_status (value reference HYDROFMU_STATUS_VR) that the Python slave sets
  * (0 OK, 1 warning, 2 discard, 3 error). An error makes the call return fmi2Error, and the
  * instance refuses further work until fmi2Reset, as the FMI standard asks.
  *
