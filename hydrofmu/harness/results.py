@@ -15,8 +15,12 @@ import numpy as np
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """A temporary path beside ``path`` that replaces it only if the block succeeds."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial",
+                                        dir=path.parent)
+    except OSError as error:  # named by the file the user asked for, not our temporary one
+        raise OSError(error.errno, f"cannot write here: {error.strerror}", str(path)) from None
     os.close(handle)
     umask = os.umask(0)
     os.umask(umask)
@@ -27,6 +31,13 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     finally:
         if os.path.exists(temp):
             os.unlink(temp)
+
+
+def shortest(value: float) -> str:
+    """The shortest decimal text that reads back as exactly ``value`` (``repr``); whole
+    numbers without ``.0`` (``0``, ``1``), as ``%g`` wrote them."""
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
 
 
 @dataclass
@@ -46,11 +57,19 @@ class Result:
         except ValueError:
             raise KeyError(f"no column {name!r}; columns: {', '.join(self.names)}") from None
 
-    def to_csv(self, path: str | Path, digits: int = 17) -> Path:
-        """Write CSV atomically (no truncated file is ever left), ``digits`` significant."""
+    def to_csv(self, path: str | Path, digits: int | None = None) -> Path:
+        """Write CSV atomically (no truncated file is ever left): each value as the shortest
+        text that reads back to the same double (Python's ``repr``: ``0.2``, not
+        ``0.20000000000000001``), or to ``digits`` significant digits if given."""
         with atomic_path(path) as temp:
-            np.savetxt(temp, self.data, delimiter=",", header=",".join(self.names),
-                       comments="", fmt=f"%.{digits}g")
+            if digits is not None:
+                np.savetxt(temp, self.data, delimiter=",", header=",".join(self.names),
+                           comments="", fmt=f"%.{digits}g")
+            else:
+                with open(temp, "w") as stream:
+                    stream.write(",".join(self.names) + "\n")
+                    for row in self.data.tolist():
+                        stream.write(",".join(map(shortest, row)) + "\n")
         return Path(path)
 
     @classmethod

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..harness.results import atomic_path
+from ..harness.results import atomic_path, shortest
 from .measures import MEASURES
 from .study import Study
 
@@ -18,8 +18,8 @@ def columns(study: Study) -> list[str]:
 
 
 def write_table(study: Study, rows: list[dict], path: str | Path) -> Path:
-    """Write the rows as CSV, whole or not at all; numbers to 17 significant digits (they
-    read back exactly), failed runs with their error and empty figures."""
+    """Write the rows as CSV, whole or not at all; numbers as the shortest text that reads
+    back exactly (``repr``), failed runs with their error and empty figures."""
     with atomic_path(path) as temp:
         with open(temp, "w", newline="") as stream:
             writer = csv.writer(stream)
@@ -31,7 +31,7 @@ def write_table(study: Study, rows: list[dict], path: str | Path) -> Path:
 
 def _cell(value) -> str:
     if isinstance(value, float):
-        return "" if math.isnan(value) else f"{value:.17g}"
+        return "" if math.isnan(value) else shortest(value)
     return str(value)
 
 
