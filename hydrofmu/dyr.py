@@ -140,6 +140,9 @@ def read_dyr(path: str | Path) -> list[DyrRecord]:
         text = path.read_text()
     except FileNotFoundError:
         raise ParameterError(f"{path}: dyr file not found") from None
+    except UnicodeDecodeError as error:
+        raise ParameterError(f"{path}: not a PSS/E .dyr text file (not UTF-8 at byte "
+                             f"{error.start})") from None
     records = []
     try:
         parsed = list(_records(text))

@@ -128,6 +128,11 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
         raise ParameterError(f"{path}: {what} not found") from None
     except tomllib.TOMLDecodeError as error:
         raise ParameterError(f"{path}: not valid TOML: {error}") from None
+    except UnicodeDecodeError as error:
+        raise ParameterError(f"{path}: not a TOML text file (not UTF-8 at byte "
+                             f"{error.start})") from None
+    except IsADirectoryError:
+        raise ParameterError(f"{path}: is a folder; expected a {what}") from None
 
 
 def reject_unknown_keys(table: Mapping[str, Any], known, where: str) -> None:

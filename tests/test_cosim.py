@@ -81,16 +81,18 @@ def test_simulate_command_writes_csv_and_png(fmu_dir, tmp_path, capsys):
 
 def test_failed_run_writes_no_result(fmu_dir, tmp_path, capsys):
     bad = tmp_path / "bad.toml"
-    bad.write_text('stop_time = 5.0\nstep = 0.01\n[components]\nturbine = "turbine_inelastic"\n'
-                   '[[events]]\ntime = 2.0\ninput = "turbine.speed"\nvalue = nan\n')
+    # a valid scenario whose run fails: a load of 3 pu more than the turbine's power stalls the
+    # rotor (a nan in a scenario is refused with the file, before anything runs)
+    bad.write_text('stop_time = 5.0\nstep = 0.01\n[components]\nrotor = "rotor_isolated"\n'
+                   '[[events]]\ntime = 2.0\ninput = "rotor.load_change"\nvalue = 3.0\n')
     assert main(["simulate", str(bad), "--fmu-dir", str(fmu_dir), "--out", str(tmp_path)]) == 1
     error = capsys.readouterr().err
-    assert "turbine: setting speed = nan failed at t = 2 s" in error
-    assert "input speed = nan is not finite" in error
+    assert "rotor: fmi2DoStep failed at t = 3.33 s" in error
+    assert "the unit has stalled" in error
     assert not (tmp_path / "bad.csv").exists() and not list(tmp_path.glob("*.png"))
     partial = Result.from_csv(tmp_path / "bad.partial.csv")  # what was computed, marked
-    assert partial.time[-1] == pytest.approx(2.0) and len(partial.time) == 201
-    assert "partial results (up to t = 2 s)" in error
+    assert partial.time[-1] == pytest.approx(3.33) and len(partial.time) == 334
+    assert "partial results (up to t = 3.33 s)" in error
 
 
 def test_missing_fmu_names_the_file(tmp_path):

@@ -41,10 +41,10 @@ scenario = "short_rejection.toml"
 figures = ["peak_overspeed", "peak_head", "settling_time", "phase_margin"]
 [grid]
 "governor.Rt" = [0.3, 0.5]
-"governor.Tg" = [0.5, -1.0]
+"governor.speed_ref" = [1.0, -1.0]
 [plot]
 x = "governor.Rt"
-y = "governor.Tg"
+y = "governor.speed_ref"
 """
 
 
@@ -91,21 +91,24 @@ def test_a_sweep_on_local_dask_gives_the_rows_of_the_cases_run_one_by_one(study_
                                                                           fmu_dir):
     study = load_study(study_file)
     assert [c.values for c in study.cases] == [
-        {"governor.Rt": 0.3, "governor.Tg": 0.5}, {"governor.Rt": 0.3, "governor.Tg": -1.0},
-        {"governor.Rt": 0.5, "governor.Tg": 0.5}, {"governor.Rt": 0.5, "governor.Tg": -1.0}]
+        {"governor.Rt": 0.3, "governor.speed_ref": 1.0},
+        {"governor.Rt": 0.3, "governor.speed_ref": -1.0},
+        {"governor.Rt": 0.5, "governor.speed_ref": 1.0},
+        {"governor.Rt": 0.5, "governor.speed_ref": -1.0}]
     on_dask = runner.run_dask(runner.package(study, fmu_dir), workers=2)
     _same(on_dask, _one_by_one(study, fmu_dir))
     good, bad = on_dask[0], on_dask[1]
     assert good["error"] == "" and 0.05 < good["peak_overspeed"] < 0.2
     assert good["phase_margin"] > 0
     # the failed runs are in the table, with the FMU's message, not dropped
-    assert "Tg = -1.0 s is out of range: expected >= 0.001 and <= 100" in bad["error"]
+    assert "input speed_ref = -1.0 pu is not a plausible operating point" in bad["error"]
     assert all(math.isnan(bad[f]) for f in study.figures)
 
 
 def test_workers_load_the_fmus_once_and_reset_them_between_runs(study_file, fmu_dir):
     """Against a running scheduler (the path of a remote cluster): each worker extracted and
-    loaded the study's FMUs once, whatever number of runs it made, failed ones included."""
+    loaded the study's FMUs once, whatever number of runs it made, failed ones included, and
+    unloaded them (and removed their files) when the study ended."""
     from distributed import Client, LocalCluster
 
     study = load_study(study_file)
@@ -114,7 +117,7 @@ def test_workers_load_the_fmus_once_and_reset_them_between_runs(study_file, fmu_
                       dashboard_address=None) as cluster, Client(cluster) as client:
         rows = runner.run_dask(pack, scheduler=cluster.scheduler_address)
         loads = client.run(lambda: (runner.load_count, len(runner._LOADED)))
-    assert all(count <= 1 and loaded == count for count, loaded in loads.values())
+    assert all(count <= 1 and loaded == 0 for count, loaded in loads.values())
     assert sum(count for count, _ in loads.values()) >= 1
     _same(rows, runner.run_serial(pack))
 
@@ -143,10 +146,10 @@ def test_the_sweep_command_refuses_zero_workers(study_file, capsys):
 
 def test_the_table_reads_back_exactly(study_file, tmp_path):
     study = load_study(study_file)
-    rows = [{"run": 0, "governor.Rt": 0.1 + 0.2, "governor.Tg": 0.5, "peak_overspeed": 1 / 3,
+    rows = [{"run": 0, "governor.Rt": 0.1 + 0.2, "governor.speed_ref": 0.5, "peak_overspeed": 1 / 3,
              "peak_head": math.nan, "settling_time": 2.5e-17, "phase_margin": -4.0,
              "error": ""},
-            {"run": 1, "governor.Rt": 0.3, "governor.Tg": -1.0, "peak_overspeed": math.nan,
+            {"run": 1, "governor.Rt": 0.3, "governor.speed_ref": -1.0, "peak_overspeed": math.nan,
              "peak_head": math.nan, "settling_time": math.nan, "phase_margin": math.nan,
              "error": "SimulationError: governor: Tg = -1 s, with a comma"}]
     _same(read_table(write_table(study, rows, tmp_path / "t.csv")), rows)
@@ -209,6 +212,12 @@ def test_a_shipped_study_loads_by_name():
     ('[grid]\n"governor.Rt" = [0.3]\n', "missing key 'scenario'"),
     ('scenario = "load_rejection"\nfigures = "peak_head"\n[grid]\n"governor.Rt" = [0.3]\n',
      "figures = 'peak_head': expected a non-empty list of names"),
+    # out of a parameter's range: refused with the study, as in a scenario, not run and failed
+    ('scenario = "load_rejection"\n[grid]\n"governor.Tg" = [0.5, -1.0]\n',
+     "[grid] governor.Tg = -1.0: mechanical-hydraulic governor parameter Tg = -1.0 s is out "
+     "of range"),
+    ('scenario = "load_rejection"\n[random]\nsamples = 3\n"governor.Rt" = [-0.2, -0.1]\n',
+     "[random] governor.Rt = -0."),
 ])
 def test_bad_study_files_name_the_file_and_the_key(tmp_path, text, message):
     path = tmp_path / "bad.toml"

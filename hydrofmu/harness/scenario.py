@@ -30,12 +30,12 @@ Components are wired by port name (:mod:`hydrofmu.harness.wiring`).
 """
 from __future__ import annotations
 
-import tomllib
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..params import ParameterError
-from ..plant import reject_unknown_keys
+from ..plant import read_toml, reject_unknown_keys
 from ..registry import REGISTRY
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
@@ -69,8 +69,38 @@ class Scenario:
         return {n: {**self.parameters.get(n, {}), **self.inputs.get(n, {})} for n in names}
 
     def with_step(self, step: float) -> "Scenario":
-        """The same scenario at another communication step."""
+        """The same scenario at another communication step (> 0, dividing the stop time)."""
+        check_step(step, self.stop_time, "--step")
         return Scenario(**{**self.__dict__, "step": step})
+
+
+def check_step(step, stop_time: float, where: str) -> None:
+    """A ParameterError unless ``step`` is a number > 0 that divides ``stop_time``."""
+    if isinstance(step, bool) or not isinstance(step, (int, float)) or not step > 0 \
+            or step == float("inf"):
+        raise ParameterError(f"{where} = {step!r}: expected a number > 0 (s), the "
+                             "communication step")
+    n_steps = round(stop_time / step)
+    if n_steps < 1 or abs(n_steps * step - stop_time) > 1e-9 * max(1.0, stop_time):
+        raise ParameterError(f"{where} = {step!r}: stop time {stop_time:g} s is not a whole "
+                             f"number of steps of {step!r} s")
+
+
+def _safe_name(path: Path, name) -> str:
+    """A scenario name that is a plain file name: results are written as ``<name>.csv`` in
+    the output folder and must stay in it."""
+    text = str(name)
+    if not text or text in (".", "..") or "/" in text or "\\" in text or "\0" in text:
+        raise ParameterError(f"{path}: name = {name!r}: expected a plain file name (no '/', "
+                             "'\\' or '..'), since results are written as <name>.csv")
+    return text
+
+
+def _table(path: Path, table: dict, key: str) -> dict:
+    value = table.get(key, {})
+    if not isinstance(value, dict):
+        raise ParameterError(f"{path}: {key} = {value!r}: expected a table [{key}]")
+    return value
 
 
 def find_scenario(name_or_path: str | Path) -> Path:
@@ -91,29 +121,28 @@ def find_scenario(name_or_path: str | Path) -> Path:
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Read and check a scenario; errors name the file and the key."""
     path = find_scenario(name_or_path)
-    try:
-        table = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as error:
-        raise ParameterError(f"{path}: not valid TOML: {error}") from None
+    table = read_toml(path, "scenario file")
     reject_unknown_keys(table, {"name", "description", "stop_time", "step", "components",
                                 "parameters", "inputs", "events", "plot"}, str(path))
     for key in ("stop_time", "step", "components"):
         if key not in table:
             raise ParameterError(f"{path}: missing key {key!r}")
-    components = dict(table["components"])
+    components = dict(_table(path, table, "components"))
     for name, key in components.items():
         if key not in REGISTRY:
             raise ParameterError(f"{path}: [components] {name} = {key!r}: unknown model; "
                                  f"expected one of {', '.join(REGISTRY)}")
     step, stop = table["step"], table["stop_time"]
-    if not (isinstance(step, (int, float)) and step > 0):
-        raise ParameterError(f"{path}: step = {step!r}: expected a number > 0 (s)")
-    if not (isinstance(stop, (int, float)) and stop > 0):
+    if isinstance(stop, bool) or not (isinstance(stop, (int, float)) and 0 < stop < math.inf):
         raise ParameterError(f"{path}: stop_time = {stop!r}: expected a number > 0 (s)")
+    check_step(step, float(stop), f"{path}: step")
     parameters = {}
-    for name, values in table.get("parameters", {}).items():
+    for name, values in _table(path, table, "parameters").items():
         if name not in components:
             raise ParameterError(f"{path}: [parameters.{name}]: no component {name!r}")
+        if not isinstance(values, dict):
+            raise ParameterError(f"{path}: [parameters] {name} = {values!r}: expected a table "
+                                 f"[parameters.{name}] of parameter values")
         model = REGISTRY[components[name]].model
         names = {f.name for f, _ in model.Parameters.fields()}
         for key in values:
@@ -126,22 +155,28 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             raise ParameterError(f"{path}: [parameters.{name}]: {error}") from None
         parameters[name] = dict(values)
     inputs = {}
-    for name, values in table.get("inputs", {}).items():
+    for name, values in _table(path, table, "inputs").items():
         if name not in components:
             raise ParameterError(f"{path}: [inputs.{name}]: no component {name!r}")
+        if not isinstance(values, dict):
+            raise ParameterError(f"{path}: [inputs] {name} = {values!r}: expected a table "
+                                 f"[inputs.{name}] of input values")
         ports = [p.name for p in REGISTRY[components[name]].model.inputs]
         for key, value in values.items():
             if key not in ports:
                 raise ParameterError(f"{path}: [inputs.{name}] {key}: not an input; inputs: "
                                      f"{', '.join(ports)}")
-            if not isinstance(value, (int, float)) or value != value:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
                 raise ParameterError(f"{path}: [inputs.{name}] {key} = {value!r}: expected a "
                                      "number")
         inputs[name] = {k: float(v) for k, v in values.items()}
     events = []
-    for i, event in enumerate(table.get("events", [])):
+    listed = table.get("events", [])
+    if not isinstance(listed, list):
+        raise ParameterError(f"{path}: events = {listed!r}: expected [[events]] tables")
+    for i, event in enumerate(listed):
         where = f"{path}: events[{i}]"
-        if set(event) != {"time", "input", "value"}:
+        if not isinstance(event, dict) or set(event) != {"time", "input", "value"}:
             raise ParameterError(f"{where}: expected keys time, input, value; got "
                                  f"{', '.join(event)}")
         component, _, port = str(event["input"]).partition(".")
@@ -152,10 +187,41 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         if port not in ports:
             raise ParameterError(f"{where}: {component} has no input {port!r}; inputs: "
                                  f"{', '.join(ports)}")
-        events.append(Event(float(event["time"]), component, port, float(event["value"])))
-    return Scenario(name=str(table.get("name", path.stem)),
+        time = _number(f"{where}: time", event["time"])
+        if not 0 <= time < stop:
+            raise ParameterError(f"{where}: time = {event['time']!r}: expected a time in "
+                                 f"[0, {stop:g}) s, within the run (stop_time = {stop:g} s)")
+        events.append(Event(time, component, port, _number(f"{where}: value", event["value"])))
+    signals = _plot_signals(path, _table(path, table, "plot"), components)
+    return Scenario(name=_safe_name(path, table.get("name", path.stem)),
                     description=str(table.get("description", "")), components=components,
                     stop_time=float(stop), step=float(step), parameters=parameters,
                     inputs=inputs,
                     events=tuple(sorted(events, key=lambda e: e.time)),
-                    plot_signals=tuple(table.get("plot", {}).get("signals", ())))
+                    plot_signals=signals)
+
+
+def _number(where: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value \
+            or abs(value) == math.inf:
+        raise ParameterError(f"{where} = {value!r}: expected a finite number")
+    return float(value)
+
+
+def _plot_signals(path: Path, plot: dict, components: dict[str, str]) -> tuple[str, ...]:
+    """The [plot] signals, each ``component.output`` of the scenario's components."""
+    reject_unknown_keys(plot, {"signals"}, f"{path}: [plot]")
+    signals = plot.get("signals", [])
+    if not isinstance(signals, list):
+        raise ParameterError(f"{path}: [plot] signals = {signals!r}: expected a list of "
+                             "'component.output' names")
+    for signal in signals:
+        component, _, port = str(signal).partition(".")
+        if component not in components:
+            raise ParameterError(f"{path}: [plot] signals: {signal!r}: no component "
+                                 f"{component!r}; components: {', '.join(components)}")
+        outputs = [p.name for p in REGISTRY[components[component]].model.outputs]
+        if port not in outputs:
+            raise ParameterError(f"{path}: [plot] signals: {signal!r}: {component} has no "
+                                 f"output {port!r}; outputs: {', '.join(outputs)}")
+    return tuple(str(s) for s in signals)

@@ -86,6 +86,31 @@ def _check_parameter(path: Path, scenario: Scenario, key: str) -> None:
                              f"{model.__name__}; expected one of {', '.join(names)}")
 
 
+def _check_ranges(path: Path, design: str, scenario: Scenario,
+                  value_sets: list[dict[str, float]]) -> None:
+    """Every case's parameters within their models' ranges, as a scenario's are checked: a
+    value that could only fail is an error in the study, not a failed row."""
+    checked = set()
+    for values in value_sets:
+        by_component: dict[str, dict[str, float]] = {}
+        for key, value in values.items():
+            component, _, name = key.partition(".")
+            model = REGISTRY[scenario.components[component]].model
+            if name in {f.name for f, _ in model.Parameters.fields()}:
+                by_component.setdefault(component, {})[name] = value
+        for component, swept in by_component.items():
+            signature = (component, tuple(sorted(swept.items())))
+            if signature in checked:
+                continue
+            checked.add(signature)
+            model = REGISTRY[scenario.components[component]].model
+            try:
+                model.Parameters(**{**scenario.parameters.get(component, {}), **swept})
+            except (ParameterError, TypeError) as error:
+                given = ", ".join(f"{component}.{k} = {v!r}" for k, v in swept.items())
+                raise ParameterError(f"{path}: [{design}] {given}: {error}") from None
+
+
 def _number(path: Path, where: str, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
         raise ParameterError(f"{path}: {where} = {value!r}: expected a number")
@@ -153,6 +178,7 @@ def load_study(path: str | Path) -> Study:
         raise ParameterError(f"{path}: [{design}] sweeps no parameter")
     for key in keys:
         _check_parameter(path, scenario, key)
+    _check_ranges(path, design, scenario, value_sets)
     figures = table.get("figures", list(MEASURES))
     if not isinstance(figures, list) or not figures:
         raise ParameterError(f"{path}: figures = {figures!r}: expected a non-empty list of "
