@@ -15,6 +15,8 @@ def _build(args: argparse.Namespace) -> int:
 
     if args.dest is None:  # FMI 3.0 FMUs beside, not over, the FMI 2.0 ones the harness runs
         args.dest = "fmus/fmi3" if args.fmi == 3 else "fmus"
+        if args.params:  # baked-in values never replace the default FMUs the scenarios run
+            args.dest = str(_baked_folder(args.dest, args.params))
     for key in args.models:
         entry(key)  # an unknown key fails here, listing the known ones
     if args.params:
@@ -31,6 +33,14 @@ def _build(args: argparse.Namespace) -> int:
         print(f"built {path} ({fmu_contents(path).line()})")
     _say_if_windows_left_out(args)
     return 0
+
+
+def _baked_folder(folder: str, parameter_file: str):
+    """The folder of FMUs built with a parameter or plant file's values: ``folder`` named
+    after the file (``fmus/my_plant``), so the default FMUs in ``folder`` stay as they are."""
+    from pathlib import Path
+
+    return Path(folder) / Path(parameter_file).stem
 
 
 def _say_if_windows_left_out(args: argparse.Namespace) -> None:
@@ -106,7 +116,7 @@ def _simulate(args: argparse.Namespace) -> int:
     from .harness.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    if args.step:
+    if args.step is not None:
         scenario = scenario.with_step(args.step)
     output = run_scenario(scenario, args.fmu_dir, args.out, plot=not args.no_plot)
     print(f"wrote {output.csv}" + (f" and {output.png}" if output.png else ""))
@@ -119,9 +129,16 @@ def _figures(args: argparse.Namespace) -> int:
     for name in args.names or FIGURES:
         if name not in FIGURES:
             raise KeyError(f"unknown figure {name!r}; figures: {', '.join(FIGURES)}")
-    for name in args.names or FIGURES:
-        csv, png = run_figure(name, args.fmu_dir, args.out)
-        print(f"wrote {csv} and {png}")
+    names, written = list(args.names or FIGURES), []
+    try:
+        for name in names:
+            csv, png = run_figure(name, args.fmu_dir, args.out)
+            written.append(name)
+            print(f"wrote {csv} and {png}", flush=True)
+    except KeyboardInterrupt:  # each figure is written whole: those done are kept
+        raise KeyboardInterrupt(f"{len(written)} of {len(names)} figures written in "
+                                f"{args.out}" + (f" ({', '.join(written)})" if written
+                                                 else "")) from None
     return 0
 
 
@@ -153,6 +170,8 @@ def _ssp(args: argparse.Namespace) -> int:
 
     components = {role: (s.model, s.parameters)
                   for role, s in load_plant_file(args.plant).components().items()}
+    if args.fmu_dir is None:  # the plant's FMUs, not over the default ones
+        args.fmu_dir = str(_baked_folder("fmus", args.plant))
     check_system_inputs(components, args.system_input)
     for key, params in components.values():
         build_fmu(key, args.fmu_dir, params.as_dict())
@@ -177,15 +196,35 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+EXIT_CODES = """exit codes:
+  0    success
+  1    a failure while running: an FMU failed during a co-simulation, a build failed
+  2    an input or environment error: a file, key, value or path that is wrong or missing,
+       a folder that cannot be written (one line on standard error names it)
+  130  interrupted (Ctrl-C); what was finished is kept (a sweep's completed runs in
+       <name>.partial.csv, a simulation's rows up to the interrupt in <name>.partial.csv)"""
+
+
+def _environment_error(error: OSError) -> str:
+    """One line for an OSError: the path and what went wrong, no errno."""
+    if error.filename is None:
+        return error.strerror or str(error)
+    paths = f"{error.filename}" + (f" -> {error.filename2}" if error.filename2 else "")
+    return f"{paths}: {error.strerror or error}"
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="hydrofmu", description=__doc__)
+    parser = argparse.ArgumentParser(prog="hydrofmu", description=__doc__, epilog=EXIT_CODES,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True)
 
     build = commands.add_parser("build", help="build FMUs (all registered models by default)")
     build.add_argument("models", nargs="*", metavar="MODEL",
                        help=f"model keys: {', '.join(REGISTRY)}")
     build.add_argument("--dest", help="folder to write the FMUs to (default: fmus, and "
-                                      "fmus/fmi3 with --fmi 3)")
+                                      "fmus/fmi3 with --fmi 3; with --params FILE a folder "
+                                      "named after FILE in it, fmus/FILE-STEM, so the default "
+                                      "FMUs are not replaced)")
     build.add_argument("--fmi", type=int, choices=(2, 3), default=2,
                        help="FMI version: 2 (default; what hydrofmu's own master runs) or 3 "
                             "(native FMUs only)")
@@ -241,7 +280,9 @@ def main(argv: list[str] | None = None) -> int:
     ssp = commands.add_parser("ssp", help="write an SSP 1.0 package of a plant file")
     ssp.add_argument("plant", help="a plant file (TOML with a [data_sheet])")
     ssp.add_argument("--out", default="out/plant.ssp", help="the .ssp file to write")
-    ssp.add_argument("--fmu-dir", default="fmus", help="where to build the plant's FMUs")
+    ssp.add_argument("--fmu-dir", help="where to build the plant's FMUs (default: "
+                     "fmus/PLANT-STEM, named after the plant file, so the default FMUs in "
+                     "fmus are not replaced)")
     ssp.add_argument("--system-input", action="append", default=[], metavar="COMPONENT.INPUT",
                      help="make a component's input an input connector of the system, for "
                           "masters that drive those (fmpy's simulate_ssp), e.g. "
@@ -263,11 +304,21 @@ def main(argv: list[str] | None = None) -> int:
     sweep.add_argument("--out", default="out", help="folder for the CSV and PNG")
     sweep.set_defaults(run=_sweep)
 
+    for command in commands.choices.values():
+        command.epilog = EXIT_CODES
+        command.formatter_class = argparse.RawDescriptionHelpFormatter
     args = parser.parse_args(argv)
     try:
         return args.run(args)
+    except KeyboardInterrupt as interrupt:
+        kept = f"; {interrupt.args[0]}" if interrupt.args else ""
+        print(f"hydrofmu: interrupted{kept}", file=sys.stderr)
+        return 130
     except (ParameterError, WiringError, KeyError) as error:
         print(f"hydrofmu: error: {error.args[0] if error.args else error}", file=sys.stderr)
+        return 2
+    except OSError as error:  # a folder that cannot be written, a file that cannot be read
+        print(f"hydrofmu: error: {_environment_error(error)}", file=sys.stderr)
         return 2
     except RuntimeError as error:  # SimulationError, BuildError
         print(f"hydrofmu: error: {error}", file=sys.stderr)

@@ -254,10 +254,14 @@ def build_python_fmu(key: str, dest: str | Path = "fmus",
 def write_fmu(target: Path, members: Iterable[tuple[str, str | bytes | Path]]) -> None:
     """Write the FMU zip ``target`` whole or not at all: each member is a name in the zip and
     its content (text, bytes, or a file to copy)."""
-    target.parent.mkdir(parents=True, exist_ok=True)
     partial = target.parent / f".{target.name}.partial"
     try:
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        stream = open(partial, "wb")
+    except OSError as error:  # named by the FMU asked for, not the temporary file
+        raise OSError(error.errno, f"cannot write here: {error.strerror}", str(target)) from None
+    try:
+        with stream, zipfile.ZipFile(stream, "w", zipfile.ZIP_DEFLATED) as fmu:
             for name, content in members:
                 if isinstance(content, Path):
                     fmu.write(content, name)

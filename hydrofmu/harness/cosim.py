@@ -324,7 +324,7 @@ class CoSimulation:
                     source.out_values[index] = 0.0  # what the first exchange carries
         try:
             self._step_all(record, n_steps, start_time, step, events, driven, plan)
-        except SimulationError as error:
+        except (SimulationError, KeyboardInterrupt) as error:  # a failure, or Ctrl-C
             done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() \
                 else data.shape[0]
             error.partial = Result(["time", *self.output_names], data[:done].copy())

@@ -33,8 +33,9 @@ def run_scenario(scenario: Scenario, fmu_dir: str | Path = "fmus",
                  out_dir: str | Path = "out", plot: bool = True) -> ScenarioOutput:
     """Co-simulate and write ``<out_dir>/<name>.csv`` (and ``.png``).
 
-    If an FMU fails mid-run, what was computed goes to ``<name>.partial.csv`` (never to the
-    name of a complete result) and the error is raised with the FMU's message.
+    If an FMU fails mid-run, or the run is interrupted (Ctrl-C), what was computed goes to
+    ``<name>.partial.csv`` (never to the name of a complete result) and the error is raised
+    with the FMU's message (a KeyboardInterrupt with where the partial results are).
     """
     out_dir = Path(out_dir)
     try:
@@ -45,6 +46,13 @@ def run_scenario(scenario: Scenario, fmu_dir: str | Path = "fmus",
             error.args = (f"{error.args[0]}\npartial results (up to t = "
                           f"{error.partial.time[-1]:.9g} s) in {partial}",)
         raise
+    except KeyboardInterrupt as interrupt:
+        rows = getattr(interrupt, "partial", None)
+        if rows is None or not len(rows.time):
+            raise
+        partial = rows.to_csv(out_dir / f"{scenario.name}.partial.csv")
+        raise KeyboardInterrupt(f"partial results (up to t = {rows.time[-1]:.9g} s) in "
+                                f"{partial}") from None
     csv = result.to_csv(out_dir / f"{scenario.name}.csv")
     png = None
     if plot:

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..fmi.build import build_missing
-from .runner import Progress, package, run_dask, run_serial
+from .runner import Interrupted, Progress, package, run_dask, run_serial
 from .study import load_study
 from .table import plot_study, write_table
 
@@ -26,13 +26,21 @@ def sweep(study_path: str | Path, fmu_dir: str | Path = "fmus", out_dir: str | P
           scheduler: str | None = None, workers: int = 2, serial: bool = False,
           show_progress: bool = True) -> SweepOutput:
     """Run a study and write ``<out_dir>/<name>.csv`` and ``.png``; FMUs of the scenario that
-    are not in ``fmu_dir`` are built first."""
+    are not in ``fmu_dir`` are built first. On Ctrl-C the completed runs are written to
+    ``<name>.partial.csv`` and a KeyboardInterrupt saying so is raised."""
     study = load_study(study_path)
     build_missing(study.scenario.components.values(), fmu_dir)
     pack = package(study, fmu_dir)
     progress = Progress(len(study.cases)).update if show_progress else None
-    rows = run_serial(pack, progress=progress) if serial else \
-        run_dask(pack, scheduler, workers, progress=progress)
     out_dir = Path(out_dir)
+    try:
+        rows = run_serial(pack, progress=progress) if serial else \
+            run_dask(pack, scheduler, workers, progress=progress)
+    except Interrupted as interrupt:  # keep the completed runs, under a name that says so
+        if not interrupt.rows:
+            raise KeyboardInterrupt("no run had completed") from None
+        partial = write_table(study, interrupt.rows, out_dir / f"{study.name}.partial.csv")
+        raise KeyboardInterrupt(f"{len(interrupt.rows)} of {len(study.cases)} runs kept in "
+                                f"{partial}") from None
     table = write_table(study, rows, out_dir / f"{study.name}.csv")
     return SweepOutput(rows, table, plot_study(study, rows, out_dir / f"{study.name}.png"))

@@ -13,9 +13,12 @@ from __future__ import annotations
 
 import hashlib
 import math
+import signal
 import sys
 import tempfile
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -59,6 +62,8 @@ def package(study: Study, fmu_dir: str | Path) -> Package:
 _LOADED: dict[str, CoSimulation] = {}
 """this process's loaded FMUs, by package key"""
 _FOLDER: tempfile.TemporaryDirectory | None = None
+_RUNNING = threading.Lock()
+"""held while a case runs: its instances are not unloaded under it"""
 load_count = 0
 """how many times this process has extracted and loaded a package's FMUs"""
 
@@ -87,6 +92,18 @@ def _forget(pack: Package) -> None:
         simulation.close()
 
 
+def unload_all() -> None:
+    """Free every package this process loaded and remove its extracted FMUs and FMU files
+    from the temporary folder: nothing of a study is left behind."""
+    global _FOLDER
+    with _RUNNING:  # a case running in another thread (a dask worker's) finishes first
+        for key in list(_LOADED):
+            _LOADED.pop(key).close()
+        if _FOLDER is not None:
+            _FOLDER.cleanup()
+            _FOLDER = None
+
+
 def run_case(case: Case, pack: Package) -> dict:
     """One row of the study's table: the case's values, its figures, and its error if any."""
     study = pack.study
@@ -94,6 +111,12 @@ def run_case(case: Case, pack: Package) -> dict:
     row.update({figure: math.nan for figure in study.figures})
     row["error"] = ""
     start_values = study.start_values(case)
+    with _RUNNING:
+        _run(pack, study, start_values, row)
+    return row
+
+
+def _run(pack: Package, study: Study, start_values, row: dict) -> None:
     try:
         simulation = _simulation(pack)
         try:
@@ -109,7 +132,6 @@ def run_case(case: Case, pack: Package) -> dict:
             row[figure] = MEASURES[figure].compute(run)
     except Exception as error:  # any failure is the row's, never the study's
         row["error"] = f"{type(error).__name__}: {error}".strip()
-    return row
 
 
 class Progress:
@@ -141,6 +163,14 @@ class Progress:
         self.stream.flush()
 
 
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a study; ``rows`` are the runs completed before it, in case order."""
+
+    def __init__(self, rows: list[dict]):
+        super().__init__()
+        self.rows = rows
+
+
 def run_serial(pack: Package, progress: Callable[[dict], None] | None = None) -> list[dict]:
     """The cases one after the other in this process, in order; the FMUs are unloaded at
     the end."""
@@ -150,8 +180,10 @@ def run_serial(pack: Package, progress: Callable[[dict], None] | None = None) ->
             rows.append(run_case(case, pack))
             if progress:
                 progress(rows[-1])
+    except KeyboardInterrupt:
+        raise Interrupted(rows) from None  # the case running is dropped, not a failure
     finally:
-        _forget(pack)
+        unload_all()
     return rows
 
 
@@ -160,21 +192,44 @@ def _completed(client, pack: Package) -> Iterator[dict]:
 
     shared = client.scatter(pack, broadcast=True)
     futures = [client.submit(run_case, case, shared, pure=False) for case in pack.study.cases]
-    for future in as_completed(futures):
-        yield future.result()
+    try:
+        for future in as_completed(futures):
+            yield future.result()
+    finally:  # interrupted: no case starts any more
+        client.cancel(futures)
+
+
+@contextmanager
+def _workers_ignore_ctrl_c():
+    """Ctrl-C on a terminal reaches the whole process group: the local workers, started
+    meanwhile, inherit an ignored SIGINT, so they neither print tracebacks nor fail the case
+    they run; this process stops the study and closes them."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def run_dask(pack: Package, scheduler: str | None = None, workers: int = 2,
              progress: Callable[[dict], None] | None = None) -> list[dict]:
     """The cases on dask: the scheduler at ``scheduler`` (``tcp://host:8786``), or a local
     cluster of ``workers`` single-threaded processes. Rows come back in case order."""
+    import dask
     from distributed import Client, LocalCluster
 
+    scratch = None
     if scheduler:
         clients = [Client(scheduler)]
-    else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=40)
+    else:  # the workers' scratch space too is removed when the study ends
+        scratch = tempfile.TemporaryDirectory(prefix="hydrofmu_dask_")
+        with _workers_ignore_ctrl_c(), dask.config.set({"temporary-directory": scratch.name}):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=40,
+                                   local_directory=scratch.name)
         clients = [cluster, Client(cluster)]
     rows = []
     try:
@@ -182,7 +237,16 @@ def run_dask(pack: Package, scheduler: str | None = None, workers: int = 2,
             rows.append(row)
             if progress:
                 progress(row)
+    except KeyboardInterrupt:
+        raise Interrupted(sorted(rows, key=lambda row: row["run"])) from None
     finally:
-        for closing in reversed(clients):
-            closing.close()
+        try:
+            clients[-1].run(unload_all)  # each worker's extracted FMUs, before it stops
+        except Exception:  # a worker already gone takes nothing with it but its folder
+            pass
+        finally:
+            for closing in reversed(clients):
+                closing.close()
+            if scratch is not None:
+                scratch.cleanup()
     return sorted(rows, key=lambda row: row["run"])
