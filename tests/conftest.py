@@ -18,11 +18,14 @@ HERE = Path(__file__).parent
 def temporary_files_in_pytests_folder(tmp_path_factory):
     """Temporary files of the session (fmpy's extract() unzips every FMU a test opens into a
     new temporary folder and leaves it) go into pytest's own folder, which pytest rotates,
-    not into the system's."""
+    not into the system's, and are removed when the session ends (pytest keeps the folders of
+    the last sessions: without this, some 250 extracted FMUs)."""
     previous = tempfile.tempdir
-    tempfile.tempdir = str(tmp_path_factory.mktemp("temporary"))
+    folder = tmp_path_factory.mktemp("temporary")
+    tempfile.tempdir = str(folder)
     yield
     tempfile.tempdir = previous
+    shutil.rmtree(folder, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

@@ -314,3 +314,29 @@ def test_ctrl_c_during_figures_keeps_the_figures_already_written(tmp_path, plant
     assert (tmp_path / "out" / "fig20.png").read_bytes()[:4] == b"\x89PNG"
     assert sorted(os.listdir(tmp_path / "out")) == ["fig20.csv", "fig20.png"]  # nothing partial
     assert os.listdir(temporary) == []
+
+
+def test_ctrl_c_while_loading_fmus_is_no_model_failure_and_leaves_no_folder(
+        tmp_path, plant_fmus, monkeypatch):
+    from fmpy.fmi2 import FMU2Slave
+
+    from hydrofmu.harness.cosim import CoSimulation
+    from hydrofmu.harness.run import scenario_fmus
+
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
+    monkeypatch.setattr("tempfile.tempdir", str(temporary))
+    loaded = []
+
+    def interrupted(self, *args, **kwargs):
+        if loaded:  # the second FMU: Ctrl-C arrives while it is instantiated
+            raise KeyboardInterrupt
+        loaded.append(self)
+        return original(self, *args, **kwargs)
+
+    original = FMU2Slave.instantiate
+    monkeypatch.setattr(FMU2Slave, "instantiate", interrupted)
+    (tmp_path / "scenario.toml").write_text(scenario_text())
+    with pytest.raises(KeyboardInterrupt):  # not a SimulationError naming an FMU
+        CoSimulation(scenario_fmus(load_scenario(tmp_path / "scenario.toml"), plant_fmus))
+    assert loaded and os.listdir(temporary) == []

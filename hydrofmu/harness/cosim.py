@@ -161,7 +161,16 @@ class CoSimulation:
         description = read_model_description(str(path))
         if description.coSimulation is None:
             raise SimulationError(f"{name}: {path} is not a co-simulation FMU")
-        unzip_dir = extract(str(path), unzipdir=tempfile.mkdtemp(prefix=f"hydrofmu_{name}_"))
+        unzip_dir = tempfile.mkdtemp(prefix=f"hydrofmu_{name}_")
+        try:  # the extracted FMU is removed by close(), or here if loading does not finish
+            return self._load_extracted(name, path, description, unzip_dir, debug_logging)
+        except BaseException:
+            shutil.rmtree(unzip_dir, ignore_errors=True)
+            raise
+
+    def _load_extracted(self, name: str, path: Path, description, unzip_dir: str,
+                        debug_logging: bool) -> _Component:
+        extract(str(path), unzipdir=unzip_dir)
         fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzip_dir, instanceName=name,
                         modelIdentifier=description.coSimulation.modelIdentifier)
         by_causality: dict[str, dict[str, int]] = {"input": {}, "output": {}, "parameter": {}}
@@ -181,9 +190,10 @@ class CoSimulation:
             int_values=(ctypes.c_int * len(integers))())
         try:
             fmu.instantiate(callbacks=self._callbacks, loggingOn=debug_logging)
-        except Exception:
+        except BaseException as error:
             fmu.freeLibrary()
-            shutil.rmtree(unzip_dir, ignore_errors=True)
+            if not isinstance(error, Exception):  # Ctrl-C: not the FMU's failure
+                raise
             raise SimulationError(f"{name}: fmi2Instantiate of {path} failed"
                                   + self._recent_messages()) from None
         return component
