@@ -20,17 +20,20 @@ def _build(args: argparse.Namespace) -> int:
     for key in args.models:
         entry(key)  # an unknown key fails here, listing the known ones
     if args.params:
-        for key, params in _parameter_sets(args.params).items():
-            if args.models and key not in args.models:
-                continue
-            path = build_fmu(key, args.dest, params.as_dict(), backend=args.backend,
+        jobs = [(key, params.as_dict(), f" with {args.params}")
+                for key, params in _parameter_sets(args.params).items()
+                if not args.models or key in args.models]
+    else:
+        jobs = [(key, None, "") for key in args.models or REGISTRY]
+    built = 0
+    try:
+        for key, values, source in jobs:
+            path = build_fmu(key, args.dest, values, backend=args.backend,
                              fmi_version=args.fmi)
-            print(f"built {path} ({fmu_contents(path).line()}) with {args.params}")
-        _say_if_windows_left_out(args)
-        return 0
-    for key in args.models or REGISTRY:
-        path = build_fmu(key, args.dest, backend=args.backend, fmi_version=args.fmi)
-        print(f"built {path} ({fmu_contents(path).line()})")
+            built += 1
+            print(f"built {path} ({fmu_contents(path).line()}){source}", flush=True)
+    except KeyboardInterrupt:  # each FMU is written whole: those built are complete
+        raise KeyboardInterrupt(f"{built} of {len(jobs)} FMUs built in {args.dest}") from None
     _say_if_windows_left_out(args)
     return 0
 

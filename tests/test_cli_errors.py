@@ -249,7 +249,10 @@ def test_ctrl_c_during_simulate_keeps_the_rows_computed_in_a_partial_file(tmp_pa
     temporary = tmp_path / "tmp"
     process = _hydrofmu(["simulate", path, "--fmu-dir", plant_fmus, "--out", "out"],
                         temporary, tmp_path)
-    code, err = _ctrl_c_after(process, seconds=4.0)
+    deadline = time.monotonic() + 120
+    while len(os.listdir(temporary)) < 3 and time.monotonic() < deadline:
+        time.sleep(0.05)  # until the three FMUs are extracted: the run is about to start
+    code, err = _ctrl_c_after(process, seconds=1.5)
     line = _interrupt_line(err)
     assert code == 130 and line.startswith("hydrofmu: interrupted; partial results (up to t")
     assert line.endswith("s) in out/long.partial.csv")
@@ -340,3 +343,23 @@ def test_ctrl_c_while_loading_fmus_is_no_model_failure_and_leaves_no_folder(
     with pytest.raises(KeyboardInterrupt):  # not a SimulationError naming an FMU
         CoSimulation(scenario_fmus(load_scenario(tmp_path / "scenario.toml"), plant_fmus))
     assert loaded and os.listdir(temporary) == []
+
+
+def test_ctrl_c_during_build_keeps_the_fmus_built_whole(tmp_path):
+    from hydrofmu.fmi.contents import fmu_contents
+    from hydrofmu.registry import REGISTRY
+
+    temporary = tmp_path / "tmp"
+    process = _hydrofmu(["build", "--dest", "fmus"], temporary, tmp_path)
+    first = process.stdout.readline()
+    assert first.startswith("built fmus/"), first + process.stderr.read()
+    code, err = _ctrl_c_after(process, seconds=0.3)
+    line = _interrupt_line(err)
+    assert code == 130 and line.startswith("hydrofmu: interrupted; ")
+    assert line.endswith(f" of {len(REGISTRY)} FMUs built in fmus")
+    built = sorted((tmp_path / "fmus").iterdir())
+    assert len(built) >= int(line.split("; ")[1].split()[0]) >= 1  # an FMU may land just as
+    # Ctrl-C comes, before it is counted
+    for path in built:  # every file an FMU, whole: no partial zip left
+        assert path.suffix == ".fmu" and fmu_contents(path).flavour == "native"
+    assert os.listdir(temporary) == []

@@ -103,18 +103,21 @@ class CoSimulation:
 
     ``fmus`` maps component names to FMU files; ``parameters`` gives parameter start values per
     component; ``connections`` replaces the wiring by port name (for systems where a port name
-    occurs more than once). Use as a context manager, or call :meth:`close`.
+    occurs more than once); ``unzip_root`` is the folder to extract the FMUs in (default: the
+    temporary folder). Use as a context manager, or call :meth:`close`.
     """
 
     def __init__(self, fmus: Mapping[str, str | Path],
                  parameters: Mapping[str, Mapping[str, float]] | None = None,
-                 debug_logging: bool = False, connections: Sequence[Connection] | None = None):
+                 debug_logging: bool = False, connections: Sequence[Connection] | None = None,
+                 unzip_root: str | Path | None = None):
         self.messages: list[str] = []
         self._log_key = next(_LOG_KEYS)
         _LOG_SINKS[self._log_key] = self.messages
         self._callbacks = _callbacks(self._log_key)
         self._components: dict[str, _Component] = {}
         self._parameters = {k: dict(v) for k, v in (parameters or {}).items()}
+        self._unzip_root = None if unzip_root is None else str(unzip_root)
         try:
             for name, path in fmus.items():
                 self._components[name] = self._load(name, Path(path), debug_logging)
@@ -161,7 +164,7 @@ class CoSimulation:
         description = read_model_description(str(path))
         if description.coSimulation is None:
             raise SimulationError(f"{name}: {path} is not a co-simulation FMU")
-        unzip_dir = tempfile.mkdtemp(prefix=f"hydrofmu_{name}_")
+        unzip_dir = tempfile.mkdtemp(prefix=f"hydrofmu_{name}_", dir=self._unzip_root)
         try:  # the extracted FMU is removed by close(), or here if loading does not finish
             return self._load_extracted(name, path, description, unzip_dir, debug_logging)
         except BaseException:
@@ -320,12 +323,12 @@ class CoSimulation:
         data = np.full((n_steps + 1, 1 + len(self.output_names)), np.nan)
 
         def record(row: int, t: float) -> None:
-            data[row, 0] = t
             column = 1
             for c in components:
                 n = len(c.out_values)
                 data[row, column:column + n] = c.out_values
                 column += n
+            data[row, 0] = t  # last: a row with its time is whole, even if Ctrl-C came here
 
         record(0, start_time)
         if initial_connections == "zero":

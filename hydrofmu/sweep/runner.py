@@ -82,7 +82,9 @@ def _simulation(pack: Package) -> CoSimulation:
         for name, (filename, data) in pack.fmus.items():
             paths[name] = folder / filename
             paths[name].write_bytes(data)
-        simulation = _LOADED[pack.key] = CoSimulation(paths)
+        # extracted inside the process's folder too, which goes when the process ends even if
+        # a case started after the study's end (a cancelled one) loaded the FMUs again
+        simulation = _LOADED[pack.key] = CoSimulation(paths, unzip_root=folder)
     return simulation
 
 
