@@ -231,7 +231,8 @@ def run_dask(pack: Package, scheduler: str | None = None, workers: int = 2,
         with _workers_ignore_ctrl_c(), dask.config.set({"temporary-directory": scratch.name}):
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=40,
-                                   local_directory=scratch.name)
+                                   local_directory=scratch.name,
+                                   env={"TMPDIR": scratch.name})  # all a worker extracts
         clients = [cluster, Client(cluster)]
     rows = []
     try:
