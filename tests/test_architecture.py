@@ -53,3 +53,30 @@ def test_fmu_runtime_is_self_contained():
             base = package[:len(package) - (level - 1)] if level > 1 else package
             target = ".".join(base + ([module] if module else []))
             assert target in carried or target.rsplit(".", 1)[0] in carried, (path, target)
+
+
+def _package_data_patterns() -> list[str]:
+    import tomllib
+
+    pyproject = tomllib.loads((PACKAGE_DIR.parent / "pyproject.toml").read_text())
+    return pyproject["tool"]["setuptools"]["package-data"]["hydrofmu"]
+
+
+def _matches(relative: Path, pattern: str) -> bool:
+    """Whether a path inside the package matches a package-data pattern, folder by folder."""
+    from fnmatch import fnmatchcase
+
+    parts = pattern.split("/")
+    return len(parts) == len(relative.parts) and all(map(fnmatchcase, relative.parts, parts))
+
+
+@pytest.mark.parametrize("path", sorted(p for p in PACKAGE_DIR.rglob("*") if p.is_file()
+                                        and p.suffix not in (".py", ".pyc")
+                                        and "__pycache__" not in p.parts),
+                         ids=lambda p: str(p.relative_to(PACKAGE_DIR)))
+def test_every_data_file_of_the_package_is_installed(path):
+    """An installed hydrofmu (pip install ., not the source tree the tests import) builds
+    native FMUs from its C files and reads its TOML files: each must be in package-data (the
+    C files were not, and `hydrofmu build` failed after `pip install .`)."""
+    relative = path.relative_to(PACKAGE_DIR)
+    assert any(_matches(relative, p) for p in _package_data_patterns()), relative
