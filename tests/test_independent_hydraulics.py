@@ -328,6 +328,17 @@ def _surge_plant(**penstock):
                        tunnel=TUNNEL, chamber_area=CHAMBER_AREA, orifice_loss=ORIFICE)
 
 
+def _stiff_tunnel_gate_step():
+    """The lattice of Fig. 6 (the surge chamber as the penstock's boundary, the tunnel made
+    nearly rigid: its wave speed raised so that its travel time is the penstock's), its time
+    step, 300 s in whole steps and a 0.3 pu gate step after 24 steps."""
+    stiff = replace(TUNNEL, wave_speed=TUNNEL.length / (PENSTOCK.length / PENSTOCK.wave_speed))
+    network = MocNetwork(STATIC_HEAD, [PENSTOCK], TURBINE, BASES, tunnel=stiff,
+                         chamber_area=CHAMBER_AREA, orifice_loss=ORIFICE)
+    dt = network.dt
+    return network, dt, round(300.0 / dt) * dt, step(G0, 0.6, 24 * dt)
+
+
 SURGE_PORTS = (("mech_power", "power_1"), ("flow", "flow_1"), ("head", "head_1"),
                ("tank_level", "tank_level"), ("tunnel_flow", "tunnel_flow"),
                ("tank_inflow", "tank_inflow"))
@@ -384,12 +395,7 @@ def test_fig6_surge_tank_elastic_penstock_against_moc(fmu_paths):
     penstock friction, measured 1.8e-3), tank level 5e-5 pu (measured 7.4e-6), tunnel flow
     and tank inflow 2e-3 pu (the residual elasticity of the stiffened tunnel, measured
     9.4e-4)."""
-    stiff = replace(TUNNEL, wave_speed=TUNNEL.length / (PENSTOCK.length / PENSTOCK.wave_speed))
-    network = MocNetwork(STATIC_HEAD, [PENSTOCK], TURBINE, BASES, tunnel=stiff,
-                         chamber_area=CHAMBER_AREA, orifice_loss=ORIFICE)
-    dt = network.dt
-    stop = round(300.0 / dt) * dt
-    gate = step(G0, 0.6, 24 * dt)
+    network, dt, stop, gate = _stiff_tunnel_gate_step()
     fmu = run(fmu_paths, "turbine_surge_tank_elastic", stop, dt, {"gate": gate})
     ref = network.simulate(stop, [gate])
     tolerances = {"tank_level": 5e-5, "tunnel_flow": 2e-3, "tank_inflow": 2e-3}
@@ -564,12 +570,7 @@ def test_the_two_references_agree_on_the_surge_tank():
     (eqs. 14, 25), where the conduits' elasticity matters little. Tolerances 4e-4 pu for
     the level (measured 2.2e-4 during the water hammer, 1e-4 after 30 s), 2e-3 for the
     tunnel flow (the stiffened tunnel's residual waves; measured 8.3e-4)."""
-    stiff = replace(TUNNEL, wave_speed=TUNNEL.length / (PENSTOCK.length / PENSTOCK.wave_speed))
-    network = MocNetwork(STATIC_HEAD, [PENSTOCK], TURBINE, BASES, tunnel=stiff,
-                         chamber_area=CHAMBER_AREA, orifice_loss=ORIFICE)
-    dt = network.dt
-    stop = round(300.0 / dt) * dt
-    gate = step(G0, 0.6, 24 * dt)
+    network, dt, stop, gate = _stiff_tunnel_gate_step()
     lattice = network.simulate(stop, [gate])
     k = slice(None, None, 10)
     lumped = _surge_plant().simulate(lattice["time"][k], [gate], breaks=[24 * dt])

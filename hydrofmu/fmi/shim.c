@@ -68,7 +68,7 @@ typedef struct {
 static Inner inner;
 static int inner_loaded = 0;
 static int live_instances = 0; /* of this FMU's binary: fmi2Instantiate minus fmi2FreeInstance */
-static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER; /* guards the three above */
+static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER; /* guards these and start_python */
 static void release_inner(void);
 
 static void host_log(const fmi2CallbackFunctions *host, const char *name, fmi2Status status,
@@ -95,21 +95,23 @@ static int binary_folder_file(const char *name, char *path, size_t size) {
  * hydrofmu-python.so in the process's global scope does it for every FMU, under one lock. */
 static int start_python(const fmi2CallbackFunctions *host, const char *name,
                         const char *resources) {
+    static int (*start)(const char *, char *, size_t); /* found once, under the lock */
     char path[4096], requirements[4200], message[4096];
-    int (*start)(const char *, char *, size_t);
-    if (!binary_folder_file(PYTHON_STARTER, path, sizeof path)
-        || !dlopen(path, RTLD_NOW | RTLD_GLOBAL | RTLD_NODELETE)) {
-        snprintf(message, sizeof message, "hydrofmu: cannot load %s: %s", PYTHON_STARTER,
-                 dlerror());
-        host_log(host, name, fmi2Error, "logStatusError", message);
-        return 0;
-    }
-    start = (int (*)(const char *, char *, size_t))dlsym(RTLD_DEFAULT,
-                                                         "hydrofmu_python_start_v1");
     if (!start) {
-        host_log(host, name, fmi2Error, "logStatusError",
-                 "hydrofmu: " PYTHON_STARTER " has no hydrofmu_python_start_v1");
-        return 0;
+        if (!binary_folder_file(PYTHON_STARTER, path, sizeof path)
+            || !dlopen(path, RTLD_NOW | RTLD_GLOBAL | RTLD_NODELETE)) {
+            snprintf(message, sizeof message, "hydrofmu: cannot load %s: %s", PYTHON_STARTER,
+                     dlerror());
+            host_log(host, name, fmi2Error, "logStatusError", message);
+            return 0;
+        }
+        start = (int (*)(const char *, char *, size_t))dlsym(RTLD_DEFAULT,
+                                                             "hydrofmu_python_start_v1");
+        if (!start) {
+            host_log(host, name, fmi2Error, "logStatusError",
+                     "hydrofmu: " PYTHON_STARTER " has no hydrofmu_python_start_v1");
+            return 0;
+        }
     }
     snprintf(requirements, sizeof requirements, "%s/python.txt", resources);
     if (start(requirements, message, sizeof message)) return 1;

@@ -25,7 +25,6 @@
  * Exit status: 0 done, 1 an FMI call failed (its messages are on stderr), 2 a bad plan.
  */
 #define _POSIX_C_SOURCE 200809L
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -140,16 +139,7 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
             category ? category : "?", message);
 }
 #else
-static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
-                   fmi2String category, fmi2String message, ...) {
-    va_list args;
-    (void)env;
-    va_start(args, message);
-    fprintf(stderr, "[%d] %s (%s): ", (int)status, name ? name : "?", category ? category : "?");
-    vfprintf(stderr, message, args);
-    fputc('\n', stderr);
-    va_end(args);
-}
+#include "fmi2_logger.h"
 #endif
 
 static int find_fmu(const Plan *plan, const char *name) {

@@ -20,7 +20,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
 #include <pthread.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -49,16 +48,7 @@ static fmi2ValueReference b_input_vr, b_output_vr;
 static double b_input;
 static pthread_barrier_t start_together;
 
-static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
-                   fmi2String category, fmi2String message, ...) {
-    va_list args;
-    (void)env;
-    va_start(args, message);
-    fprintf(stderr, "[%d] %s (%s): ", (int)status, name ? name : "?", category ? category : "?");
-    vfprintf(stderr, message, args);
-    fputc('\n', stderr);
-    va_end(args);
-}
+#include "fmi2_logger.h"
 
 static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
 
