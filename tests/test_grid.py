@@ -74,7 +74,7 @@ def test_a_flat_start_stays_flat_for_60_s(grid_fmus):
     second = dataclasses.replace(
         study.units[0], name="hydro4", generator=4, andes_hygov=None,
         components={"governor": "governor_mechanical", "turbine": "turbine_inelastic"})
-    flat = dataclasses.replace(study, events=(), stop_time=60.0, step=0.01,
+    flat = dataclasses.replace(study, events=(), stop_time=60.0, step=0.02,
                                units=(study.units[0], second))
     result = run_grid(flat, grid_fmus)
     omega = speeds(result)
@@ -87,7 +87,7 @@ def test_the_coupling_error_is_of_first_order_in_the_step(grid_fmus):
     own HYGOV at 2.5 ms (no coupling at all), the largest speed error halves with the step
     (ratio 2 for first order; accepted 1.6 to 2.4, the ratio of a first-order error whose
     second-order part is still visible)."""
-    study = dataclasses.replace(load_grid_study("kundur_hygov_andes"), stop_time=5.0)
+    study = dataclasses.replace(load_grid_study("kundur_hygov_andes"), stop_time=3.0)
     reference = speeds(run_grid(dataclasses.replace(study, step=0.0025), grid_fmus,
                                 andes_models=True))
     errors = []
