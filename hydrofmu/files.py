@@ -49,7 +49,7 @@ from typing import Any, Mapping
 from .harness.results import atomic_path
 from .params import ParameterError, Parameters
 from .plant import (PlantDataSheet, appendix_plant, data_sheet_from_table, data_sheet_table,
-                    read_toml, reject_unknown_keys)
+                    find_shipped, read_toml, reject_unknown_keys)
 from .registry import REGISTRY
 
 ROLES = ("conduit", "governor", "rotor")
@@ -202,15 +202,7 @@ def _refuse_data_sheet(table: Mapping[str, Any], path: str | Path) -> None:
 def find_plant(name_or_path: str | Path) -> Path:
     """A shipped plant by name (``appendix``), or a file by path (a parameter set or a plant
     file: whether it exists is for the reader to say). A name is a bare word: no folder."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists() or len(path.parts) != 1:
-        return path
-    shipped = PLANT_DIR / f"{name_or_path}.toml"
-    if not shipped.exists():
-        known = ", ".join(sorted(p.stem for p in PLANT_DIR.glob("*.toml")))
-        raise ParameterError(f"{name_or_path}: no such file, nor a shipped plant of that name: "
-                             f"give a .toml file or one of the shipped plants: {known}")
-    return shipped
+    return find_shipped(name_or_path, PLANT_DIR, "plant", "plants")
 
 
 def load_plant_file(name_or_path: str | Path) -> Plant:

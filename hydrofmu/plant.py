@@ -135,6 +135,22 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
         raise ParameterError(f"{path}: is a folder; expected a {what}") from None
 
 
+def find_shipped(name_or_path: str | Path, folder: Path, kind: str, plural: str) -> Path:
+    """A shipped input by name (a bare word: ``appendix``, ``load_increase``), looked up as
+    ``folder/NAME.toml``, or a file by path (a ``.toml`` name, a path with a folder, or an
+    existing file: whether it reads is for the reader to say). An unknown name is an error
+    listing the shipped ``plural``."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists() or len(path.parts) != 1:
+        return path
+    shipped = folder / f"{name_or_path}.toml"
+    if not shipped.exists():
+        known = ", ".join(sorted(p.stem for p in folder.glob("*.toml")))
+        raise ParameterError(f"{name_or_path}: no such file, nor a shipped {kind} of that name: "
+                             f"give a .toml file or one of the shipped {plural}: {known}")
+    return shipped
+
+
 def reject_unknown_keys(table: Mapping[str, Any], known, where: str) -> None:
     """An error naming ``where`` and the keys of ``table`` that are not ``known``."""
     unknown = set(table) - set(known)

@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..params import ParameterError
-from ..plant import read_toml, reject_unknown_keys
+from ..plant import find_shipped, read_toml, reject_unknown_keys
 from ..registry import REGISTRY
 
 GRID_STUDY_DIR = Path(__file__).resolve().parent / "studies"
@@ -82,15 +82,7 @@ class GridStudy:
 
 def find_grid_study(name_or_path: str | Path) -> Path:
     """A shipped grid study by name, or a study file by path."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists():
-        return path
-    shipped = GRID_STUDY_DIR / f"{name_or_path}.toml"
-    if not shipped.exists():
-        known = ", ".join(sorted(p.stem for p in GRID_STUDY_DIR.glob("*.toml")))
-        raise ParameterError(f"{name_or_path}: no such grid study file, and not one of the "
-                             f"shipped grid studies: {known}")
-    return shipped
+    return find_shipped(name_or_path, GRID_STUDY_DIR, "grid study", "grid studies")
 
 
 def _number(where: str, value, positive: bool = False) -> float:

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..params import ParameterError
-from ..plant import read_toml, reject_unknown_keys
+from ..plant import find_shipped, read_toml, reject_unknown_keys
 from ..registry import REGISTRY
 from ..units import UnitError, value_in
 
@@ -116,17 +116,7 @@ def _table(path: Path, table: dict, key: str) -> dict:
 
 def find_scenario(name_or_path: str | Path) -> Path:
     """A shipped scenario by name, or a scenario file by path."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists():
-        if not path.exists():
-            raise ParameterError(f"{path}: scenario file not found")
-        return path
-    shipped = SCENARIO_DIR / f"{name_or_path}.toml"
-    if not shipped.exists():
-        known = ", ".join(sorted(p.stem for p in SCENARIO_DIR.glob("*.toml")))
-        raise ParameterError(f"no scenario {name_or_path!r}: give a .toml file or one of "
-                             f"the shipped scenarios: {known}")
-    return shipped
+    return find_shipped(name_or_path, SCENARIO_DIR, "scenario", "scenarios")
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from ..params import ParameterError
-from ..plant import read_toml, reject_unknown_keys
+from ..plant import find_shipped, read_toml, reject_unknown_keys
 from ..registry import REGISTRY
 from ..harness.scenario import Scenario, load_scenario
 from .measures import MEASURES
@@ -154,14 +154,7 @@ def _random(path: Path, table: dict) -> tuple[tuple[str, ...], list[dict[str, fl
 
 def load_study(path: str | Path) -> Study:
     """Read and check a study (a shipped name or a file); errors name the file and the key."""
-    path = Path(path)
-    if path.suffix != ".toml" and not path.exists():
-        shipped = STUDY_DIR / f"{path}.toml"
-        if not shipped.exists():
-            known = ", ".join(sorted(p.stem for p in STUDY_DIR.glob("*.toml")))
-            raise ParameterError(f"no study {str(path)!r}: give a .toml file or one of the "
-                                 f"shipped studies: {known}")
-        path = shipped
+    path = find_shipped(path, STUDY_DIR, "study", "studies")
     table = read_toml(path, "study file")
     reject_unknown_keys(table, {"name", "description", "scenario", "figures", "grid",
                                 "random", "plot"}, str(path))
