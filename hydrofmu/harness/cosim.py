@@ -9,6 +9,13 @@
   time;
 * every output of every FMU is recorded at every communication point.
 
+Two engines step the FMUs: the fmpy engine (Python, ctypes calls through fmpy), the reference,
+which drives any FMI 2.0 co-simulation FMU; and the native engine
+(:mod:`hydrofmu.harness.engine`), the same loop in C, for hydrofmu's native FMUs, with
+results identical to the bit. ``engine="auto"`` (the default) takes the native engine when
+every FMU is a native hydrofmu FMU and a C compiler has built the engine, else the fmpy engine;
+:attr:`CoSimulation.engine` says which, and :attr:`CoSimulation.engine_reason` why.
+
 Any FMI call that returns fmi2Error or worse stops the run with a :class:`SimulationError`
 that names the FMU, the call, the time and the messages the FMU logged.
 """
@@ -30,11 +37,15 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
 
+from .engine import CALLS, EngineUnavailable, Failure, NativeLoop, engine_library
 from .results import Result
 from .scenario import Event
 from .wiring import Connection, connect_by_name
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+ENGINES = ("auto", "native", "fmpy")
+NATIVE_TOOL = "(native C)"
+"""the end of a native hydrofmu FMU's generationTool (``hydrofmu 0.1.0 (native C)``)"""
 _INIT_PASSES = 50
 
 # FMU log messages. fmpy formats the variadic arguments of the FMI logger in a native proxy
@@ -96,6 +107,8 @@ class _Component:
     """every output as a double: the Real ones, then the Integer ones (a limit_flag)"""
     int_vrs: ctypes.Array
     int_values: ctypes.Array
+    native: bool
+    """a native hydrofmu FMU (C, no Python inside), which the native engine drives"""
 
 
 class CoSimulation:
@@ -104,13 +117,16 @@ class CoSimulation:
     ``fmus`` maps component names to FMU files; ``parameters`` gives parameter start values per
     component; ``connections`` replaces the wiring by port name (for systems where a port name
     occurs more than once); ``unzip_root`` is the folder to extract the FMUs in (default: the
-    temporary folder). Use as a context manager, or call :meth:`close`.
+    temporary folder); ``engine`` is ``"auto"``, ``"native"`` or ``"fmpy"`` (see the module's
+    documentation). Use as a context manager, or call :meth:`close`.
     """
 
     def __init__(self, fmus: Mapping[str, str | Path],
                  parameters: Mapping[str, Mapping[str, float]] | None = None,
                  debug_logging: bool = False, connections: Sequence[Connection] | None = None,
-                 unzip_root: str | Path | None = None):
+                 unzip_root: str | Path | None = None, engine: str = "auto"):
+        if engine not in ENGINES:
+            raise SimulationError(f"engine = {engine!r}: expected one of {', '.join(ENGINES)}")
         self.messages: list[str] = []
         self._log_key = next(_LOG_KEYS)
         _LOG_SINKS[self._log_key] = self.messages
@@ -135,6 +151,26 @@ class CoSimulation:
             raise
         self.output_names = [f"{c.name}.{port}" for c in self._components.values()
                              for port in c.outputs]
+        self.engine, self.engine_reason = self._choose_engine(engine)
+
+    def _choose_engine(self, requested: str) -> tuple[str, str]:
+        """The engine that runs, and why."""
+        if requested == "fmpy":
+            return "fmpy", "asked for"
+        foreign = [c.name for c in self._components.values() if not c.native]
+        if foreign:
+            reason = (f"{', '.join(foreign)}: not a native hydrofmu FMU (the native engine drives "
+                      "only those)")
+        else:
+            try:
+                engine_library()
+                return "native", "every FMU is a native hydrofmu FMU"
+            except EngineUnavailable as error:
+                reason = str(error)
+        if requested == "native":
+            self.close()
+            raise SimulationError(f"the native engine cannot run this system: {reason}")
+        return "fmpy", reason
 
     def _check_start_values(self, start_values: Mapping[str, Mapping[str, float]]) -> None:
         for name, values in start_values.items():
@@ -190,7 +226,9 @@ class CoSimulation:
                 *by_causality["output"].values()),
             out_values=(ctypes.c_double * len(outputs))(),
             int_vrs=(ctypes.c_uint * len(integers))(*integers.values()),
-            int_values=(ctypes.c_int * len(integers))())
+            int_values=(ctypes.c_int * len(integers))(),
+            native=(description.generationTool or "").startswith("hydrofmu")
+            and (description.generationTool or "").endswith(NATIVE_TOOL))
         try:
             fmu.instantiate(callbacks=self._callbacks, loggingOn=debug_logging)
         except BaseException as error:
@@ -336,7 +374,10 @@ class CoSimulation:
                 for source, index in sources:
                     source.out_values[index] = 0.0  # what the first exchange carries
         try:
-            self._step_all(record, n_steps, start_time, step, events, driven, plan)
+            if self.engine == "native":
+                self._step_natively(data, n_steps, start_time, step, events, driven, plan)
+            else:
+                self._step_all(record, n_steps, start_time, step, events, driven, plan)
         except (SimulationError, KeyboardInterrupt) as error:  # a failure, or Ctrl-C
             done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() \
                 else data.shape[0]
@@ -367,6 +408,43 @@ class CoSimulation:
             for c in components:
                 self._call(c, "fmi2GetReal", self._read_outputs, c, time=t + step)
             record(n + 1, start_time + (n + 1) * step)
+
+    def _step_natively(self, data, n_steps, start_time, step, events, driven, plan):
+        """The loop of :meth:`_step_all` in C (:mod:`hydrofmu.harness.engine`), with its
+        failures reported in the same words."""
+        components = list(self._components.values())
+        index = {c.name: i for i, c in enumerate(components)}
+        pending = sorted(events, key=lambda e: e.time)
+
+        def vr(component: _Component, name: str) -> int:
+            return component.inputs.get(name, component.parameters.get(name))
+
+        scheduled = [(e.time, index[e.component], vr(self._components[e.component], e.input),
+                      e.value) for e in pending]
+        signals = [(index[c.name], vr(c, port), function) for c, port, function in driven]
+        tolerance = 1e-9 * max(1.0, abs(start_time + n_steps * step))
+        loop = NativeLoop(components, plan, scheduled, signals, data, start_time, step, n_steps,
+                          tolerance)
+
+        def failed(failure: Failure) -> None:
+            t = start_time + failure.step * step
+            component = components[failure.component]
+            call = CALLS[failure.call]
+            if call == "event":
+                event = pending[failure.item]
+                what, function = f"setting {event.input} = {event.value!r}", "fmi2SetReal"
+            elif call == "signal":
+                _, port, f = driven[failure.item]
+                what, function = f"setting {port} = {f(t)!r}", "fmi2SetReal"
+            elif call in ("fmi2GetReal", "fmi2GetInteger"):
+                what, function, t = "fmi2GetReal", call, t + step
+            else:
+                what = function = call
+            raise SimulationError(f"{component.name}: {what} failed at t = {t:.9g} s "
+                                  f"({FMICallException(function, failure.status)})"
+                                  + self._recent_messages())
+
+        loop.run(n_steps, failed)
 
     # ------------------------------------------------ stepped by another master
     def start(self, start_time: float, stop_time: float) -> None:

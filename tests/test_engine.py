@@ -1,0 +1,121 @@
+"""The two engines of the co-simulation master give the same results, to the last bit: every
+shipped scenario and every scenario of the paper's figures, an input signal, a failing FMU (its
+message and the rows before it). The native engine is chosen when every FMU is native, and the
+fmpy engine otherwise, with the reason."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hydrofmu.harness.cosim import CoSimulation, SimulationError
+from hydrofmu.harness.figures import FIGURES, figure_scenarios
+from hydrofmu.harness.run import scenario_fmus
+from hydrofmu.harness.scenario import SCENARIO_DIR, load_scenario
+
+SCENARIOS = sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+FIGURE_SCENARIOS = sorted({(figure, label) for figure in FIGURES
+                           for label in figure_scenarios(figure)})
+
+
+def run(fmus, start_values, engine, *args, **kwargs):
+    with CoSimulation(fmus, start_values, engine=engine) as simulation:
+        assert simulation.engine == engine, simulation.engine_reason
+        return simulation.run(*args, **kwargs)
+
+
+def both_engines(scenario, fmu_dir):
+    fmus = scenario_fmus(scenario, fmu_dir)
+    return [run(fmus, scenario.start_values(), engine, scenario.stop_time, scenario.step,
+                scenario.events) for engine in ("fmpy", "native")]
+
+
+def identical(a, b) -> bool:
+    return a.names == b.names and a.data.shape == b.data.shape and \
+        a.data.tobytes() == b.data.tobytes()
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_every_shipped_scenario_is_the_same_to_the_bit_on_both_engines(fmu_dir, name):
+    fmpy, native = both_engines(load_scenario(name), fmu_dir)
+    assert identical(fmpy, native)
+    assert np.ptp(fmpy.data[:, 1:], axis=0).max() > 0  # something moved: not two flat runs
+
+
+@pytest.mark.parametrize("figure,label", FIGURE_SCENARIOS)
+def test_every_figure_is_the_same_to_the_bit_on_both_engines(fmu_dir, figure, label):
+    fmpy, native = both_engines(figure_scenarios(figure)[label], fmu_dir)
+    assert identical(fmpy, native)
+
+
+def test_an_input_signal_is_the_same_on_both_engines(fmu_paths):
+    """A sinusoidal injection (as the Bode measurements make) set at every step."""
+    fmus = {"governor": fmu_paths["governor_mechanical"]}
+    signal = {"governor.speed": lambda t: 1.0 + 1e-3 * np.sin(2.0 * t)}
+    fmpy, native = (run(fmus, {}, engine, 10.0, 0.01, signals=signal)
+                    for engine in ("fmpy", "native"))
+    assert identical(fmpy, native)
+    assert np.ptp(fmpy["governor.gate"]) > 1e-5
+
+
+def test_a_failing_fmu_is_reported_alike_with_the_same_partial_rows(fmu_paths):
+    """The rotor stalls (its mechanical power set to 0 at full load): both engines stop at
+    the same step with the same message (the FMU's own words) and keep the same rows."""
+    fmus = {"rotor": fmu_paths["rotor_isolated"]}
+    failures = []
+    for engine in ("fmpy", "native"):
+        with pytest.raises(SimulationError) as failure:
+            run(fmus, {}, engine, 20.0, 0.01, signals={"rotor.mech_power": lambda t: 0.0})
+        failures.append(failure.value)
+    fmpy, native = failures
+    assert "fell below 0.05 pu" in str(native) and str(fmpy) == str(native)
+    assert len(native.partial.time) > 100 and identical(fmpy.partial, native.partial)
+
+
+def test_an_event_refused_by_the_fmu_is_reported_alike(fmu_paths):
+    """An event that sets an input to a value the FMU refuses (a NaN speed) fails the
+    fmi2SetReal of that event, named alike by both engines."""
+    from hydrofmu.harness.scenario import Event
+
+    fmus = {"governor": fmu_paths["governor_mechanical"]}
+    events = [Event(time=0.5, component="governor", input="speed", value=float("nan"))]
+    messages = []
+    for engine in ("fmpy", "native"):
+        with pytest.raises(SimulationError) as failure:
+            run(fmus, {}, engine, 1.0, 0.01, events)
+        messages.append(str(failure.value))
+        assert len(failure.value.partial.time) == 51  # t = 0 .. 0.5 s, before the event
+    assert messages[0] == messages[1] and "setting speed = nan failed at t = 0.5 s" in messages[0]
+
+
+def test_the_engine_is_chosen_and_the_choice_explained(fmu_paths, python_fmu_paths):
+    with CoSimulation({"g": fmu_paths["governor_mechanical"]}) as simulation:
+        assert (simulation.engine, simulation.engine_reason) == \
+            ("native", "every FMU is a native hydrofmu FMU")
+    mixed = {"g": fmu_paths["governor_mechanical"], "r": python_fmu_paths["rotor_isolated"]}
+    with CoSimulation(mixed) as simulation:
+        assert simulation.engine == "fmpy"
+        assert simulation.engine_reason.startswith("r: not a native hydrofmu FMU")
+    with pytest.raises(SimulationError, match="the native engine cannot run this system: r: "
+                                              "not a native hydrofmu FMU"):
+        CoSimulation(mixed, engine="native")
+    with pytest.raises(SimulationError, match="engine = 'c': expected one of auto, native, fmpy"):
+        CoSimulation(mixed, engine="c")
+
+
+def test_without_a_compiler_the_fmpy_engine_runs_and_says_why(fmu_paths, tmp_path,
+                                                              monkeypatch):
+    from hydrofmu.harness import engine
+
+    monkeypatch.setenv("HYDROFMU_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", "no-such-compiler")
+    monkeypatch.setenv("PATH", str(tmp_path))  # no cc, no gcc
+    engine.engine_library.cache_clear()
+    try:
+        with CoSimulation({"g": fmu_paths["governor_mechanical"]}) as simulation:
+            assert simulation.engine == "fmpy"
+            assert "no C compiler" in simulation.engine_reason
+    finally:
+        engine.engine_library.cache_clear()
+    assert not any(Path(tmp_path).glob("cache/*.so"))
