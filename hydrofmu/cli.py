@@ -5,6 +5,7 @@ import argparse
 import os
 import sys
 
+from .harness.engine import ENGINE_VARIABLE, ENGINES
 from .harness.wiring import WiringError
 from .params import ParameterError, parameter_table
 from .registry import REGISTRY, entry
@@ -201,7 +202,8 @@ def _simulate(args: argparse.Namespace) -> int:
     if args.step is not None:
         scenario = scenario.with_step(args.step)
     output = run_scenario(scenario, args.fmu_dir, args.out, plot=not args.no_plot)
-    print(f"wrote {output.csv}" + (f" and {output.png}" if output.png else ""))
+    print(f"wrote {output.csv}" + (f" and {output.png}" if output.png else "")
+          + f" ({output.result.engine} engine)")
     return 0
 
 
@@ -276,8 +278,9 @@ def _sweep(args: argparse.Namespace) -> int:
     output = sweep(args.study, args.fmu_dir, args.out, scheduler=args.scheduler,
                    workers=args.workers, serial=args.serial)
     runs, failed = len(output.rows), sum(bool(row["error"]) for row in output.rows)
+    engines = sorted({row["engine"] for row in output.rows if row.get("engine")})
     print(f"wrote {output.table} ({runs} run{'s' if runs != 1 else ''}, {failed} failed) and "
-          f"{output.png}")
+          f"{output.png}" + (f" ({' and '.join(engines)} engine)" if engines else ""))
     return 0
 
 
@@ -493,10 +496,17 @@ def main(argv: list[str] | None = None) -> int:
                           "as read")
     dyr.set_defaults(run=_dyr)
 
+    for name in ("simulate", "figures", "rejections", "paper", "sweep"):
+        commands.choices[name].add_argument(
+            "--engine", choices=ENGINES, help="the master's stepping engine: native (C, for "
+            "hydrofmu's native FMUs), fmpy (any FMU; the reference) or auto (the default: native "
+            "where every FMU is native)")
     for command in commands.choices.values():
         command.epilog = EXIT_CODES
         command.formatter_class = argparse.RawDescriptionHelpFormatter
     args = parser.parse_args(argv)
+    if getattr(args, "engine", None):
+        os.environ[ENGINE_VARIABLE] = args.engine  # the local dask workers follow it too
     try:
         return args.run(args)
     except KeyboardInterrupt as interrupt:

@@ -119,3 +119,41 @@ def test_without_a_compiler_the_fmpy_engine_runs_and_says_why(fmu_paths, tmp_pat
     finally:
         engine.engine_library.cache_clear()
     assert not any(Path(tmp_path).glob("cache/*.so"))
+
+
+def test_the_commands_report_and_take_the_engine(fmu_dir, tmp_path, capsys, monkeypatch):
+    """``simulate`` says which engine ran; ``--engine fmpy`` runs the other one, and the two
+    CSVs are the same file."""
+    from hydrofmu.cli import main
+    from hydrofmu.harness.engine import ENGINE_VARIABLE
+
+    monkeypatch.delenv(ENGINE_VARIABLE, raising=False)
+    written = []
+    for engine in ("auto", "fmpy"):
+        out = tmp_path / engine
+        assert main(["simulate", "load_increase", "--fmu-dir", str(fmu_dir), "--out", str(out),
+                     "--no-plot", "--engine", engine]) == 0
+        written.append((out / "load_increase.csv").read_bytes())
+        monkeypatch.delenv(ENGINE_VARIABLE, raising=False)  # main() set it for its workers
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].endswith("(native engine)") and lines[1].endswith("(fmpy engine)"), lines
+    assert written[0] == written[1]
+
+
+def test_a_wrong_engine_in_the_environment_is_named(fmu_paths, monkeypatch):
+    monkeypatch.setenv("HYDROFMU_ENGINE", "fast")
+    with pytest.raises(SimulationError, match="HYDROFMU_ENGINE = 'fast': expected one of auto, "
+                                              "native, fmpy"):
+        CoSimulation({"g": fmu_paths["governor_mechanical"]})
+
+
+def test_a_sweep_task_runs_a_batch_of_cases():
+    """About eight batches per worker, consecutive, every case once."""
+    from hydrofmu.sweep.runner import batches
+
+    cases = list(range(200))
+    for workers in (1, 2, 7):
+        parts = batches(cases, workers)
+        assert [c for part in parts for c in part] == cases
+        assert len(parts) <= 8 * workers and len(parts) >= min(200, 8 * workers) - workers
+    assert batches(cases[:3], 2) == [[0], [1], [2]]

@@ -61,12 +61,13 @@ def _one_by_one(study, fmu_dir) -> list[dict]:
     start values with the case's in place."""
     rows = []
     for case in study.cases:
-        row = {"run": case.index, **case.values, "error": ""}
+        row = {"run": case.index, **case.values, "error": "", "engine": ""}
         start_values = study.start_values(case)
         try:
             with CoSimulation(scenario_fmus(study.scenario, fmu_dir), start_values) as sim:
                 result = sim.run(study.scenario.stop_time, study.scenario.step,
                                  study.scenario.events)
+            row["engine"] = result.engine
             run = Run(result, study.scenario, start_values)
             row.update({f: MEASURES[f].compute(run) for f in study.figures})
         except SimulationError as error:
@@ -99,6 +100,7 @@ def test_a_sweep_on_local_dask_gives_the_rows_of_the_cases_run_one_by_one(study_
     _same(on_dask, _one_by_one(study, fmu_dir))
     good, bad = on_dask[0], on_dask[1]
     assert good["error"] == "" and 0.05 < good["peak_overspeed"] < 0.2
+    assert good["engine"] == "native"  # each worker steps the native FMUs in C
     assert good["phase_margin"] > 0
     # the failed runs are in the table, with the FMU's message, not dropped
     assert "input speed_ref = -1.0 pu is not a plausible operating point" in bad["error"]

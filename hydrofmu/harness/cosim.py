@@ -14,7 +14,8 @@ which drives any FMI 2.0 co-simulation FMU; and the native engine
 (:mod:`hydrofmu.harness.engine`), the same loop in C, for hydrofmu's native FMUs, with
 results identical to the bit. ``engine="auto"`` (the default) takes the native engine when
 every FMU is a native hydrofmu FMU and a C compiler has built the engine, else the fmpy engine;
-:attr:`CoSimulation.engine` says which, and :attr:`CoSimulation.engine_reason` why.
+:attr:`CoSimulation.engine` says which, and :attr:`CoSimulation.engine_reason` why. The
+default is ``HYDROFMU_ENGINE`` (:data:`ENGINE_VARIABLE`) where it is set, else ``auto``.
 
 Any FMI call that returns fmi2Error or worse stops the run with a :class:`SimulationError`
 that names the FMU, the call, the time and the messages the FMU logged.
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import ctypes
 import itertools
+import os
 import shutil
 import sys
 import tempfile
@@ -37,13 +39,13 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
 
-from .engine import CALLS, EngineUnavailable, Failure, NativeLoop, engine_library
+from .engine import (CALLS, ENGINE_VARIABLE, ENGINES, EngineUnavailable, Failure,
+                     NativeLoop, engine_library)
 from .results import Result
 from .scenario import Event
 from .wiring import Connection, connect_by_name
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
-ENGINES = ("auto", "native", "fmpy")
 NATIVE_TOOL = "(native C)"
 """the end of a native hydrofmu FMU's generationTool (``hydrofmu 0.1.0 (native C)``)"""
 _INIT_PASSES = 50
@@ -124,7 +126,12 @@ class CoSimulation:
     def __init__(self, fmus: Mapping[str, str | Path],
                  parameters: Mapping[str, Mapping[str, float]] | None = None,
                  debug_logging: bool = False, connections: Sequence[Connection] | None = None,
-                 unzip_root: str | Path | None = None, engine: str = "auto"):
+                 unzip_root: str | Path | None = None, engine: str | None = None):
+        if engine is None:
+            engine = os.environ.get(ENGINE_VARIABLE) or "auto"
+            if engine not in ENGINES:
+                raise SimulationError(f"{ENGINE_VARIABLE} = {engine!r}: expected one of "
+                                      f"{', '.join(ENGINES)}")
         if engine not in ENGINES:
             raise SimulationError(f"engine = {engine!r}: expected one of {', '.join(ENGINES)}")
         self.messages: list[str] = []
@@ -381,11 +388,12 @@ class CoSimulation:
         except (SimulationError, KeyboardInterrupt) as error:  # a failure, or Ctrl-C
             done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() \
                 else data.shape[0]
-            error.partial = Result(["time", *self.output_names], data[:done].copy())
+            error.partial = Result(["time", *self.output_names], data[:done].copy(),
+                                   self.engine)
             raise
         for c in components:
             self._call(c, "fmi2Terminate", c.fmu.terminate)
-        return Result(["time", *self.output_names], data)
+        return Result(["time", *self.output_names], data, self.engine)
 
     def _step_all(self, record, n_steps, start_time, step, events, driven, plan):
         """The stepping loop: events and signals, exchange, doStep, outputs, record."""

@@ -32,6 +32,10 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+ENGINES = ("auto", "native", "fmpy")
+ENGINE_VARIABLE = "HYDROFMU_ENGINE"
+"""the environment variable that sets the default engine (the commands' ``--engine`` sets it, so
+the processes of a local dask cluster follow it too)"""
 SOURCE = Path(__file__).resolve().parent / "c" / "engine.c"
 CHUNK = 4096
 """steps per call into C: some milliseconds of a small plant's run, so a Ctrl-C is prompt"""

@@ -46,6 +46,8 @@ class Result:
 
     names: list[str]
     data: np.ndarray
+    engine: str = ""
+    """the master's engine that computed it (``native`` or ``fmpy``; empty if none)"""
 
     @property
     def time(self) -> np.ndarray:

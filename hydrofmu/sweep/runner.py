@@ -2,7 +2,10 @@
 
 Every case is a separate co-simulation. A process (this one, or each dask worker) extracts and
 loads the study's FMUs once and keeps them; between cases it resets the instances (fmi2Reset)
-and sets the case's start values, so no run sees another's state. The FMU files travel to the
+and sets the case's start values, so no run sees another's state. The master steps native FMUs
+with its native engine (:mod:`hydrofmu.harness.engine`); a case of small models then takes
+milliseconds, so a dask task runs a batch of cases (:func:`run_cases`), some eight per worker
+in a study, not one: the task's own cost stays small beside its runs. The FMU files travel to the
 workers as bytes (sent once per worker), so a remote cluster needs no shared file system, only
 hydrofmu installed on its workers.
 
@@ -112,6 +115,7 @@ def run_case(case: Case, pack: Package) -> dict:
     row: dict = {"run": case.index, **case.values}
     row.update({figure: math.nan for figure in study.figures})
     row["error"] = ""
+    row["engine"] = ""  # the master's engine, once the case has run (not in the table)
     start_values = study.start_values(case)
     with _RUNNING:
         _run(pack, study, start_values, row)
@@ -129,11 +133,24 @@ def _run(pack: Package, study: Study, start_values, row: dict) -> None:
             simulation.reset(start_values)
         result = simulation.run(study.scenario.stop_time, study.scenario.step,
                                 study.scenario.events)
+        row["engine"] = result.engine
         run = Run(result, study.scenario, start_values)
         for figure in study.figures:
             row[figure] = MEASURES[figure].compute(run)
     except Exception as error:  # any failure is the row's, never the study's
         row["error"] = f"{type(error).__name__}: {error}".strip()
+
+
+def run_cases(cases: list[Case], pack: Package) -> list[dict]:
+    """Several cases in one call (one dask task): their rows, in order."""
+    return [run_case(case, pack) for case in cases]
+
+
+def batches(cases: list[Case], workers: int, per_worker: int = 8) -> list[list[Case]]:
+    """The cases in consecutive batches, about ``per_worker`` batches for each worker (so the
+    load still spreads and the progress still moves), at least one case each."""
+    size = max(1, math.ceil(len(cases) / (per_worker * max(1, workers))))
+    return [cases[i:i + size] for i in range(0, len(cases), size)]
 
 
 class Progress:
@@ -193,10 +210,12 @@ def _completed(client, pack: Package) -> Iterator[dict]:
     from distributed import as_completed
 
     shared = client.scatter(pack, broadcast=True)
-    futures = [client.submit(run_case, case, shared, pure=False) for case in pack.study.cases]
+    workers = len(client.scheduler_info().get("workers", ())) or 1
+    futures = [client.submit(run_cases, batch, shared, pure=False)
+               for batch in batches(list(pack.study.cases), workers)]
     try:
         for future in as_completed(futures):
-            yield future.result()
+            yield from future.result()
     finally:  # interrupted: no case starts any more
         client.cancel(futures)
 
