@@ -4,7 +4,9 @@ long lattice study; peak memory.
 
     python tools/bench.py [--seconds 60] [--repeats 5] [--json out/bench.json] [--quick]
 
-Every run is at a 10 ms communication step; the closed loops run the 0.1 pu load increase at
+The master runs each system on the engine it picks for it, as for a user: native FMUs (and the
+native floor) on its native engine, pythonfmu FMUs on the fmpy engine (the engines side by side
+are tools/bench_engine.py's). Every run is at a 10 ms communication step; the closed loops run the 0.1 pu load increase at
 t = 1 s with the governor at G0 = 0.762 pu (as the load_increase scenario). ``--quick`` is one
 repeat of 5 s (a smoke run). Prints a table and writes the figures, the machine and the command
 line as JSON (atomically; default ``out/bench.json``).
