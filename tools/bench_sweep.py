@@ -4,11 +4,13 @@
 
 The study is the Rt x TR grid of the shipped rt_tr_rejection study, refined to 20 x 10 = 200
 runs of the 60 s load rejection (Fig. 13 governor, Fig. 2 turbine, 10 ms step). Serial: the
-runs one by one in this process (FMUs loaded once, reset between runs, as a worker does).
+runs one by one in this process (FMUs loaded once, reset between runs, as a worker does), on
+the master's fmpy engine and on its native engine (``HYDROFMU_ENGINE``); the dask runs are on
+the native engine.
 Dask: the same runs on a local cluster of single-threaded worker processes, timed twice: on a
 cluster already running (the work itself: shipping the FMUs, loading them once per worker,
 the runs), and with the cluster's start-up included (what ``hydrofmu sweep`` costs). The rows
-of both must be equal; the speed-up is serial wall time over dask wall time.
+of all must be equal; each speed-up is the fmpy engine's serial wall time over the run's.
 """
 from __future__ import annotations
 
@@ -23,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from hydrofmu.fmi.build import build
+from hydrofmu.harness.engine import ENGINE_VARIABLE
 from hydrofmu.harness.results import atomic_path
 from hydrofmu.sweep import runner
 from hydrofmu.sweep.study import load_study
@@ -49,6 +52,10 @@ def same_rows(a: list[dict], b: list[dict]) -> bool:
     return [key(r) for r in a] == [key(r) for r in b]
 
 
+def without_engine(rows: list[dict]) -> list[dict]:
+    return [{k: v for k, v in row.items() if k != "engine"} for row in rows]
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rt", type=int, default=20, help="values of Rt in [0.2, 0.6]")
@@ -66,6 +73,9 @@ def main() -> int:
         study = load_study(folder / "study.toml")
         build(sorted(set(study.scenario.components.values())), folder / "fmus")
         pack = runner.package(study, folder / "fmus")
+        os.environ[ENGINE_VARIABLE] = "fmpy"
+        by_fmpy, fmpy_wall = timed(runner.run_serial, pack)
+        os.environ[ENGINE_VARIABLE] = "native"  # here, and in the workers started from here
         serial, serial_wall = timed(runner.run_serial, pack)
         with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
                           dashboard_address=None, silence_logs=40) as cluster:
@@ -75,22 +85,27 @@ def main() -> int:
     figures = {
         "runs": runs, "workers": args.workers, "cpu_count": os.cpu_count(),
         "simulated_s_per_run": study.scenario.stop_time, "step_s": study.scenario.step,
-        "serial_wall_s": serial_wall, "dask_wall_s": running_wall,
-        "dask_with_cluster_start_wall_s": started_wall,
-        "speed_up": serial_wall / running_wall,
-        "speed_up_with_cluster_start": serial_wall / started_wall,
+        "serial_fmpy_engine_wall_s": fmpy_wall, "serial_wall_s": serial_wall,
+        "dask_wall_s": running_wall, "dask_with_cluster_start_wall_s": started_wall,
+        "speed_up_serial": fmpy_wall / serial_wall, "speed_up": fmpy_wall / running_wall,
+        "speed_up_with_cluster_start": fmpy_wall / started_wall,
         "failed_runs": sum(bool(row["error"]) for row in serial),
-        "rows_equal": same_rows(serial, running) and same_rows(serial, started),
+        "engines": sorted({row["engine"] for row in serial + running + started} - {""}),
+        "rows_equal": same_rows(without_engine(by_fmpy), without_engine(serial))
+        and same_rows(serial, running) and same_rows(serial, started),
     }
     print(f"{runs}-run study ({study.scenario.stop_time:g} s load rejection each, "
           f"{study.scenario.step * 1e3:g} ms step), {args.workers} workers, "
           f"{os.cpu_count()} cores:")
-    print(f"  serial, this process          {serial_wall:7.1f} s  "
-          f"({serial_wall / runs * 1e3:6.1f} ms per run)")
+    print(f"  serial, fmpy engine           {fmpy_wall:7.1f} s  "
+          f"({fmpy_wall / runs * 1e3:6.1f} ms per run)")
+    print(f"  serial, native engine         {serial_wall:7.1f} s  "
+          f"({serial_wall / runs * 1e3:6.1f} ms per run)  speed-up "
+          f"{figures['speed_up_serial']:.1f}")
     print(f"  dask, cluster running         {running_wall:7.1f} s  speed-up "
-          f"{figures['speed_up']:.2f}")
+          f"{figures['speed_up']:.1f}")
     print(f"  dask, with cluster start-up   {started_wall:7.1f} s  speed-up "
-          f"{figures['speed_up_with_cluster_start']:.2f}")
+          f"{figures['speed_up_with_cluster_start']:.1f}")
     print(f"  rows equal: {figures['rows_equal']}, failed runs: {figures['failed_runs']}")
     with atomic_path(args.json) as temp_json:
         temp_json.write_text(json.dumps(figures, indent=2) + "\n")

@@ -20,8 +20,15 @@ W_MIN, W_MAX, POINTS = 1e-3, 1e2, 20000
 
 
 def response(tf: TransferFunction, w: np.ndarray) -> np.ndarray:
-    """Complex frequency response at the angular frequencies ``w`` [rad/s]."""
-    return np.array([complex(tf(1j * x)) for x in np.asarray(w, dtype=float)])
+    """Complex frequency response at the angular frequencies ``w`` [rad/s]: the transfer
+    function evaluated on the whole array at once (the blocks of
+    :mod:`hydrofmu.analysis.transfer` are numpy arithmetic), else point by point."""
+    w = np.asarray(w, dtype=float)
+    try:
+        values = np.broadcast_to(np.asarray(tf(1j * w), dtype=complex), w.shape)
+    except (TypeError, ValueError):  # a function of one complex number only
+        values = np.array([complex(tf(1j * x)) for x in w])
+    return np.array(values, dtype=complex)
 
 
 def magnitude_phase(tf: TransferFunction, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
