@@ -13,6 +13,7 @@ from .models.ieeeg3_turbine import Ieeeg3Turbine
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.penstocks import penstock_family
 from .models.pid_governor import PIDGovernor
+from .models.pidgov import Pidgov
 from .models.proportional_governor import ProportionalGovernor
 from .models.rotor import RotorIsolatedLoad
 from .models.surge_tank import SurgeTankTurbine
@@ -75,6 +76,8 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "PSS/E HYGOV governor-turbine, PSS/E parameters and meaning"),
     Entry("ieeeg2", Ieeeg2, "HydroIEEEG2",
           "PSS/E IEEEG2 (IEEE type 2) linear governor-turbine, PSS/E parameters and meaning"),
+    Entry("pidgov", Pidgov, "HydroPIDGOV",
+          "PSS/E PIDGOV PID governor-turbine, gate-power curve, PSS/E parameters and meaning"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
           "Rotor swing equation with an isolated, frequency-sensitive load"),
 )}

@@ -330,10 +330,12 @@ def test_each_model_exchange_fmu_follows_the_co_simulated_loop(fmu_paths, name):
 
 
 ODE_MODELS = [key for key in NATIVE if REGISTRY[key].model.has_ode]
-ME_BOUNDS = {"hygov": 1e-5}
+ME_BOUNDS = {"hygov": 1e-5, "pidgov": 3e-5}
 """Where co-simulation is the less accurate side: HYGOV's RK4 sub-steps (up to 25 ms) straddle
 its VELM and GMAX switches, which model exchange locates as events; with co-simulation at 1 ms
-instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error."""
+instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error. PIDGOV
+likewise: its 10 ms RK4 steps straddle the velocity limits and GMAX/GMIN (measured 1.6e-5 pu on
+the power, 7.8e-6 on the gate; at 1 ms 8.0e-7 and 2.7e-7)."""
 
 
 @pytest.mark.parametrize("key", ODE_MODELS)

@@ -33,9 +33,13 @@ SINGLE_FMU_TOLERANCE = 1e-7
 # IEEEG2's gate is its demand clamped to PMAX: the water column's RK4 steps over the kinks where
 # the gate meets and leaves PMAX (the gate itself, a clamp of states that are not limited, is
 # within 1e-7): measured 5.1e-6 pu on the power.
+# PIDGOV's speed step of 0.018 pu passes its PI's proportional path and two lags TA = 0.02 s,
+# which RK4 takes in sub-steps of TA/2 (the gate meets and leaves GMAX between the CSV's rows):
+# measured 2.4e-7 on the gate, 5.1e-7 pu on the power (the water column passes the gate's rate).
 SINGLE_FMU_TOLERANCE_OF = {"governor.relief_valve": 3e-5, "hygov.mech_power": 1e-5,
                            "hygov.flow": 1e-5, "hygov.head": 1e-5, "hygov.gate": 1e-5,
-                           "ieeeg2.mech_power": 1.5e-5}
+                           "ieeeg2.mech_power": 1.5e-5, "pidgov.mech_power": 1e-6,
+                           "pidgov.gate": 5e-7}
 
 # Closed loop at 10 ms: the coupling error of the zero-order hold (first order in h, see
 # test_cosim.py) measured 1.3e-4 / 1.9e-4 pu on speed and up to 9.7e-4 pu on head in the two

@@ -54,3 +54,9 @@ COMPENSATOR_TIME = {"ge": 0.001, "le": 1000.0}
 implementations' defaults; it divides, so 0 is refused: set a small value for no lag)."""
 LEAD_TIME = {"ge": 0.0, "le": 1000.0}
 """s: a lead time constant, IEEEG2's T2 (0 for none; multiplies only)."""
+CURVE_POWER = {"ge": 0.0, "le": 10.0}
+"""pu: a power of a gate-power curve on the machine base, PIDGOV's P1, P2, P3 (up to some 1.1
+at full gate; a turbine rated above its generator has more)."""
+WATER_FACTOR = {"ge": 0.1, "le": 10.0}
+"""1: PIDGOV's ATW, the factor on TW (1 in the public records; ATW TW is the water column's
+time constant, which divides)."""
