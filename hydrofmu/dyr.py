@@ -38,8 +38,12 @@ from the power flow (``dataclasses.replace`` on the parameter set).
 ``IEEEG2``: K, T1, T2, T3, PMAX, PMIN, T4 -> ``ieeeg2``, CON for CON (see
 :mod:`hydrofmu.models.ieeeg2`); like HYGOV, the initial power ``Pm_0`` comes from the power flow.
 
-``PIDGOV`` is not covered: its gate-power curve (G0..P3) and its servo differ from Fig. 15,
-so it is skipped with a warning rather than mapped approximately.
+``PIDGOV``: ICON M, then RPERM, TREG, KP, KI, KD, TA, TB, DTURB, G0, G1, P1, G2, P2, P3,
+GMAX, GMIN, ATW, TW, VELMAX, VELMIN -> ``pidgov``, CON for CON (see
+:mod:`hydrofmu.models.pidgov`). M is an ICON, a whole number as PSS/E writes it (``1``, not
+``1.0``; 0 feeds back the electrical power, 1 the gate), kept so in the records and written
+back so. The initial power ``Pm_0`` comes from the power flow, as HYGOV's; until it is set, the
+default is brought within the powers the curve gives on [GMIN, GMAX].
 """
 from __future__ import annotations
 
@@ -63,6 +67,11 @@ IEEEG2_CONS = ("K", "T1", "T2", "T3", "PMAX", "PMIN", "T4")
 """named alike in ``ieeeg2``"""
 IEEEG3_TURBINE_CONS = ("TW", "A11", "A13", "A21", "A23")
 """named alike in ``turbine_ieeeg3``"""
+PIDGOV_CONS = ("M", "RPERM", "TREG", "KP", "KI", "KD", "TA", "TB", "DTURB", "G0", "G1", "P1",
+               "G2", "P2", "P3", "GMAX", "GMIN", "ATW", "TW", "VELMAX", "VELMIN")
+"""the ICON M, then the CONs; named alike in ``pidgov``"""
+ICONS = {"PIDGOV": ("M",)}
+"""the integer values (ICONs) of a record, read and written as whole numbers"""
 
 
 class DyrWarning(UserWarning):
@@ -89,7 +98,8 @@ class DyrFile:
     """model -> (line, bus, machine) of each record skipped"""
 
 
-RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS}
+RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS,
+               "PIDGOV": PIDGOV_CONS}
 """The hydro records hydrofmu covers and their CONs in PSS/E's order."""
 
 
@@ -139,12 +149,15 @@ def _numbers(path, line, model, values, names):
         raise ParameterError(f"{path}:{line}: {model} record has {len(values)} CONs; expected "
                              f"{len(names)} ({', '.join(names)})")
     numbers = {}
+    icons = ICONS.get(model, ())
     for name, value in zip(names, values):
         try:
-            numbers[name] = float(value)
+            numbers[name] = int(value) if name in icons else float(value)
         except ValueError:
-            raise ParameterError(f"{path}:{line}: {model} CON {name} = {value!r} is not a "
-                                 "number") from None
+            expected = "ICON" if name in icons else "CON"
+            raise ParameterError(f"{path}:{line}: {model} {expected} {name} = {value!r} is not "
+                                 f"{'a whole number' if name in icons else 'a number'}") \
+                from None
     return numbers
 
 
@@ -166,11 +179,28 @@ def _ieeeg3_governor(cons: dict[str, float]) -> dict[str, float]:
     return governor
 
 
+def _pidgov(cons: dict[str, float]) -> dict[str, float]:
+    """The ``pidgov`` parameters of a PIDGOV record; ``Pm_0``, which the record does not give,
+    is the default brought within the powers of the curve on [GMIN, GMAX]."""
+    from types import SimpleNamespace
+
+    from .models.pidgov import PidgovParameters, gate_power
+
+    values = {**cons, "M": float(cons["M"])}
+    curve = SimpleNamespace(**values)
+    if curve.G0 < curve.G1 < curve.G2 < 1.0 and 0.0 < curve.P1 < curve.P2 < curve.P3:
+        low, high = (gate_power(curve, values[k]) for k in ("GMIN", "GMAX"))
+        values["Pm_0"] = min(max(PidgovParameters.Pm_0, low), high)  # else the check says why
+    return values
+
+
 def _parameter_sets(path, line, model: str, cons: dict[str, float]
                     ) -> tuple[ParameterSet, ...]:
     """The parameter sets of hydrofmu's models that a record of ``model`` becomes."""
     if model in ("HYGOV", "IEEEG2"):
         return (_parameter_set(path, line, model.lower(), cons),)
+    if model == "PIDGOV":
+        return (_parameter_set(path, line, "pidgov", _pidgov(cons)),)
     return (_parameter_set(path, line, "governor_mechanical", _ieeeg3_governor(cons)),
             _parameter_set(path, line, "turbine_ieeeg3",
                            {k: cons[k] for k in IEEEG3_TURBINE_CONS}))
@@ -276,7 +306,7 @@ def build_records(records: list[DyrRecord], dest: str | Path,
 def write_records(records: list[DyrRecord], path: str | Path, source: str = "") -> Path:
     """The records as TOML: one ``[[records]]`` table each (model, bus, machine, the line it
     came from, its CONs by PSS/E's names), every value the shortest text that reads back
-    exactly."""
+    exactly, an ICON a whole number."""
     from .files import to_toml
     from .harness.results import atomic_path
 
@@ -285,7 +315,8 @@ def write_records(records: list[DyrRecord], path: str | Path, source: str = "") 
     for record in records:
         lines += ["[[records]]", f"model = {json.dumps(record.model)}", f"bus = {record.bus}",
                   f"machine = {json.dumps(record.machine)}", f"line = {record.line}",
-                  "[records.cons]", to_toml(record.cons)]
+                  "[records.cons]", *(f"{k} = {v}" if type(v) is int else to_toml({k: v})
+                                      .strip() for k, v in record.cons.items()), ""]
     with atomic_path(path) as temp:
         Path(temp).write_text("\n".join(lines))
     return Path(path)

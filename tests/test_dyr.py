@@ -134,12 +134,48 @@ def test_ieeeg2_maps_con_for_con(tmp_path):
                                                             0.02, 1.6)
 
 
+PIDGOV_CASES = {"ThreeBus_PIDGOV_GateFlag.dyr": 1, "ThreeBus_PIDGOV_PowerFlag.dyr": 0}
+"""PSID's two PIDGOV cases and their ICON M (1: gate feedback, 0: electrical power)"""
+
+
+@pytest.mark.parametrize("name, icon", PIDGOV_CASES.items())
+def test_pidgov_maps_icon_and_cons_as_pss_e_writes_them(name, icon):
+    """PSID's PIDGOV records (PSS/E's number format, over four lines): the ICON M stays a
+    whole number in the record, the CONs map one for one; the record has no power, so Pm_0
+    is brought within what the curve gives on [GMIN, GMAX] (P3 = 0.9 at GMAX = 1)."""
+    with pytest.warns(DyrWarning):  # GENCLS, GENROU, SEXS
+        (record,) = read_dyr(PSID / name)
+    (parameter_set,) = record.parameter_sets
+    p = parameter_set.parameters
+    assert parameter_set.model == "pidgov" and (record.bus, record.machine, record.line) == \
+        (102, "1", 6)
+    assert type(record.cons["M"]) is int and record.cons["M"] == icon and p.M == icon
+    assert [getattr(p, k) for k in list(record.cons)[1:]] == [
+        0.05, 0.01, 5.0, 1.0, 0.1, 0.5, 0.99, 0.001, 0.1, 0.7, 0.3, 0.9, 0.5, 0.9, 1.0, 0.05, 1.0,
+        0.6, 0.04, -0.04]
+    assert p.Pm_0 == 0.9
+
+
+@pytest.mark.parametrize("icon, message", [
+    ("1.0", r"bad.dyr:1: PIDGOV ICON M = '1.0' is not a whole number"),
+    ("2", r"bad.dyr:1: PIDGOV parameter M = 2.0 1 is out of range: expected >= 0 and <= 1"),
+])
+def test_pidgov_icon_must_be_0_or_1_written_whole(tmp_path, icon, message):
+    path = tmp_path / "bad.dyr"
+    path.write_text(f"102 'PIDGOV' 1 {icon} 0.05 0.01 5 1 0.1 0.5 0.99 0.001 0.1 0.7 0.3 0.9 "
+                    "0.5 0.9 1 0.05 1 0.6 0.04 -0.04 /\n")
+    with pytest.raises(ParameterError, match=message):
+        read_dyr(path)
+
+
 def _round_trip_records(tmp_path):
-    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), an IEEEG2 record, WECC."""
+    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), an IEEEG2 record, PSID's
+    PIDGOV cases, WECC."""
     (tmp_path / "ieeeg2.dyr").write_text(IEEEG2_RECORD)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DyrWarning)
-        return read_dyr(DYR) + read_dyr(tmp_path / "ieeeg2.dyr") + read_dyr(
+        return read_dyr(DYR) + read_dyr(tmp_path / "ieeeg2.dyr") + [
+            r for name in PIDGOV_CASES for r in read_dyr(PSID / name)] + read_dyr(
             PSID / "240busWECC_2018_PSS.dyr")
 
 
@@ -154,6 +190,8 @@ def test_records_round_trip_through_toml_and_dyr_exactly(tmp_path):
     assert [(r.bus, r.model, r.machine, r.cons) for r in back] == [
         (r.bus, r.model, r.machine, r.cons) for r in records]
     assert [r.parameter_sets for r in back] == [r.parameter_sets for r in records]
+    assert "102 'PIDGOV' '1' 1 0.05 " in (tmp_path / "records.dyr").read_text()  # ICON whole
+    assert "\nM = 1\nRPERM = 0.05\n" in (tmp_path / "records.toml").read_text()
 
 
 def test_dyr_command_builds_an_fmu_per_record_named_after_it(tmp_path, capsys):
@@ -201,6 +239,37 @@ def test_a_real_case_record_builds_an_fmu_that_holds_the_cases_operating_point(t
                           output=["mech_power", "gate"])
     assert np.abs(result["mech_power"] - power).max() < 1e-12
     assert np.ptp(result["gate"]) < 1e-12
+
+
+PSID_PIDGOV_X0 = (0.0, 0.95, 0.95, 0.0, 0.95, 0.95, 2.1)
+"""PSID's initial PIDGOV states of both cases (``test58_x0_init_PowerFlag``/``_GateFlag`` in
+its test/results/results_initial_conditions.jl), x_g1..x_g7: droop filter, PI integrator
+(PSID's x_g2 times KI = 1), first lag, derivative, second lag, gate, water (3 Pm_0)"""
+
+
+@pytest.mark.parametrize("name", PIDGOV_CASES)
+def test_psid_pidgov_cases_build_fmus_that_hold_their_operating_point(tmp_path, name):
+    """PSID's two PIDGOV cases: the FMU built from each record by ``hydrofmu dyr``, at the
+    generator's power flow power (PG / MBASE = 70/100 from the case's .raw; with M = 0 the
+    electrical power fed back is that too), starts in PSID's initial state and stays there for
+    60 s in fmpy. Tolerance 1e-12 pu: initialisation solves the steady state in closed form,
+    so the derivatives are zero to rounding."""
+    from fmpy import simulate_fmu
+
+    from hydrofmu.cli import main
+
+    assert main(["dyr", str(PSID / name), "--dest", str(tmp_path)]) == 0
+    power = _generator_power(PSID / "ThreeBusMulti_PIDGOV.raw", 102)
+    assert power == 0.7
+    states = ["droop_filter", "integral", "pi_lag", "derivative", "gate_demand",
+              "gate_position", "water"]
+    result = simulate_fmu(str(tmp_path / "PIDGOV_102_1.fmu"), stop_time=60.0,
+                          output_interval=0.1, start_values={"Pm_0": power, "elec_power": power},
+                          output=["mech_power", "gate", "limit_flag", *states])
+    assert np.abs(result["mech_power"] - power).max() < 1e-12
+    assert np.ptp(result["gate"]) < 1e-12 and not result["limit_flag"].any()
+    for state, expected in zip(states, PSID_PIDGOV_X0):
+        assert np.abs(result[state] - expected).max() < 1e-12, state
 
 
 def test_a_malformed_record_exits_2_naming_file_and_line(tmp_path, capsys):
