@@ -80,13 +80,12 @@ class Diagram:
         servo = (lag2 - gate) / c["TB"]
         velocity = min(max(servo, c["VELMIN"]), c["VELMAX"])
         on_limit = (gate >= c["GMAX"] and velocity > 0) or (gate <= c["GMIN"] and velocity < 0)
-        held = on_limit
         pi = c["KP"] * u + c["KI"] * integral
         d = c["KD"] / c["TA"] * (u - z)
         tz = c["ATW"] * c["TW"]
         pg = curve(c, min(max(gate, c["GMIN"]), c["GMAX"]))
         return [(c["RPERM"] * (self.pref + dl - feedback) - droop) / c["TREG"],
-                0.0 if (self.held and held) else u,
+                0.0 if (self.held and on_limit) else u,
                 (pi - lag1) / c["TA"], (u - z) / c["TA"], (lag1 + d - lag2) / c["TA"],
                 0.0 if on_limit else velocity, (pg - v) / (0.5 * tz)]
 
