@@ -38,6 +38,20 @@ from the power flow (``dataclasses.replace`` on the parameter set).
 ``IEEEG2``: K, T1, T2, T3, PMAX, PMIN, T4 -> ``ieeeg2``, CON for CON (see
 :mod:`hydrofmu.models.ieeeg2`); like HYGOV, the initial power ``Pm_0`` comes from the power flow.
 
+``WEHGOV``: ``IBUS 'WEHGOV' ID M CON(J) ... CON(J+48)``, the ICON M first (as PSS/E writes
+ICONs before CONs), then R_PERM_GATE, R_PERM_PE, TPE, KP, KI, KD, TD, TP, TDV, TG, GTMXOP,
+GTMXCL, GMAX, GMIN, DTURB, TW, DB, DPV, DICN and the two tables -> ``wehgov``, CON for CON (see
+:mod:`hydrofmu.models.wehgov`). **The tables are read interleaved**: GATE1, FLOWG1, GATE2,
+FLOWG2, ..., GATE5, FLOWG5, then FLOWP1, PMECH1, ..., FLOWP10, PMECH10, the order in which
+OPAL-RT's ePHASORsim (which reads PSS/E .dyr files, its other governors' parameters in PSS/E's
+CON order) declares them. PowerWorld's WEHGOV page lists them blocked (GATE1..GATE5,
+FLOWG1..FLOWG5, FLOWP1..FLOWP10, PMECH1..PMECH10), and no record written by PSS/E is public
+to settle it; ``WEHGOV_TABLE_ORDER`` is the one switch. A record written blocked fails the
+tables' order check (its gates would run 0, 0.5, 1, 0.25, ... read interleaved), with a
+message that says which order was read. Like HYGOV, the initial power ``Pm_0`` comes from the
+power flow; until it is set, it is the default, or the middle of the powers the gate limits
+allow when they do not allow the default.
+
 ``PIDGOV`` is not covered: its gate-power curve (G0..P3) and its servo differ from Fig. 15,
 so it is skipped with a warning rather than mapped approximately.
 """
@@ -63,6 +77,19 @@ IEEEG2_CONS = ("K", "T1", "T2", "T3", "PMAX", "PMIN", "T4")
 """named alike in ``ieeeg2``"""
 IEEEG3_TURBINE_CONS = ("TW", "A11", "A13", "A21", "A23")
 """named alike in ``turbine_ieeeg3``"""
+WEHGOV_SCALARS = ("M", "R_PERM_GATE", "R_PERM_PE", "TPE", "KP", "KI", "KD", "TD", "TP", "TDV",
+                  "TG", "GTMXOP", "GTMXCL", "GMAX", "GMIN", "DTURB", "TW", "DB", "DPV", "DICN")
+"""WEHGOV's ICON M and its 19 scalar CONs, named alike in ``wehgov``"""
+WEHGOV_TABLES = {
+    "interleaved": tuple(f"{name}{i}" for i in range(1, 6) for name in ("GATE", "FLOWG"))
+    + tuple(f"{name}{i}" for i in range(1, 11) for name in ("FLOWP", "PMECH")),
+    "blocked": tuple(f"{name}{i}" for name, n in (("GATE", 5), ("FLOWG", 5), ("FLOWP", 10),
+                                                  ("PMECH", 10)) for i in range(1, n + 1)),
+}
+"""WEHGOV's 30 table CONs in the two orders the public sources give"""
+WEHGOV_TABLE_ORDER = "interleaved"
+"""the order the reader assumes (OPAL-RT's; PowerWorld lists them blocked)"""
+WEHGOV_CONS = WEHGOV_SCALARS + WEHGOV_TABLES[WEHGOV_TABLE_ORDER]
 
 
 class DyrWarning(UserWarning):
@@ -89,7 +116,8 @@ class DyrFile:
     """model -> (line, bus, machine) of each record skipped"""
 
 
-RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS}
+RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS,
+               "WEHGOV": WEHGOV_CONS}
 """The hydro records hydrofmu covers and their CONs in PSS/E's order."""
 
 
@@ -166,11 +194,39 @@ def _ieeeg3_governor(cons: dict[str, float]) -> dict[str, float]:
     return governor
 
 
+def _wehgov(path, line, cons: dict[str, float]) -> ParameterSet:
+    """A WEHGOV record's parameter set; ``Pm_0``, which the record does not give, is the
+    default if the gate limits allow it (at head 1), else the middle of the powers they allow.
+    An error of the tables' order says which order was read."""
+    from .models.wehgov import interpolate
+
+    values = {**cons, "Pm_0": REGISTRY["wehgov"].model.Parameters().Pm_0}
+    gates, flows = (tuple(cons[f"{n}{i}"] for i in range(1, 6)) for n in ("GATE", "FLOWG"))
+    points, powers = (tuple(cons[f"{n}{i}"] for i in range(1, 11)) for n in ("FLOWP", "PMECH"))
+    if all(a < b for a, b in zip(gates, gates[1:])) and \
+            all(a < b for a, b in zip(points, points[1:])):  # else the check names the CON
+        low, high = (interpolate(interpolate(cons[g], gates, flows), points, powers)
+                     for g in ("GMIN", "GMAX"))
+        if not low < values["Pm_0"] < high:
+            values["Pm_0"] = 0.5 * (low + high)
+    try:
+        return _parameter_set(path, line, "wehgov", values)
+    except ParameterError as error:
+        if "table" not in str(error):
+            raise
+        raise ParameterError(
+            f"{error}; hydrofmu reads WEHGOV's tables {WEHGOV_TABLE_ORDER} ("
+            f"{', '.join(WEHGOV_TABLES[WEHGOV_TABLE_ORDER][:4])}, ...), as OPAL-RT declares "
+            "them: a record written otherwise fails this check") from None
+
+
 def _parameter_sets(path, line, model: str, cons: dict[str, float]
                     ) -> tuple[ParameterSet, ...]:
     """The parameter sets of hydrofmu's models that a record of ``model`` becomes."""
     if model in ("HYGOV", "IEEEG2"):
         return (_parameter_set(path, line, model.lower(), cons),)
+    if model == "WEHGOV":
+        return (_wehgov(path, line, cons),)
     return (_parameter_set(path, line, "governor_mechanical", _ieeeg3_governor(cons)),
             _parameter_set(path, line, "turbine_ieeeg3",
                            {k: cons[k] for k in IEEEG3_TURBINE_CONS}))

@@ -134,13 +134,70 @@ def test_ieeeg2_maps_con_for_con(tmp_path):
                                                             0.02, 1.6)
 
 
+WEHGOV_RECORD = """7 'WEHGOV' 'W1' 1  0.04 0.0 0.3 3.0 1.5 0.4 0.15 0.05 0.12 0.3
+   0.08 -0.12 0.95 0.05 0.4 1.3 0.0015 0.02 0.03
+   0.0 0.0  0.2 0.18  0.45 0.47  0.75 0.8  1.0 1.0
+   0.0 0.0  0.08 0.0  0.2 0.1  0.32 0.22  0.45 0.36  0.58 0.5  0.7 0.63  0.82 0.76
+   0.92 0.86  1.05 0.95 /
+"""
+"""M, the 19 scalar CONs, then the tables interleaved (GATE1 FLOWG1 ... FLOWP10 PMECH10), over
+several lines. No public .dyr file has a WEHGOV record: this one is written for the test."""
+WEHGOV_BLOCKED = WEHGOV_RECORD.split("\n")[0] + """
+   0.08 -0.12 0.95 0.05 0.4 1.3 0.0015 0.02 0.03
+   0.0 0.2 0.45 0.75 1.0  0.0 0.18 0.47 0.8 1.0
+   0.0 0.08 0.2 0.32 0.45 0.58 0.7 0.82 0.92 1.05  0.0 0.0 0.1 0.22 0.36 0.5 0.63 0.76 0.86 0.95 /
+"""
+"""the same record with its tables blocked, as PowerWorld lists the CONs"""
+
+
+def test_wehgov_maps_con_for_con_with_its_tables_interleaved(tmp_path):
+    from hydrofmu.models.wehgov import FLOWGS, FLOWPS, GATES, PMECHS, interpolate
+
+    path = tmp_path / "wehgov.dyr"
+    path.write_text(WEHGOV_RECORD)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DyrWarning)
+        (record,) = read_dyr(path)
+    (parameter_set,) = record.parameter_sets
+    p = parameter_set.parameters
+    assert parameter_set.model == "wehgov" and (record.bus, record.machine) == (7, "W1")
+    assert (p.M, p.R_PERM_GATE, p.R_PERM_PE, p.TPE, p.KP, p.KI, p.KD, p.TD, p.TP, p.TDV, p.TG,
+            p.GTMXOP, p.GTMXCL, p.GMAX, p.GMIN, p.DTURB, p.TW, p.DB, p.DPV, p.DICN) == (
+        1.0, 0.04, 0.0, 0.3, 3.0, 1.5, 0.4, 0.15, 0.05, 0.12, 0.3, 0.08, -0.12, 0.95, 0.05,
+        0.4, 1.3, 0.0015, 0.02, 0.03)
+    assert [getattr(p, n) for n in GATES] == [0.0, 0.2, 0.45, 0.75, 1.0]
+    assert [getattr(p, n) for n in FLOWGS] == [0.0, 0.18, 0.47, 0.8, 1.0]
+    assert [getattr(p, n) for n in FLOWPS] == [0.0, 0.08, 0.2, 0.32, 0.45, 0.58, 0.7, 0.82,
+                                               0.92, 1.05]
+    assert [getattr(p, n) for n in PMECHS] == [0.0, 0.0, 0.1, 0.22, 0.36, 0.5, 0.63, 0.76,
+                                               0.86, 0.95]
+    # the default Pm_0 (0.9094) needs a gate beyond this GMAX: until the power flow sets it,
+    # it is the middle of the powers between GMIN and GMAX
+    low, high = (interpolate(interpolate(g, p.gates(), p.gate_flows()), p.flows(), p.powers())
+                 for g in (0.05, 0.95))
+    assert p.Pm_0 == 0.5 * (low + high) and high < 0.9094
+    assert record.cons["M"] == 1.0 and list(record.cons)[:2] == ["M", "R_PERM_GATE"]
+
+
+def test_a_wehgov_record_with_its_tables_blocked_is_refused_saying_the_order_read(tmp_path):
+    path = tmp_path / "blocked.dyr"
+    path.write_text(WEHGOV_BLOCKED)
+    with pytest.raises(ParameterError, match=r"blocked.dyr:1: WEHGOV: GATE4 = 0.18 pu must be "
+                                             r"above GATE3 = 1.0 pu .*; hydrofmu reads "
+                                             r"WEHGOV's tables interleaved \(GATE1, FLOWG1, "
+                                             r"GATE2, FLOWG2, ...\)"):
+        read_dyr(path)
+
+
 def _round_trip_records(tmp_path):
-    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), an IEEEG2 record, WECC."""
+    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), IEEEG2 and WEHGOV records,
+    WECC."""
     (tmp_path / "ieeeg2.dyr").write_text(IEEEG2_RECORD)
+    (tmp_path / "wehgov.dyr").write_text(WEHGOV_RECORD)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DyrWarning)
         return read_dyr(DYR) + read_dyr(tmp_path / "ieeeg2.dyr") + read_dyr(
-            PSID / "240busWECC_2018_PSS.dyr")
+            tmp_path / "wehgov.dyr") + read_dyr(PSID / "240busWECC_2018_PSS.dyr")
 
 
 def test_records_round_trip_through_toml_and_dyr_exactly(tmp_path):
