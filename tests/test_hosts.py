@@ -330,10 +330,13 @@ def test_each_model_exchange_fmu_follows_the_co_simulated_loop(fmu_paths, name):
 
 
 ODE_MODELS = [key for key in NATIVE if REGISTRY[key].model.has_ode]
-ME_BOUNDS = {"hygov": 1e-5}
+ME_BOUNDS = {"hygov": 1e-5, "wehgov": 5e-4}
 """Where co-simulation is the less accurate side: HYGOV's RK4 sub-steps (up to 25 ms) straddle
 its VELM and GMAX switches, which model exchange locates as events; with co-simulation at 1 ms
-instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error."""
+instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error. WEHGOV's
+the same at its valve and gate limits, kept by the gate (an integrator) and doubled in the head
+(q/q_ss)^2: measured 2.2e-4 on the head, 2.0e-4 pu on the power, 7e-7 with co-simulation at
+1 ms."""
 
 
 @pytest.mark.parametrize("key", ODE_MODELS)

@@ -33,9 +33,14 @@ SINGLE_FMU_TOLERANCE = 1e-7
 # IEEEG2's gate is its demand clamped to PMAX: the water column's RK4 steps over the kinks where
 # the gate meets and leaves PMAX (the gate itself, a clamp of states that are not limited, is
 # within 1e-7): measured 5.1e-6 pu on the power.
+# WEHGOV's distribution valve meets GTMXOP TG and GTMXCL TG and its gate GMAX (non-windup
+# limits), which RK4 steps over with a first-order error that the gate, an integrator, keeps:
+# measured 2.0e-5 on the gate, 1.1e-5 on the flow, 4.1e-5 on the head ((q/q_ss)^2 doubles the
+# gate's error) and 3.6e-5 pu on the power.
 SINGLE_FMU_TOLERANCE_OF = {"governor.relief_valve": 3e-5, "hygov.mech_power": 1e-5,
                            "hygov.flow": 1e-5, "hygov.head": 1e-5, "hygov.gate": 1e-5,
-                           "ieeeg2.mech_power": 1.5e-5}
+                           "ieeeg2.mech_power": 1.5e-5, "wehgov.mech_power": 1e-4,
+                           "wehgov.flow": 1e-4, "wehgov.head": 1e-4, "wehgov.gate": 1e-4}
 
 # Closed loop at 10 ms: the coupling error of the zero-order hold (first order in h, see
 # test_cosim.py) measured 1.3e-4 / 1.9e-4 pu on speed and up to 9.7e-4 pu on head in the two

@@ -25,7 +25,12 @@ faster than GTMXOP and GTMXCL (pu/s, GTMXCL negative); DPV and DICN let the pilo
 the integrator run that far beyond the gate limits. With M = 1 the PID output is fed back
 through the dead band and the PID's proportional and derivative paths at the same instant
 (an algebraic loop); it is solved exactly: ``e_d = deadband(e_0)/(1 + R_PERM_GATE (KP +
-KD/TD))`` with ``e_0`` the error at e_d = 0.
+KD/TD))`` with ``e_0`` the error at e_d = 0. ``limit_flag`` reports the PID output, the gate
+the governor demands, beyond GMIN or GMAX. In co-simulation the governor is integrated by RK4
+in sub-steps of at most half the shortest of TPE, TD, TP, TDV and TG/(1 + (KP + KD/TD)
+R_PERM_GATE), the water column exactly (a Riccati equation) with the gate's flow held at each
+sub-step's midpoint; a limit met inside a sub-step costs that sub-step's accuracy (at a 10 ms
+step some 1e-4 pu against the model-exchange solution, which locates the limits as events).
 
 **The tables.** FLOWG(G) and PMECH(q) interpolate linearly between the points; beyond the
 first and last points they extend the end segments (as the inverse formulas of OpenIPSL and
@@ -389,8 +394,9 @@ class Wehgov(Model):
     )
     terms = {"F": "droop feedback", "e": "governor error", "e_d": "error after the dead band",
              "y_pid": "PID output", "q_ss": "steady-state flow at the gate",
-             "P_ss": "steady-state power at the flow", "h_a": "head accelerating the water, "
-                                                             "1 - h"}
+             "P_ss": "steady-state power at the flow",
+             "valve_input": "pilot valve less the gate, x_p - G",
+             "h_a": "head accelerating the water, 1 - h"}
     diagram = Diagram((
         function("w - 1", "speed", "dw", "speed deviation"),
         transfer("1/(1 + TPE*s)", "elec_power", "power_transducer", "power transducer"),
@@ -407,12 +413,13 @@ class Wehgov(Model):
                  "(fed back)", low="GTMXCL*TG", high="GTMXOP*TG"),
         transfer("1/(TG*s)", "distribution_valve", "gate_position", "gate servo",
                  low="GMIN", high="GMAX"),
-        function("FLOWG(G)", "gate_position", "q_ss", "flow-gate table"),
+        function("", "gate_position", "q_ss", "flow-gate table (GATE1..5, FLOWG1..5)"),
         summing("-head", "h_a", bias="1", caption="net head"),
         transfer("1/(TW*s)", "h_a", "q_penstock", "water column"),
         function("(q/max(q_ss, 1e-6))**2", "q_penstock q_ss", "head", "turbine head"),
-        function("PMECH(q)*h - DTURB*dw*G", "q_penstock head gate_position dw", "mech_power",
-                 "power table, damping"),
+        function("", "q_penstock", "P_ss", "power table (FLOWP1..10, PMECH1..10)"),
+        function("P_ss*h - DTURB*dw*G", "P_ss head gate_position dw", "mech_power",
+                 "power, damping"),
         function("", "y_pid", "limit_flag", "limit flag"),
     ), outputs_from={"flow": "q_penstock", "gate": "gate_position"})
 
