@@ -5,7 +5,10 @@ PSS/E's record is ``IBUS 'WEHGOV' ID M CON(J) ... CON(J+48)``: the ICON M (feedb
 and 49 CONs, 19 scalars in the order R_PERM_GATE, R_PERM_PE, TPE, KP, KI, KD, TD, TP, TDV, TG,
 GTMXOP, GTMXCL, GMAX, GMIN, DTURB, TW, DB, DPV, DICN, then the two tables: 5 points of the
 steady-state flow against the gate (GATE1..5, FLOWG1..5) and 10 points of the steady-state
-mechanical power against the flow (FLOWP1..10, PMECH1..10). All powers on the machine base::
+mechanical power against the flow (FLOWP1..10, PMECH1..10). The order of the table CONs in a
+record is not public: hydrofmu's .dyr reader takes them interleaved, GATE1, FLOWG1, ...,
+GATE5, FLOWG5, FLOWP1, PMECH1, ..., FLOWP10, PMECH10, as OPAL-RT declares them (PowerWorld
+lists them blocked; see :mod:`hydrofmu.dyr`). All powers on the machine base::
 
     feedback   M = 0: F = R_PERM_PE Pe/(1 + s TPE) + R_PERM_GATE G     (gate or power)
                M = 1: F = R_PERM_GATE y_pid                            (PID output)
@@ -71,7 +74,9 @@ KI ref. 11's PI tuning, no derivative (KD = 0, TD = 0.05 s), TP the plant's pilo
 servo Tg (the distribution valve with TDV = 0 is Fig. 13's rate-limited servo), GTMXOP and
 GTMXCL its rate limits, TDV = 0.1 s Fig. 15's additional servo lag. Typed-in values where the
 plant has none: TPE = 0.05 s (a transducer lag, unused with gate feedback), DB = 0 (no dead
-band), DPV = DICN = 0 (pilot and integrator held at the gate limits).
+band), DPV = DICN = 0 (pilot and integrator held at the gate limits; with DPV = 0 the gate
+approaches GMAX as the distribution valve closes on the pilot held there, and reaches it only
+with DPV > 0).
 """
 from __future__ import annotations
 
