@@ -224,11 +224,14 @@ def test_each_feedback_mode_is_the_diagram_through_dead_band_and_limits(fmu_path
                gate >= c["GMAX"] - 1e-9):
         edges = np.diff(on.astype(int))
         assert on.any() and (edges == 1).any() and (edges == -1).any() and not on[-1]
-    e = np.array([diagram_signals(c, ref, x, *u[:2])[0] for x, u in zip(states, inputs)])
+    signals = np.array([diagram_signals(c, ref, x, *u[:2]) for x, u in zip(states, inputs)])
+    e, pid = signals[:, 0], signals[:, 2]
     assert (np.abs(e[quiet]) < c["DB"]).all() and (np.abs(e) > c["DB"]).any()
-    # limit_flag while the gate sits on GMAX with the PID demanding more
-    at_max = gate >= c["GMAX"] - 1e-9
-    assert (fmu[at_max[:], 4] == 16).mean() > 0.9 and (fmu[~at_max, 4] == 0).all()
+    # limit_flag exactly where the PID output (the gate demanded) is beyond GMIN or GMAX, away
+    # from its crossings (where the FMU's PID output, some 1e-4 off, may fall either side)
+    beyond = (pid > c["GMAX"]) | (pid < c["GMIN"])
+    clear = np.minimum(np.abs(pid - c["GMAX"]), np.abs(pid - c["GMIN"])) > 1e-3
+    assert beyond.any() and np.array_equal(fmu[clear, 4] == 16, beyond[clear])
     # The FMU against the diagram. solve_ivp at rtol 1e-10 is exact to ~1e-9 between the
     # switches, and its step control finds them. The FMU's RK4 steps over them: where a
     # non-windup limit or the dead band switches inside a step, that step is first-order
