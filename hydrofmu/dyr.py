@@ -44,6 +44,19 @@ GMAX, GMIN, ATW, TW, VELMAX, VELMIN -> ``pidgov``, CON for CON (see
 ``1.0``; 0 feeds back the electrical power, 1 the gate), kept so in the records and written
 back so. The initial power ``Pm_0`` comes from the power flow, as HYGOV's; until it is set, the
 default is brought within the powers the curve gives on [GMIN, GMAX].
+``WEHGOV``: ``IBUS 'WEHGOV' ID M CON(J) ... CON(J+48)``, the ICON M first (as PSS/E writes
+ICONs before CONs), then R_PERM_GATE, R_PERM_PE, TPE, KP, KI, KD, TD, TP, TDV, TG, GTMXOP,
+GTMXCL, GMAX, GMIN, DTURB, TW, DB, DPV, DICN and the two tables -> ``wehgov``, CON for CON (see
+:mod:`hydrofmu.models.wehgov`). **The tables are read interleaved**: GATE1, FLOWG1, GATE2,
+FLOWG2, ..., GATE5, FLOWG5, then FLOWP1, PMECH1, ..., FLOWP10, PMECH10, the order in which
+OPAL-RT's ePHASORsim (which reads PSS/E .dyr files, its other governors' parameters in PSS/E's
+CON order) declares them. PowerWorld's WEHGOV page lists them blocked (GATE1..GATE5,
+FLOWG1..FLOWG5, FLOWP1..FLOWP10, PMECH1..PMECH10), and no record written by PSS/E is public
+to settle it; ``WEHGOV_TABLE_ORDER`` is the one switch. A record written blocked fails the
+tables' order check (its gates would run 0, 0.5, 1, 0.25, ... read interleaved), with a
+message that says which order was read. Like HYGOV, the initial power ``Pm_0`` comes from the
+power flow; until it is set, it is the default, or the middle of the powers the gate limits
+allow when they do not allow the default.
 """
 from __future__ import annotations
 
@@ -70,8 +83,21 @@ IEEEG3_TURBINE_CONS = ("TW", "A11", "A13", "A21", "A23")
 PIDGOV_CONS = ("M", "RPERM", "TREG", "KP", "KI", "KD", "TA", "TB", "DTURB", "G0", "G1", "P1",
                "G2", "P2", "P3", "GMAX", "GMIN", "ATW", "TW", "VELMAX", "VELMIN")
 """the ICON M, then the CONs; named alike in ``pidgov``"""
-ICONS = {"PIDGOV": ("M",)}
+ICONS = {"PIDGOV": ("M",), "WEHGOV": ("M",)}
 """the integer values (ICONs) of a record, read and written as whole numbers"""
+WEHGOV_SCALARS = ("M", "R_PERM_GATE", "R_PERM_PE", "TPE", "KP", "KI", "KD", "TD", "TP", "TDV",
+                  "TG", "GTMXOP", "GTMXCL", "GMAX", "GMIN", "DTURB", "TW", "DB", "DPV", "DICN")
+"""WEHGOV's ICON M and its 19 scalar CONs, named alike in ``wehgov``"""
+WEHGOV_TABLES = {
+    "interleaved": tuple(f"{name}{i}" for i in range(1, 6) for name in ("GATE", "FLOWG"))
+    + tuple(f"{name}{i}" for i in range(1, 11) for name in ("FLOWP", "PMECH")),
+    "blocked": tuple(f"{name}{i}" for name, n in (("GATE", 5), ("FLOWG", 5), ("FLOWP", 10),
+                                                  ("PMECH", 10)) for i in range(1, n + 1)),
+}
+"""WEHGOV's 30 table CONs in the two orders the public sources give"""
+WEHGOV_TABLE_ORDER = "interleaved"
+"""the order the reader assumes (OPAL-RT's; PowerWorld lists them blocked)"""
+WEHGOV_CONS = WEHGOV_SCALARS + WEHGOV_TABLES[WEHGOV_TABLE_ORDER]
 
 
 class DyrWarning(UserWarning):
@@ -99,7 +125,7 @@ class DyrFile:
 
 
 RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS,
-               "PIDGOV": PIDGOV_CONS}
+               "PIDGOV": PIDGOV_CONS, "WEHGOV": WEHGOV_CONS}
 """The hydro records hydrofmu covers and their CONs in PSS/E's order."""
 
 
@@ -192,6 +218,30 @@ def _pidgov(cons: dict[str, float]) -> dict[str, float]:
         low, high = (gate_power(curve, values[k]) for k in ("GMIN", "GMAX"))
         values["Pm_0"] = min(max(PidgovParameters.Pm_0, low), high)  # else the check says why
     return values
+def _wehgov(path, line, cons: dict[str, float]) -> ParameterSet:
+    """A WEHGOV record's parameter set; ``Pm_0``, which the record does not give, is the
+    default if the gate limits allow it (at head 1), else the middle of the powers they allow.
+    An error of the tables' order says which order was read."""
+    from .models.wehgov import interpolate
+
+    values = {**cons, "Pm_0": REGISTRY["wehgov"].model.Parameters().Pm_0}
+    gates, flows = (tuple(cons[f"{n}{i}"] for i in range(1, 6)) for n in ("GATE", "FLOWG"))
+    points, powers = (tuple(cons[f"{n}{i}"] for i in range(1, 11)) for n in ("FLOWP", "PMECH"))
+    if all(a < b for a, b in zip(gates, gates[1:])) and \
+            all(a < b for a, b in zip(points, points[1:])):  # else the check names the CON
+        low, high = (interpolate(interpolate(cons[g], gates, flows), points, powers)
+                     for g in ("GMIN", "GMAX"))
+        if not low < values["Pm_0"] < high:
+            values["Pm_0"] = 0.5 * (low + high)
+    try:
+        return _parameter_set(path, line, "wehgov", values)
+    except ParameterError as error:
+        if "table" not in str(error):
+            raise
+        raise ParameterError(
+            f"{error}; hydrofmu reads WEHGOV's tables {WEHGOV_TABLE_ORDER} ("
+            f"{', '.join(WEHGOV_TABLES[WEHGOV_TABLE_ORDER][:4])}, ...), as OPAL-RT declares "
+            "them: a record written otherwise fails this check") from None
 
 
 def _parameter_sets(path, line, model: str, cons: dict[str, float]
@@ -201,6 +251,8 @@ def _parameter_sets(path, line, model: str, cons: dict[str, float]
         return (_parameter_set(path, line, model.lower(), cons),)
     if model == "PIDGOV":
         return (_parameter_set(path, line, "pidgov", _pidgov(cons)),)
+    if model == "WEHGOV":
+        return (_wehgov(path, line, cons),)
     return (_parameter_set(path, line, "governor_mechanical", _ieeeg3_governor(cons)),
             _parameter_set(path, line, "turbine_ieeeg3",
                            {k: cons[k] for k in IEEEG3_TURBINE_CONS}))
