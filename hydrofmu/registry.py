@@ -9,6 +9,7 @@ from .models.enhanced_governor import EnhancedGovernor
 from .models.governor import MechanicalHydraulicGovernor
 from .models.hygov import Hygov
 from .models.ieeeg2 import Ieeeg2
+from .models.ieeeg3 import Ieeeg3
 from .models.ieeeg3_turbine import Ieeeg3Turbine
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.penstocks import penstock_family
@@ -75,6 +76,9 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "PSS/E HYGOV governor-turbine, PSS/E parameters and meaning"),
     Entry("ieeeg2", Ieeeg2, "HydroIEEEG2",
           "PSS/E IEEEG2 (IEEE type 2) linear governor-turbine, PSS/E parameters and meaning"),
+    Entry("ieeeg3", Ieeeg3, "HydroIEEEG3",
+          "PSS/E IEEEG3 (IEEE type 3) governor-turbine: pilot rate limits, non-windup gate, "
+          "transient droop, turbine A11..A23; PSS/E parameters and meaning"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
           "Rotor swing equation with an isolated, frequency-sensitive load"),
 )}

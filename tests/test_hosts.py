@@ -330,10 +330,14 @@ def test_each_model_exchange_fmu_follows_the_co_simulated_loop(fmu_paths, name):
 
 
 ODE_MODELS = [key for key in NATIVE if REGISTRY[key].model.has_ode]
-ME_BOUNDS = {"hygov": 1e-5}
+ME_BOUNDS = {"hygov": 1e-5, "ieeeg3": 3e-4}
 """Where co-simulation is the less accurate side: HYGOV's RK4 sub-steps (up to 25 ms) straddle
 its VELM and GMAX switches, which model exchange locates as events; with co-simulation at 1 ms
-instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error."""
+instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error.
+IEEEG3's pilot, asked for twice UO here, runs onto UO at 5 pu/s^2 and is held there, the gate
+then onto PMAX: its 10 ms RK4 steps straddle these kinks (measured 6.6e-5 pu on the gate,
+1.5e-4 pu on the power, which carries the gate's error times up to A21/A11); at 1 ms the
+gap falls to 5.4e-7 and 1.1e-6 pu (second order in the step), the co-simulation's error too."""
 
 
 @pytest.mark.parametrize("key", ODE_MODELS)

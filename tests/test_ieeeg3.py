@@ -1,10 +1,16 @@
 """PSS/E records imported and run as FMUs, against PSS/E's block diagrams written afresh.
 
-* IEEEG3's turbine: the FMU of an imported record, driven by a sinusoidal gate at gates 0.5,
-  0.9 and 1.0, against IEEEG3's transfer function (A23 + (A11 A23 - A13 A21) TW s) /
-  (1 + A11 TW s), written here with scipy.signal, ideal and non-ideal coefficients;
-* IEEEG3's governor: the Fig. 13 governor FMU of an imported record against the transcription
-  in tests/independent/pss_e.py, below and at the rate and gate limits;
+* IEEEG3, the unit ``ieeeg3`` an imported record becomes: its gate against the transcription
+  of PSS/E's governor in tests/independent/pss_e.py, its power and flow against IEEEG3's
+  turbine block (A23 + (A11 A23 - A13 A21) TW s)/(1 + A11 TW s) and flow lag
+  A13/(1 + A11 TW s), written here with scipy.signal and driven by the transcription's gate,
+  with ideal and non-ideal coefficients: below the limits, and through the pilot's rate limits
+  and the gate limits, hit and left; its steady state at several initial powers; and the unit
+  against the two FMUs it replaces (the Fig. 13 governor and ``turbine_ieeeg3``) run together;
+* IEEEG3's turbine alone (``turbine_ieeeg3``, kept as a model of its own), driven by a
+  sinusoidal gate at gates 0.5, 0.9 and 1.0, against the same transfer functions;
+* the Fig. 13 governor with the rate limits after the pilot lag (its default reading) against
+  the transcription with that reading: how far it is from PSS/E's;
 * HYGOV: the hygov FMU of an imported record with a rotor written here, 2H d(dw)/dt = Pm - Pe,
   against the transcription of PSS/E's HYGOV, on a load step and through its limits.
 """
@@ -23,6 +29,8 @@ from scipy import signal
 
 from hydrofmu.dyr import DyrWarning, read_dyr
 from hydrofmu.fmi.build import build_fmu
+from hydrofmu.models.ieeeg3 import FIG13_NAMES, TURBINE_NAMES, Ieeeg3Parameters
+from hydrofmu.params import ParameterError
 from independent.pss_e import Hygov, Ieeeg3Governor
 
 IDEAL = {"TW": 2.0, "A11": 0.5, "A13": 1.0, "A21": 1.5, "A23": 1.0}
@@ -131,16 +139,15 @@ def turbine_fmus(tmp_path_factory):
     for name, turbine in (("ideal", IDEAL), ("francis", FRANCIS)):
         folder = tmp_path_factory.mktemp(name)
         record = _ieeeg3_record(folder, turbine)
-        governor, turbine_set = record.parameter_sets
-        assert turbine_set.model == "turbine_ieeeg3"
-        fmus[name] = build_fmu("turbine_ieeeg3", folder, turbine_set.parameters.as_dict())
+        fmus[name] = build_fmu("turbine_ieeeg3", folder,
+                               {k: record.cons[k] for k in TURBINE_NAMES})
     return fmus
 
 
 @pytest.mark.parametrize("coefficients", ["ideal", "francis"])
 @pytest.mark.parametrize("gate", [0.5, 0.9, 1.0])
 @pytest.mark.parametrize("w", [0.1, 0.5, 2.0])
-def test_imported_turbine_has_ieeeg3s_transfer_function_at_every_gate(turbine_fmus,
+def test_ieeeg3_turbine_has_ieeeg3s_transfer_function_at_every_gate(turbine_fmus,
                                                                       coefficients, gate, w):
     """Two comparisons with the transfer functions written above:
 
@@ -194,54 +201,53 @@ def test_the_response_is_the_gates_whatever_the_operating_gate(turbine_fmus):
     assert np.max(np.abs(deviations[0] - deviations[1])) < 1e-12
 
 
-# ---------------------------------------------------------------- IEEEG3's governor
+# ---------------------------------------------------------------- IEEEG3, the unit
 
-GOVERNOR_STEP = 0.002  # s, communication step of the governor FMU (one RK4 sub-step each)
-EULER_STEP = 1e-4     # s, the transcription's forward-Euler step
+UNIT_STEP = 0.002   # s, communication step of the unit's FMU (one RK4 sub-step each)
+SMALL_STEP = 0.01   # s, the same below the limits, where no switch is stepped over
+EULER_STEP = 1e-4   # s, the transcription's forward-Euler step
+GATE_0 = 0.9        # pu, the gate the imported record starts at (Pm_0 = A23 GATE_0)
 
 
-def _governor_runs(tmp_path, speed_of_time, stop, pilot_windup, pilot_limited=1.0):
-    """The gate of the imported governor's FMU (``pilot_limited`` as imported, 1, or as given)
-    and of the transcription, every 2 ms."""
-    record = _ieeeg3_record(tmp_path, IDEAL)
-    governor = record.parameter_sets[0]
-    assert governor.model == "governor_mechanical"
-    assert governor.parameters.pilot_limited == 1.0  # PSS/E's non-windup pilot lag
-    params = dataclasses.replace(governor.parameters, gate_0=0.9, pilot_limited=pilot_limited)
-    driven = Driven(build_fmu("governor_mechanical", tmp_path, params.as_dict()),
-                    {"speed": 1.0, "speed_ref": 1.0, "load_ref_change": 0.0})
-    n_steps = round(stop / GOVERNOR_STEP)
-    fmu = []
+@pytest.fixture(scope="module")
+def unit_fmus(tmp_path_factory):
+    """The unit FMU of an IEEEG3 record, for each set of turbine coefficients."""
+    fmus = {}
+    for name, turbine in (("ideal", IDEAL), ("francis", FRANCIS)):
+        folder = tmp_path_factory.mktemp(f"unit_{name}")
+        (parameter_set,) = _ieeeg3_record(folder, turbine).parameter_sets
+        assert parameter_set.model == "ieeeg3"
+        assert parameter_set.parameters.Pm_0 == pytest.approx(turbine["A23"] * GATE_0)
+        fmus[name] = build_fmu("ieeeg3", folder, parameter_set.parameters.as_dict())
+    return fmus
+
+
+def _unit_run(path, speed_of_time, stop, step=UNIT_STEP, inputs=None):
+    """(mech_power, gate, limit_flag, flow) of the unit's FMU at every communication point,
+    the speed held over each step; ``inputs`` are set at initialisation."""
+    driven = Driven(path, {"speed": speed_of_time(0.0), "load_ref_change": 0.0,
+                           **(inputs or {})})
+    flag = driven.refs["limit_flag"]
+    n_steps = round(stop / step)
+    rows = []
     try:
         for n in range(n_steps + 1):
-            driven.set({"speed": speed_of_time(n * GOVERNOR_STEP)})
-            fmu.append(driven.get("gate")[0])
+            driven.set({"speed": speed_of_time(n * step)})
+            power, gate, flow = driven.get("mech_power", "gate", "flow")
+            rows.append((power, gate, driven.fmu.getInteger([flag])[0], flow))
             if n < n_steps:
-                driven.step(GOVERNOR_STEP, n)
+                driven.step(step, n)
     finally:
         driven.close()
-    reference = Ieeeg3Governor(**GOVERNOR, gate=0.9, pilot_windup=pilot_windup)
-    per_step = round(GOVERNOR_STEP / EULER_STEP)
-    transcribed = [reference.gate]
-    for n in range(n_steps):
-        # the speed held over each communication step, as the FMU sees it
-        dw = speed_of_time(n * GOVERNOR_STEP) - 1.0
-        for _ in range(per_step):
-            reference.step(EULER_STEP, dw)
-        transcribed.append(reference.gate)
-    return np.array(fmu), np.array(transcribed)
+    return np.array(rows)
 
 
-def test_governor_below_its_limits_is_ieeeg3s(tmp_path):
-    """A 0.002 pu speed drop: the pilot asks 0.01 pu/s, a tenth of UO, and the gate stays
-    inside [PMIN, PMAX]: the FMU and PSS/E's diagram agree to 1e-6 pu of a 0.024 pu
-    response (forward Euler's first-order error at 0.1 ms, measured 2.2e-7 pu, 1.1e-7 pu at
-    0.05 ms)."""
-    fmu, transcribed = _governor_runs(tmp_path, lambda t: 0.998 if t >= 1.0 else 1.0, 60.0,
-                                      pilot_windup=False)
-    assert transcribed[-1] - transcribed[0] > 0.02  # the gate did move
-    assert np.max(np.abs(np.diff(transcribed))) < 0.1 * GOVERNOR["UO"] * GOVERNOR_STEP
-    assert np.max(np.abs(fmu - transcribed)) < 1e-6
+def _sampled(transfer, u, dt, method):
+    """The response of a scipy transfer function, at rest at first, to the samples ``u`` every
+    ``dt``: exact for an input held over each interval (``method="zoh"``) or linear between the
+    samples (``"foh"``), by the discretised system run through lfilter."""
+    num, den, _ = signal.cont2discrete((transfer.num, transfer.den), dt, method=method)
+    return signal.lfilter(np.ravel(num), den, u)
 
 
 def _limits_case(t):
@@ -250,30 +256,286 @@ def _limits_case(t):
     return 0.95 if 1.0 <= t < 4.0 else 1.05 if 4.0 <= t < 8.0 else 1.0
 
 
-def test_governor_at_its_rate_and_gate_limits(tmp_path):
-    """Speed steps of 0.05 pu, the pilot asking 2.5 times UO and UC and the gate running into
-    PMAX and PMIN.
+LIMITS_STOP = 30.0  # s
 
-    * The imported governor (``pilot_limited = 1``, the pilot lag held at UO and UC) against
-      PSS/E's IEEEG3: 1e-5 pu, forward Euler's first-order error at 0.1 ms (measured 3.7e-6
-      pu, 1.9e-6 pu at 0.05 ms). The FMU's own error, RK4 stepping over a limit's switch,
-      falls with its step: 1.1e-4 pu at 10 ms steps, 2.2e-5 pu at 5 ms, below Euler's at 2 ms,
-      hence the 2 ms steps here.
-    * The Fig. 13 governor's default reading (``pilot_limited = 0``: the rate limits act on the
-      gate's velocity after the lag, whose state runs on) against the same diagram with that
-      reading (``pilot_windup=True``): the same 1e-5 pu. Against PSS/E's it leaves a rate
-      limit later, by less than UO TP, the limit's rate over the pilot's time constant (4e-3
-      pu; measured 5.7e-4 pu just after the speed reverses at 4 s), which then decays with
-      the dashpot (TR = 8 s): the test that the import's ``pilot_limited`` matters."""
-    fmu, pss_e = _governor_runs(tmp_path, _limits_case, 30.0, pilot_windup=False)
-    t = np.arange(fmu.size) * GOVERNOR_STEP
-    assert fmu.max() == pytest.approx(GOVERNOR["PMAX"], abs=1e-12)
-    assert fmu.min() == pytest.approx(GOVERNOR["PMIN"], abs=1e-12)
-    opening = (t > 1.1) & (t < 1.3)
-    assert np.diff(fmu[opening]) == pytest.approx(GOVERNOR["UO"] * GOVERNOR_STEP, rel=1e-9)
-    assert np.max(np.abs(fmu - pss_e)) < 1e-5
-    fig13, windup = _governor_runs(tmp_path, _limits_case, 30.0, pilot_windup=True,
-                                   pilot_limited=0.0)
+
+@pytest.fixture(scope="module")
+def transcribed_gates():
+    """The gate of PSS/E's IEEEG3 governor in the limits case, every 0.1 ms, transcribed in
+    tests/independent/pss_e.py (forward Euler at 0.1 ms, the speed held over each 2 ms
+    communication step as the FMU sees it): as PSS/E draws it (``"pss_e"``, the pilot lag held
+    at UO and UC) and with the pilot's state running on past them (``"windup"``)."""
+    per_step = round(UNIT_STEP / EULER_STEP)
+    gates = {}
+    for name, windup in (("pss_e", False), ("windup", True)):
+        reference = Ieeeg3Governor(**GOVERNOR, gate=GATE_0, pilot_windup=windup)
+        trace = [reference.gate]
+        for n in range(round(LIMITS_STOP / UNIT_STEP)):
+            dw = _limits_case(n * UNIT_STEP) - 1.0
+            for _ in range(per_step):
+                reference.step(EULER_STEP, dw)
+                trace.append(reference.gate)
+        gates[name] = np.array(trace)
+    return gates
+
+
+def _turbine_driven_by(turbine, gates):
+    """The gate every 2 ms, and the power and flow of IEEEG3's turbine block driven by the
+    0.1 ms gate (linear between its points), every 2 ms."""
+    per_step = round(UNIT_STEP / EULER_STEP)
+    power, flow, _ = ieeeg3_turbine(**turbine)
+    deviation = gates - GATE_0
+    return (gates[::per_step],
+            turbine["A23"] * GATE_0 + _sampled(power, deviation, EULER_STEP, "foh")[::per_step],
+            turbine["A13"] * GATE_0 + _sampled(flow, deviation, EULER_STEP, "foh")[::per_step])
+
+
+def _speed_to_gate():
+    """IEEEG3's governor while no limit binds, from its diagram: the gate G = -dw/(TG s (1 +
+    TP s)) - (SIGMA + DELTA TR s/(1 + TR s)) G/(TG s (1 + TP s)), so
+    G/dw = -(1 + TR s)/(TG s (1 + TP s)(1 + TR s) + SIGMA (1 + TR s) + DELTA TR s)."""
+    g = GOVERNOR
+    servo = np.polymul([g["TG"], 0.0], np.polymul([g["TP"], 1.0], [g["TR"], 1.0]))
+    droop = np.polyadd(g["SIGMA"] * np.array([g["TR"], 1.0]), [g["DELTA"] * g["TR"], 0.0])
+    return signal.TransferFunction([-g["TR"], -1.0], np.polyadd(servo, droop))
+
+
+def _small_step(t):
+    """A 0.002 pu speed drop at 1 s: the pilot asks 0.01 pu/s, a tenth of UO, and the gate
+    (0.9 -> 0.94 in the end) stays inside [PMIN, PMAX] = [0.8, 0.95]."""
+    return 0.998 if t >= 1.0 else 1.0
+
+
+@pytest.mark.parametrize("coefficients", ["ideal", "francis"])
+def test_unit_below_its_limits_is_ieeeg3s_transfer_function(unit_fmus, coefficients):
+    """Below the limits the unit is linear: its gate, power and flow against the transfer
+    functions of PSS/E's diagram from the speed (the governor's above times the turbine's),
+    exact for the speed held over each 10 ms step, on a 0.002 pu speed drop (a 0.024 pu move
+    of the gate). What is left is the FMU's RK4 error at 10 ms steps (one sub-step, against
+    TP = 0.04 s), measured 5.2e-9 pu on the gate, 1.1e-8 pu on the power (ideal; 8.1e-9
+    non-ideal) and 3.1e-10 pu on the flow, hence 3e-8 pu. The turbine with the other set of
+    coefficients is 6.0e-3 pu off."""
+    turbine = IDEAL if coefficients == "ideal" else FRANCIS
+    stop = 60.0
+    fmu = _unit_run(unit_fmus[coefficients], _small_step, stop, step=SMALL_STEP)
+    dw = np.array([_small_step(n * SMALL_STEP) - 1.0 for n in range(len(fmu))])
+    governor = _speed_to_gate()
+    gate = GATE_0 + _sampled(governor, dw, SMALL_STEP, "zoh")
+    assert gate[-1] - gate[0] > 0.02  # the gate did move
+    assert np.max(np.abs(np.diff(gate))) < 0.1 * GOVERNOR["UO"] * SMALL_STEP  # far from UO
+    assert np.all(fmu[:, 2] == 0.0)  # no limit
+    assert np.max(np.abs(fmu[:, 1] - gate)) < 3e-8
+
+    def through(transfer):
+        chain = signal.TransferFunction(np.polymul(governor.num, transfer.num),
+                                        np.polymul(governor.den, transfer.den))
+        return _sampled(chain, dw, SMALL_STEP, "zoh")
+
+    power, flow, _ = ieeeg3_turbine(**turbine)
+    assert np.max(np.abs(fmu[:, 0] - turbine["A23"] * GATE_0 - through(power))) < 3e-8
+    assert np.max(np.abs(fmu[:, 3] - turbine["A13"] * GATE_0 - through(flow))) < 3e-8
+    # the test can fail: the turbine with the ideal coefficients in place of the non-ideal
+    # ones, or the other way round, is 1e-3 pu off and more
+    other = FRANCIS if coefficients == "ideal" else IDEAL
+    wrong = through(ieeeg3_turbine(**other)[0])
+    assert np.max(np.abs(fmu[:, 0] - turbine["A23"] * GATE_0 - wrong)) > 1e-3
+
+
+@pytest.mark.parametrize("coefficients", ["ideal", "francis"])
+def test_unit_at_its_rate_and_gate_limits_is_pss_es_ieeeg3(unit_fmus, transcribed_gates,
+                                                          coefficients):
+    """Speed steps of 0.05 pu: the pilot asks 2.5 times UO and UC, the gate opens at UO onto
+    PMAX, closes at UC onto PMIN, and leaves each limit when the speed comes back.
+
+    The gate agrees with PSS/E's diagram (the pilot lag held at UO and UC, the gate integrator
+    at PMAX and PMIN, both non-windup) to 1e-5 pu, forward Euler's first-order error at 0.1 ms
+    (measured 3.7e-6 pu, 1.9e-6 pu at 0.05 ms); the FMU's own error, RK4 stepping over a
+    limit's switch, is below it at 2 ms steps (1.1e-4 pu at 10 ms, 2.2e-5 pu at 5 ms). The
+    power, the turbine block driven by the transcription's gate, agrees to 2.5e-5 pu: that
+    gate error through the turbine's gains (at most 2; measured 7.4e-6 pu ideal, 5.1e-6 pu
+    non-ideal, both halving with the Euler step). The flow, through the lag alone, to 5e-6 pu
+    (measured 1.2e-6 pu, the FMU's RK4 over the kinks: the same at 0.05 ms). limit_flag is set
+    exactly while the gate sits on PMAX or PMIN (the pilot then pushes further out). The other
+    reading of the rate limit is 5.7e-4 pu off in gate.
+    """
+    turbine = IDEAL if coefficients == "ideal" else FRANCIS
+    fmu = _unit_run(unit_fmus[coefficients], _limits_case, LIMITS_STOP)
+    gate, power, flow = _turbine_driven_by(turbine, transcribed_gates["pss_e"])
+    t = np.arange(gate.size) * UNIT_STEP
+    assert fmu[:, 1].max() == pytest.approx(GOVERNOR["PMAX"], abs=1e-12)
+    assert fmu[:, 1].min() == pytest.approx(GOVERNOR["PMIN"], abs=1e-12)
+    opening, closing = (t > 1.1) & (t < 1.3), (t > 4.1) & (t < 4.3)
+    assert np.diff(fmu[opening, 1]) == pytest.approx(GOVERNOR["UO"] * UNIT_STEP, rel=1e-9)
+    assert np.diff(fmu[closing, 1]) == pytest.approx(GOVERNOR["UC"] * UNIT_STEP, rel=1e-9)
+    on_limit = (fmu[:, 1] >= GOVERNOR["PMAX"]) | (fmu[:, 1] <= GOVERNOR["PMIN"])
+    assert on_limit[(t > 2.0) & (t < 4.0)].all() and on_limit[(t > 6.0) & (t < 8.0)].all()
+    assert not on_limit[t > 9.0].any()  # both limits left
+    assert np.array_equal(fmu[:, 2] == 16.0, on_limit)
+    assert GOVERNOR["PMIN"] < fmu[-1, 1] < GATE_0  # on its way back (slowest mode 75.6 s)
+    assert np.max(np.abs(fmu[:, 1] - gate)) < 1e-5
+    assert np.max(np.abs(fmu[:, 0] - power)) < 2.5e-5
+    assert np.max(np.abs(fmu[:, 3] - flow)) < 5e-6
+    # the test can fail: the other reading of the rate limit (the pilot lag's state running
+    # on past UO and UC) leaves each rate limit later, 5.7e-4 pu off in gate
+    windup = transcribed_gates["windup"][::round(UNIT_STEP / EULER_STEP)]
+    assert np.max(np.abs(fmu[:, 1] - windup)) > 1e-4
+
+
+@pytest.mark.parametrize("coefficients", ["ideal", "francis"])
+@pytest.mark.parametrize("gate", [GOVERNOR["PMIN"], 0.83, GATE_0, GOVERNOR["PMAX"]])
+def test_steady_state_at_its_operating_points(unit_fmus, coefficients, gate):
+    """Initialised at rated speed with Pm_0 = A23 G for gates across [PMIN, PMAX] (the limits
+    included), nothing moves for 20 s: power, gate and flow stay at A23 G, G and A13 G to
+    rounding (the states are at rest; 1e-14 pu), and on a limit no flag (nothing pushes)."""
+    turbine = IDEAL if coefficients == "ideal" else FRANCIS
+    fmu = _unit_run(unit_fmus[coefficients], lambda t: 1.0, 20.0, step=0.01,
+                    inputs={"Pm_0": turbine["A23"] * gate})
+    assert np.max(np.abs(fmu[:, 0] - turbine["A23"] * gate)) < 1e-14
+    assert np.max(np.abs(fmu[:, 1] - gate)) < 1e-14
+    assert np.max(np.abs(fmu[:, 3] - turbine["A13"] * gate)) < 1e-14
+    assert np.all(fmu[:, 2] == 0.0)
+
+
+def test_steady_state_away_from_rated_speed_and_the_load_reference(unit_fmus):
+    """Initialised at speed 1.001 with a load reference change of 0.002 pu, nothing moves
+    (Pref = SIGMA G0 + dw - dL holds the gate); a further change of Pref by 0.002 pu at 1 s
+    moves the gate by dL/SIGMA = 0.04 pu and the power by A23 dL/SIGMA in the end: the
+    permanent droop SIGMA. The slowest mode, the dashpot's, is the root of
+    TG TR s^2 + (TG + (SIGMA + DELTA) TR) s + SIGMA = 0, -1/75.6 s; after 1200 s it is
+    e^-15.9 = 1.3e-7 of the 0.04 pu move, hence 1e-8 pu."""
+    turbine = FRANCIS
+    slowest = np.roots([GOVERNOR["TG"] * GOVERNOR["TR"],
+                        GOVERNOR["TG"] + (GOVERNOR["SIGMA"] + GOVERNOR["DELTA"]) * GOVERNOR["TR"],
+                        GOVERNOR["SIGMA"]]).max()
+    assert -1.0 / slowest == pytest.approx(75.6, abs=0.1)
+    driven = Driven(unit_fmus["francis"], {"speed": 1.001, "load_ref_change": 0.002})
+    try:
+        for n in range(10):
+            driven.step(0.1, n)
+        power, gate = driven.get("mech_power", "gate")
+        assert abs(gate - GATE_0) < 1e-14 and abs(power - turbine["A23"] * GATE_0) < 1e-14
+        driven.set({"load_ref_change": 0.004})
+        for n in range(10, 12010):
+            driven.step(0.1, n)
+        power, gate = driven.get("mech_power", "gate")
+    finally:
+        driven.close()
+    moved = GATE_0 + 0.002 / GOVERNOR["SIGMA"]
+    assert gate == pytest.approx(moved, abs=1e-8)
+    assert power == pytest.approx(turbine["A23"] * moved, abs=1e-8)
+
+
+@pytest.fixture(scope="module")
+def pair_and_unit_fmus(tmp_path_factory, unit_fmus):
+    """The unit's FMU of the record with the FRANCIS coefficients and the two FMUs it
+    replaces, the Fig. 13 governor (the governor CONs by their meaning, pilot_limited = 1) and
+    ``turbine_ieeeg3``."""
+    folder = tmp_path_factory.mktemp("pair")
+    governor = {name: GOVERNOR[con] for con, name in FIG13_NAMES.items()}
+    return {"unit": unit_fmus["francis"],
+            "governor": build_fmu("governor_mechanical", folder,
+                                  {**governor, "pilot_limited": 1.0, "gate_0": GATE_0}),
+            "turbine": build_fmu("turbine_ieeeg3", folder, FRANCIS)}
+
+
+def _pair_and_unit(fmus, step, stop=12.0):
+    """The unit and the pair coupled at ``step`` (the governor's gate passed to the turbine at
+    each communication point and held over the step; the governor's load reference in gate
+    units, dL/SIGMA): speed 0.95 at 1 s, 1.05 at 4 s, 1 at 8 s, Pref + 0.002 pu at 9 s. The
+    gate, power and flow of each at every communication point."""
+    runs = {"unit": Driven(fmus["unit"], {"speed": 1.0, "load_ref_change": 0.0}),
+            "governor": Driven(fmus["governor"], {"speed": 1.0, "speed_ref": 1.0,
+                                                  "load_ref_change": 0.0}),
+            "turbine": Driven(fmus["turbine"], {"gate": GATE_0, "speed": 1.0})}
+    unit_rows, pair_rows = [], []
+    n_steps = round(stop / step)
+    try:
+        for n in range(n_steps + 1):
+            speed = _limits_case(n * step)
+            load_ref_change = 0.002 if n * step >= 9.0 else 0.0
+            runs["unit"].set({"speed": speed, "load_ref_change": load_ref_change})
+            runs["governor"].set({"speed": speed,
+                                  "load_ref_change": load_ref_change / GOVERNOR["SIGMA"]})
+            (gate,) = runs["governor"].get("gate")
+            runs["turbine"].set({"gate": gate})
+            unit_rows.append(runs["unit"].get("gate", "mech_power", "flow"))
+            pair_rows.append([gate, *runs["turbine"].get("mech_power", "flow")])
+            if n < n_steps:
+                for driven in runs.values():
+                    driven.step(step, n)
+    finally:
+        for driven in runs.values():
+            driven.close()
+    return np.array(unit_rows), np.array(pair_rows)
+
+
+def test_the_unit_is_the_former_governor_and_turbine_pair(pair_and_unit_fmus):
+    """The unit against the Fig. 13 governor and ``turbine_ieeeg3`` coupled at 2 ms and at
+    1 ms, through both rate limits, both gate limits and a change of Pref.
+
+    * The gate: the same equations and the same RK4 sub-steps, so to rounding (1e-12 pu;
+      measured 1.1e-16 pu).
+    * Power and flow: the pair's turbine holds the gate over each step, so its flow lags the
+      unit's by half a step of the gate's movement, at most A13 max|dG/dt| h/2 in flow
+      (1.1e-4 pu at 2 ms), A21/A11 of that in power (2.7e-4 pu); measured 8.0e-5 and
+      1.9e-4 pu. At 1 ms both halve (to 2 %; measured 0.4999): the pair converges to the unit,
+      to first order in the step.
+    """
+    differences = {}
+    for step in (2e-3, 1e-3):
+        unit, pair = _pair_and_unit(pair_and_unit_fmus, step)
+        differences[step] = np.max(np.abs(unit - pair), axis=0)
+    rate = max(GOVERNOR["UO"], -GOVERNOR["UC"])
+    assert differences[2e-3][0] < 1e-12
+    assert differences[2e-3][2] < FRANCIS["A13"] * rate * 2e-3 / 2
+    assert differences[2e-3][1] < FRANCIS["A21"] / FRANCIS["A11"] * FRANCIS["A13"] * rate \
+        * 2e-3 / 2
+    assert differences[1e-3][1:] / differences[2e-3][1:] == pytest.approx(0.5, rel=0.02)
+
+
+def test_an_initial_power_outside_the_gate_limits_is_refused(unit_fmus):
+    """In Python and in the FMU: the gate Pm_0/A23 must lie within [PMIN, PMAX]."""
+    from hydrofmu.harness.cosim import CoSimulation, SimulationError
+
+    cons = {**GOVERNOR, **IDEAL}
+    message = (r"IEEEG3: the gate that Pm_0 = 0.99 pu needs, Pm_0/A23 = 0.99 pu, must lie "
+               r"within \[PMIN, PMAX\] = \[0.8, 0.95\] pu")
+    with pytest.raises(ParameterError, match=message):
+        Ieeeg3Parameters(**cons, Pm_0=0.99)
+    with pytest.raises(ParameterError, match=r"IEEEG3: PMIN = 0.95 pu must be below PMAX"):
+        Ieeeg3Parameters(**{**cons, "PMIN": 0.95}, Pm_0=0.95)
+    with CoSimulation({"unit": unit_fmus["ideal"]}, {"unit": {"Pm_0": 0.99}}) as simulation:
+        with pytest.raises(SimulationError, match=message):
+            simulation.run(1.0, 0.01)
+
+
+# ------------------------------------------- the Fig. 13 governor's default reading
+
+def test_fig13_governors_default_rate_limit_reading_against_pss_es(pair_and_unit_fmus,
+                                                                   transcribed_gates):
+    """The Fig. 13 governor with IEEEG3's CONs and its default reading (``pilot_limited = 0``:
+    the rate limits act on the gate's velocity after the lag, whose state runs on) against the
+    transcription with that reading (``pilot_windup=True``): 1e-5 pu, as the unit's against
+    PSS/E's. Against PSS/E's (the unit) it leaves a rate limit later, by less than UO TP, the
+    limit's rate over the pilot's time constant (4e-3 pu; measured 5.7e-4 pu just after the
+    speed reverses at 4 s), which then decays with the dashpot (TR = 8 s): why the unit holds
+    the pilot lag itself at UO and UC."""
+    driven = Driven(pair_and_unit_fmus["governor"], {"pilot_limited": 0.0, "speed": 1.0,
+                                                     "speed_ref": 1.0, "load_ref_change": 0.0})
+    n_steps = round(LIMITS_STOP / UNIT_STEP)
+    fig13 = []
+    try:
+        for n in range(n_steps + 1):
+            driven.set({"speed": _limits_case(n * UNIT_STEP)})
+            fig13.append(driven.get("gate")[0])
+            if n < n_steps:
+                driven.step(UNIT_STEP, n)
+    finally:
+        driven.close()
+    fig13 = np.array(fig13)
+    t = np.arange(fig13.size) * UNIT_STEP
+    windup, pss_e = (transcribed_gates[k][::round(UNIT_STEP / EULER_STEP)]
+                     for k in ("windup", "pss_e"))
     assert np.max(np.abs(fig13 - windup)) < 1e-5
     difference = np.abs(fig13 - pss_e)
     assert 1e-4 < difference.max() < GOVERNOR["UO"] * GOVERNOR["TP"]

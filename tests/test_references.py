@@ -33,9 +33,13 @@ SINGLE_FMU_TOLERANCE = 1e-7
 # IEEEG2's gate is its demand clamped to PMAX: the water column's RK4 steps over the kinks where
 # the gate meets and leaves PMAX (the gate itself, a clamp of states that are not limited, is
 # within 1e-7): measured 5.1e-6 pu on the power.
+# IEEEG3's pilot lag is held at UO and UC: RK4 steps over the kink where it meets UO (20.05 s),
+# first-order there, and the turbine carries the gate's error on: measured 2.5e-6 pu on the
+# gate, 4.5e-6 pu on the power, 1.2e-6 pu on the flow.
 SINGLE_FMU_TOLERANCE_OF = {"governor.relief_valve": 3e-5, "hygov.mech_power": 1e-5,
                            "hygov.flow": 1e-5, "hygov.head": 1e-5, "hygov.gate": 1e-5,
-                           "ieeeg2.mech_power": 1.5e-5}
+                           "ieeeg2.mech_power": 1.5e-5, "ieeeg3.gate": 5e-6,
+                           "ieeeg3.mech_power": 1e-5, "ieeeg3.flow": 3e-6}
 
 # Closed loop at 10 ms: the coupling error of the zero-order hold (first order in h, see
 # test_cosim.py) measured 1.3e-4 / 1.9e-4 pu on speed and up to 9.7e-4 pu on head in the two

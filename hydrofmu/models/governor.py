@@ -66,6 +66,42 @@ def gate_reference(p: Parameters, speed: float, speed_ref: float,
     return p.gate_0 - offset - load_ref_change
 
 
+def servo_rates(servo: tuple, error: float, v: float, gate: float, z: float) -> tuple:
+    """Fig. 13 from the speed error ``e`` on: the rates of the pilot velocity v, the gate G and
+    the dashpot state z, for ``servo = (Tp, Tg, TR, rate_open, rate_close, gate_max, gate_min,
+    pilot_limited)``::
+
+        Tp dv/dt = e / Tg - v        (with pilot_limited, held inside [rate_close, rate_open])
+        dG/dt = clip(v, rate_close, rate_open), 0 while on a gate limit pushing out
+        TR dz/dt = G - z
+
+    The Fig. 13 governor (MXGTOR, MXGTCR, GMAX, GMIN) and PSS/E's IEEEG3 (UO, UC, PMAX, PMIN)
+    share it; each forms its own error."""
+    Tp, Tg, TR, rate_open, rate_close, gate_max, gate_min, pilot_limited = servo
+    rate = rate_open if v > rate_open else rate_close if v < rate_close else v
+    if (gate >= gate_max and rate > 0.0) or (gate <= gate_min and rate < 0.0):
+        rate = 0.0
+    pilot = (error / Tg - v) / Tp
+    if pilot_limited and ((v >= rate_open and pilot > 0.0) or (v <= rate_close and pilot < 0.0)):
+        pilot = 0.0
+    return (pilot, rate, (gate - z) / TR)
+
+
+def servo_limit(servo: tuple, v: float, gate: float) -> tuple[float, float]:
+    """The pilot velocity (with pilot_limited) and the gate projected onto their limits."""
+    _, _, _, rate_open, rate_close, gate_max, gate_min, pilot_limited = servo
+    if pilot_limited:
+        v = rate_open if v > rate_open else rate_close if v < rate_close else v
+    return v, gate_max if gate > gate_max else gate_min if gate < gate_min else gate
+
+
+def servo_event_indicators(servo: tuple, v: float, gate: float) -> tuple:
+    """Where :func:`servo_rates` switches: the pilot velocity at each rate limit and through
+    zero (the gate leaves a limit), the gate at each limit."""
+    _, _, _, rate_open, rate_close, gate_max, gate_min, _ = servo
+    return (v - rate_open, v - rate_close, v, gate - gate_max, gate - gate_min)
+
+
 @dataclass(frozen=True)
 class MechanicalHydraulicGovernorParameters(Parameters):
     """Fig. 13 governor; defaults: the Appendix plant's governor data."""
@@ -171,8 +207,8 @@ class MechanicalHydraulicGovernor(Model):
         super().__init__(params)
         p = self.p
         # Unpacked once: derivatives() runs four times per RK4 sub-step.
-        self._coefficients = (p.Rp, p.Rt, p.TR, p.Tp, p.Tg, p.MXGTOR, p.MXGTCR, p.GMAX, p.GMIN)
-        self._pilot_limited = bool(p.pilot_limited)
+        self._servo = (p.Tp, p.Tg, p.TR, p.MXGTOR, p.MXGTCR, p.GMAX, p.GMIN,
+                       bool(p.pilot_limited))
         # RK4 resolves the pilot mode (-1/Tp) and the servo loop (-(Rp + Rt)/Tg) at half their
         # time constants.
         self._max_step = 0.5 * min(p.Tp, p.TR, p.Tg / max(p.Rp + p.Rt, 1e-12))
@@ -186,29 +222,16 @@ class MechanicalHydraulicGovernor(Model):
     def derivatives(self, x, u):
         v, gate, z = x
         speed, speed_ref, load_ref_change = u
-        Rp, Rt, TR, Tp, Tg, MXGTOR, MXGTCR, GMAX, GMIN = self._coefficients
-        error = (speed_ref - speed) - Rp * (gate - self.gate_ref - load_ref_change) \
-            - Rt * (gate - z)
-        rate = MXGTOR if v > MXGTOR else MXGTCR if v < MXGTCR else v
-        if (gate >= GMAX and rate > 0.0) or (gate <= GMIN and rate < 0.0):
-            rate = 0.0
-        pilot = (error / Tg - v) / Tp
-        if self._pilot_limited and ((v >= MXGTOR and pilot > 0.0)
-                                    or (v <= MXGTCR and pilot < 0.0)):
-            pilot = 0.0
-        return (pilot, rate, (gate - z) / TR)
+        p = self.p
+        error = (speed_ref - speed) - p.Rp * (gate - self.gate_ref - load_ref_change) \
+            - p.Rt * (gate - z)
+        return servo_rates(self._servo, error, v, gate, z)
 
     def limit(self, x, u):
-        v, gate, z = x
-        MXGTOR, MXGTCR, GMAX, GMIN = self._coefficients[5:]
-        if self._pilot_limited:
-            v = MXGTOR if v > MXGTOR else MXGTCR if v < MXGTCR else v
-        return (v, GMAX if gate > GMAX else GMIN if gate < GMIN else gate, z)
+        return (*servo_limit(self._servo, x[0], x[1]), x[2])
 
     def event_indicators(self, x, u):
-        v, gate, _ = x
-        p = self.p
-        return (v - p.MXGTOR, v - p.MXGTCR, v, gate - p.GMAX, gate - p.GMIN)
+        return servo_event_indicators(self._servo, x[0], x[1])
 
     def output(self, x, u):
         return (x[1], demand_flag(x[1], x[0], self.p.GMIN, self.p.GMAX))

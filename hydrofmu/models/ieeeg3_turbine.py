@@ -60,6 +60,18 @@ def _plant_values(sheet: PlantDataSheet) -> dict[str, float]:
 _APPENDIX = _plant_values(appendix_plant())
 
 
+def flow_rate(p, gate: float, q: float) -> float:
+    """dq/dt of IEEEG3's flow lag, ``A11 TW dq/dt = A13 G - q``, for the coefficients of ``p``
+    (TW, A11, A13, A21, A23, named alike in this turbine and in the unit ``ieeeg3``)."""
+    return (p.A13 * gate - q) / (p.A11 * p.TW)
+
+
+def power_and_head(p, gate: float, q: float) -> tuple[float, float]:
+    """IEEEG3's power ``A23 G + A21 dh`` and head ``1 + dh``, ``dh = -(A13 G - q)/A11``."""
+    dh = -(p.A13 * gate - q) / p.A11
+    return p.A23 * gate + p.A21 * dh, 1.0 + dh
+
+
 @dataclass(frozen=True)
 class Ieeeg3TurbineParameters(Parameters):
     """IEEEG3's turbine CONs (TW, A11, A13, A21, A23); defaults: the Appendix plant."""
@@ -118,13 +130,12 @@ class Ieeeg3Turbine(Model):
         return (self.p.A13 * u[0],)
 
     def derivatives(self, x, u):
-        return ((self.p.A13 * u[0] - x[0]) / self._lag,)
+        return (flow_rate(self.p, u[0], x[0]),)
 
     def advance(self, x, u, h):
         target = self.p.A13 * u[0]
         return (target + (x[0] - target) * math.exp(-h / self._lag),)
 
     def output(self, x, u):
-        p, (q,), gate = self.p, x, u[0]
-        dh = -(p.A13 * gate - q) / p.A11
-        return (p.A23 * gate + p.A21 * dh, q, 1.0 + dh)
+        power, head = power_and_head(self.p, u[0], x[0])
+        return (power, x[0], head)

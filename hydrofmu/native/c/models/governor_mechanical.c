@@ -18,8 +18,8 @@
 #include "limits.h"
 
 struct ModelData {
-    double Rp, Rt, TR, Tp, Tg, MXGTOR, MXGTCR, GMAX, GMIN, gate_0;
-    int pilot_limited;
+    double Rp, Rt, gate_0;
+    HfServo servo; /* Tp, Tg, TR, MXGTOR, MXGTCR, GMAX, GMIN, pilot_limited */
     double max_step;
     double gate_ref; /* setpoint */
 };
@@ -27,27 +27,28 @@ struct ModelData {
 size_t model_data_size(void) { return sizeof(ModelData); }
 
 int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+    HfServo *s = &m->servo;
     m->Rp = p[P_Rp];
     m->Rt = p[P_Rt];
-    m->TR = p[P_TR];
-    m->Tp = p[P_Tp];
-    m->Tg = p[P_Tg];
-    m->MXGTOR = p[P_MXGTOR];
-    m->MXGTCR = p[P_MXGTCR];
-    m->GMAX = p[P_GMAX];
-    m->GMIN = p[P_GMIN];
     m->gate_0 = p[P_gate_0];
+    s->Tp = p[P_Tp];
+    s->Tg = p[P_Tg];
+    s->TR = p[P_TR];
+    s->rate_open = p[P_MXGTOR];
+    s->rate_close = p[P_MXGTCR];
+    s->gate_max = p[P_GMAX];
+    s->gate_min = p[P_GMIN];
     if (p[P_pilot_limited] != 0.0 && p[P_pilot_limited] != 1.0) {
         char value[HF_REPR_SIZE];
         hf_repr(p[P_pilot_limited], value);
         return hf_error(instance, "%s: pilot_limited = %s must be 0 (rate limits on the "
                         "gate's velocity) or 1 (on the pilot lag)", HF_LABEL, value);
     }
-    m->pilot_limited = p[P_pilot_limited] == 1.0;
+    s->pilot_limited = p[P_pilot_limited] == 1.0;
     /* RK4 resolves the pilot mode (-1/Tp) and the servo loop (-(Rp + Rt)/Tg) at half their
      * time constants. */
-    m->max_step = 0.5 * hf_min(hf_min(m->Tp, m->TR), m->Tg / hf_max(m->Rp + m->Rt, 1e-12));
-    return hf_check_gate_limits(instance, m->GMIN, m->GMAX, m->gate_0, "gate_0");
+    m->max_step = 0.5 * hf_min(hf_min(s->Tp, s->TR), s->Tg / hf_max(m->Rp + m->Rt, 1e-12));
+    return hf_check_gate_limits(instance, s->gate_min, s->gate_max, m->gate_0, "gate_0");
 }
 
 void model_release(ModelData *m) { (void)m; }
@@ -68,49 +69,29 @@ void model_restore_setpoints(ModelData *m, const double *s) { m->gate_ref = s[S_
 
 HF_NO_MEMORY
 
-static double rate_limited(const ModelData *m, double v) {
-    return v > m->MXGTOR ? m->MXGTOR : v < m->MXGTCR ? m->MXGTCR : v;
-}
-
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
-    double v = x[X_pilot_velocity], gate = x[X_gate_position], z = x[X_dashpot_gate];
+    double gate = x[X_gate_position], z = x[X_dashpot_gate];
     double error = (u[U_speed_ref] - u[U_speed])
                    - m->Rp * (gate - m->gate_ref - u[U_load_ref_change]) - m->Rt * (gate - z);
-    double rate = rate_limited(m, v);
-    double pilot = (error / m->Tg - v) / m->Tp;
-    if ((gate >= m->GMAX && rate > 0.0) || (gate <= m->GMIN && rate < 0.0)) rate = 0.0;
-    if (m->pilot_limited
-        && ((v >= m->MXGTOR && pilot > 0.0) || (v <= m->MXGTCR && pilot < 0.0)))
-        pilot = 0.0;
-    dx[X_pilot_velocity] = pilot;
-    dx[X_gate_position] = rate;
-    dx[X_dashpot_gate] = (gate - z) / m->TR;
+    /* the pilot velocity, the gate and the dashpot state, in that order */
+    hf_servo_rates(&m->servo, error, x[X_pilot_velocity], gate, z, dx + X_pilot_velocity);
 }
 
 void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
-    double v = x[X_pilot_velocity], gate = x[X_gate_position];
     (void)u;
-    z[0] = v - m->MXGTOR;
-    z[1] = v - m->MXGTCR;
-    z[2] = v;
-    z[3] = gate - m->GMAX;
-    z[4] = gate - m->GMIN;
+    hf_servo_event_indicators(&m->servo, x[X_pilot_velocity], x[X_gate_position], z);
 }
 
 int model_limit(const ModelData *m, double *x, const double *u) {
-    double gate = x[X_gate_position], v = x[X_pilot_velocity];
-    double held = gate > m->GMAX ? m->GMAX : gate < m->GMIN ? m->GMIN : gate;
-    double pilot = m->pilot_limited ? rate_limited(m, v) : v;
     (void)u;
-    x[X_gate_position] = held;
-    x[X_pilot_velocity] = pilot;
-    return held != gate || pilot != v;
+    return hf_servo_limit(&m->servo, &x[X_pilot_velocity], &x[X_gate_position]);
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     (void)u;
     y[Y_gate] = x[X_gate_position];
-    y[Y_limit_flag] = hf_demand_flag(x[X_gate_position], x[X_pilot_velocity], m->GMIN, m->GMAX);
+    y[Y_limit_flag] = hf_demand_flag(x[X_gate_position], x[X_pilot_velocity],
+                                     m->servo.gate_min, m->servo.gate_max);
 }
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {

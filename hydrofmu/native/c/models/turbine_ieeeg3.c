@@ -5,12 +5,7 @@
  *
  *   Pm / G = (A23 + (A11 A23 - A13 A21) TW s) / (1 + A11 TW s)
  *
- * at every gate:
- *
- *   flow    A11 TW dq/dt = A13 G - q
- *   head    h = 1 + dh,  dh = -(A13 G - q) / A11
- *   power   Pm = A23 G + A21 dh
- *
+ * at every gate (the equations in ieeeg3_turbine.h, shared with the unit ieeeg3).
  * At rest q0 = A13 G0, h0 = 1, Pm0 = A23 G0; no damping, no friction. advance() is the exact
  * solution of the flow lag with the gate held.
  */
@@ -18,22 +13,17 @@
 
 #include "base.h"
 #include "config.h"
+#include "ieeeg3_turbine.h"
 
 struct ModelData {
-    double TW, A11, A13, A21, A23;
-    double lag; /* the flow lag's time constant A11 TW [s] */
+    HfIeeeg3Turbine turbine;
 };
 
 size_t model_data_size(void) { return sizeof(ModelData); }
 
 int model_setup(ModelData *m, const double *p, HfInstance *instance) {
     (void)instance;
-    m->TW = p[P_TW];
-    m->A11 = p[P_A11];
-    m->A13 = p[P_A13];
-    m->A21 = p[P_A21];
-    m->A23 = p[P_A23];
-    m->lag = m->A11 * m->TW;
+    hf_ieeeg3_turbine_setup(&m->turbine, p);
     return 0;
 }
 
@@ -41,7 +31,7 @@ void model_release(ModelData *m) { (void)m; }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     (void)instance;
-    x[X_q_penstock] = m->A13 * u[U_gate];
+    x[X_q_penstock] = m->turbine.A13 * u[U_gate];
     return 0;
 }
 
@@ -50,20 +40,19 @@ HF_NO_MEMORY
 HF_NO_SWITCHES
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
-    dx[X_q_penstock] = (m->A13 * u[U_gate] - x[X_q_penstock]) / m->lag;
+    dx[X_q_penstock] = hf_ieeeg3_flow_rate(&m->turbine, u[U_gate], x[X_q_penstock]);
 }
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    double target = m->A13 * u[U_gate];
+    double target = m->turbine.A13 * u[U_gate];
     (void)instance;
-    x[X_q_penstock] = target + (x[X_q_penstock] - target) * exp(-h / m->lag);
+    x[X_q_penstock] = target + (x[X_q_penstock] - target) * exp(-h / m->turbine.lag);
     return 0;
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
-    double q = x[X_q_penstock], gate = u[U_gate];
-    double dh = -(m->A13 * gate - q) / m->A11;
-    y[Y_mech_power] = m->A23 * gate + m->A21 * dh;
-    y[Y_flow] = q;
-    y[Y_head] = 1.0 + dh;
+    double head;
+    y[Y_mech_power] = hf_ieeeg3_power_and_head(&m->turbine, u[U_gate], x[X_q_penstock], &head);
+    y[Y_flow] = x[X_q_penstock];
+    y[Y_head] = head;
 }
