@@ -14,26 +14,15 @@ a turbine rated otherwise has the ratio folded into At, as in PSS/E; ``load_ref_
 change of PSS/E's Pref. The record has no initial power: ``Pm_0`` keeps its default until set
 from the power flow (``dataclasses.replace`` on the parameter set).
 
-``IEEEG3``: TG, TP, UO, UC, PMAX, PMIN, SIGMA, DELTA, TR, TW, A11, A13, A21, A23 -> two sets:
-
-* the turbine ``turbine_ieeeg3`` (TW, A11, A13, A21, A23): IEEEG3's turbine block
-  ``(A23 + (A11 A23 - A13 A21) TW s)/(1 + A11 TW s)`` at every gate, all four coefficients
-  as given;
-* the Fig. 13 governor ``governor_mechanical``: TG -> Tg, TP -> Tp, UO -> MXGTOR, UC -> MXGTCR,
-  PMAX -> GMAX, PMIN -> GMIN, SIGMA -> Rp, DELTA -> Rt, TR -> TR. IEEEG3's error
-  ``Pref - dw - SIGMA G - DELTA TR s/(1 + TR s) G`` is Fig. 13's with the load reference
-  ``Pref = SIGMA G_ref`` (so a change of Pref is ``SIGMA * load_ref_change``); its pilot
-  ``(1/TG)/(1 + TP s)`` gives the gate velocity, UO and UC (negative) are gate rates in pu/s with
-  the paper's sign convention, and PMAX, PMIN limit the gate (in gate units, whatever PSS/E's
-  manual calls them; the power limits are A23 PMAX and A23 PMIN), held without wind-up in both.
-  PSS/E holds the pilot lag itself at UO and UC (a non-windup lag), so the governor is set to
-  ``pilot_limited = 1``, which does the same (by default Fig. 13 limits the gate's velocity
-  after the lag, whose state can pass the limits; ``tests/test_ieeeg3.py`` shows the two
-  readings differ by 5.7e-4 pu after speed steps of 0.05 pu, and the imported governor equal
-  to PSS/E's diagram);
-* the record has no initial power either: the governor's ``gate_0`` keeps its default, brought
-  within [PMIN, PMAX]; set it from the power flow, ``gate_0 = Pm0 / A23`` (the turbine sits
-  at the gate it is given).
+``IEEEG3``: TG, TP, UO, UC, PMAX, PMIN, SIGMA, DELTA, TR, TW, A11, A13, A21, A23 -> ``ieeeg3``,
+CON for CON and with PSS/E's meaning (see :mod:`hydrofmu.models.ieeeg3`): the pilot lag
+``(1/TG)/(1 + TP s)`` held at the gate rates UO and UC (negative), the gate held in [PMIN,
+PMAX] (gate units; the power limits are A23 PMAX and A23 PMIN), both without wind-up, the
+permanent droop SIGMA, the transient droop DELTA with TR, and the turbine block
+``(A23 + (A11 A23 - A13 A21) TW s)/(1 + A11 TW s)`` with all four coefficients as given;
+``load_ref_change`` is a change of PSS/E's Pref. The record has no initial power either: its
+``Pm_0`` is the default unit's gate brought within [PMIN, PMAX], times A23, until set from the
+power flow (the unit sits at the gate ``Pm_0/A23``).
 
 ``IEEEG2``: K, T1, T2, T3, PMAX, PMIN, T4 -> ``ieeeg2``, CON for CON (see
 :mod:`hydrofmu.models.ieeeg2`); like HYGOV, the initial power ``Pm_0`` comes from the power flow.
@@ -57,12 +46,9 @@ from .registry import REGISTRY
 HYGOV_CONS = ("R", "r", "Tr", "Tf", "Tg", "VELM", "GMAX", "GMIN", "TW", "At", "Dturb", "qNL")
 IEEEG3_CONS = ("TG", "TP", "UO", "UC", "PMAX", "PMIN", "SIGMA", "DELTA", "TR", "TW", "A11",
                "A13", "A21", "A23")
-IEEEG3_TO_FIG13 = {"TG": "Tg", "TP": "Tp", "UO": "MXGTOR", "UC": "MXGTCR", "PMAX": "GMAX",
-                   "PMIN": "GMIN", "SIGMA": "Rp", "DELTA": "Rt", "TR": "TR"}
+"""named alike in ``ieeeg3``"""
 IEEEG2_CONS = ("K", "T1", "T2", "T3", "PMAX", "PMIN", "T4")
 """named alike in ``ieeeg2``"""
-IEEEG3_TURBINE_CONS = ("TW", "A11", "A13", "A21", "A23")
-"""named alike in ``turbine_ieeeg3``"""
 
 
 class DyrWarning(UserWarning):
@@ -155,25 +141,23 @@ def _parameter_set(path, line, key, values) -> ParameterSet:
         raise ParameterError(f"{path}:{line}: {error}") from None
 
 
-def _ieeeg3_governor(cons: dict[str, float]) -> dict[str, float]:
-    """The Fig. 13 governor's parameters of an IEEEG3 record; ``gate_0``, which the record does
-    not give, is the default brought within [PMIN, PMAX]."""
-    governor = {IEEEG3_TO_FIG13[k]: cons[k] for k in IEEEG3_TO_FIG13}
-    governor["pilot_limited"] = 1.0  # PSS/E's non-windup pilot lag
-    default = REGISTRY["governor_mechanical"].model.Parameters().gate_0
-    if cons["PMIN"] < cons["PMAX"]:  # otherwise the governor's own check names the limits
-        governor["gate_0"] = min(max(default, cons["PMIN"]), cons["PMAX"])
-    return governor
+def _ieeeg3(cons: dict[str, float]) -> dict[str, float]:
+    """The ``ieeeg3`` parameters of an IEEEG3 record: its CONs, and ``Pm_0``, which the record
+    does not give, A23 times the default unit's gate brought within [PMIN, PMAX]."""
+    default = REGISTRY["ieeeg3"].model.Parameters()
+    values = dict(cons)
+    if cons["PMIN"] < cons["PMAX"]:  # otherwise the unit's own check names the limits
+        gate = min(max(default.Pm_0 / default.A23, cons["PMIN"]), cons["PMAX"])
+        values["Pm_0"] = cons["A23"] * gate
+    return values
 
 
 def _parameter_sets(path, line, model: str, cons: dict[str, float]
                     ) -> tuple[ParameterSet, ...]:
     """The parameter sets of hydrofmu's models that a record of ``model`` becomes."""
-    if model in ("HYGOV", "IEEEG2"):
-        return (_parameter_set(path, line, model.lower(), cons),)
-    return (_parameter_set(path, line, "governor_mechanical", _ieeeg3_governor(cons)),
-            _parameter_set(path, line, "turbine_ieeeg3",
-                           {k: cons[k] for k in IEEEG3_TURBINE_CONS}))
+    if model == "IEEEG3":
+        return (_parameter_set(path, line, "ieeeg3", _ieeeg3(cons)),)
+    return (_parameter_set(path, line, model.lower(), cons),)
 
 
 def read_dyr_file(path: str | Path) -> DyrFile:
@@ -237,13 +221,8 @@ def _safe(text: str) -> str:
 
 def fmu_names(record: DyrRecord) -> list[str]:
     """The FMU file of each of a record's parameter sets, after model, bus and machine id:
-    ``HYGOV_101_1.fmu``; an IEEEG3 record's two FMUs add their role (``_governor``,
-    ``_turbine``)."""
-    stem = f"{record.model}_{record.bus}_{_safe(record.machine)}"
-    if len(record.parameter_sets) == 1:
-        return [f"{stem}.fmu"]
-    roles = {"governor_mechanical": "governor", "turbine_ieeeg3": "turbine"}
-    return [f"{stem}_{roles[s.model]}.fmu" for s in record.parameter_sets]
+    ``HYGOV_101_1.fmu``, ``IEEEG3_102_G2.fmu`` (every record covered is one unit, one FMU)."""
+    return [f"{record.model}_{record.bus}_{_safe(record.machine)}.fmu"]
 
 
 def build_records(records: list[DyrRecord], dest: str | Path,

@@ -28,37 +28,34 @@ def test_reads_hygov_and_ieeeg3_and_warns_about_the_rest():
     p = hygov.parameter_sets[0].parameters
     assert (p.R, p.r, p.Tr, p.Tf, p.Tg, p.VELM, p.GMAX, p.GMIN, p.TW, p.At, p.Dturb, p.qNL) == \
         (0.04, 0.4, 6.0, 0.05, 0.4, 0.12, 0.98, 0.0, 1.8, 1.15, 0.5, 0.06)
-    governor, turbine = ieeeg3.parameter_sets
-    assert governor.model == "governor_mechanical" and ieeeg3.machine == "G2"
-    g = governor.parameters
-    assert (g.Tg, g.Tp, g.MXGTOR, g.MXGTCR, g.GMAX, g.GMIN, g.Rp, g.Rt, g.TR) == \
+    (unit,) = ieeeg3.parameter_sets
+    assert unit.model == "ieeeg3" and ieeeg3.machine == "G2"
+    g = unit.parameters
+    assert (g.TG, g.TP, g.UO, g.UC, g.PMAX, g.PMIN, g.SIGMA, g.DELTA, g.TR) == \
         (0.5, 0.04, 0.1, -0.1, 1.0, 0.0, 0.05, 0.4, 8.0)
-    assert g.pilot_limited == 1.0  # PSS/E holds the pilot lag at UO and UC
-    assert g.gate_0 == 0.9  # the default: the record has no power
-    t = turbine.parameters
-    assert turbine.model == "turbine_ieeeg3"
-    assert (t.TW, t.A11, t.A13, t.A21, t.A23) == (2.0, 0.5, 1.0, 1.5, 1.0)
+    assert (g.TW, g.A11, g.A13, g.A21, g.A23) == (2.0, 0.5, 1.0, 1.5, 1.0)
+    assert g.Pm_0 == 0.9  # the default gate, A23 = 1: the record has no power
 
 
 def test_ieeeg3_takes_every_turbine_coefficient_and_keeps_the_gate_within_its_limits(tmp_path):
-    """Non-ideal A coefficients are read as they are (no warning about them), and the
-    governor's initial gate, which the record does not give, lies within [PMIN, PMAX]."""
+    """Non-ideal A coefficients are read as they are (no warning about them), and the unit's
+    initial power, which the record does not give, puts its gate Pm_0/A23 within [PMIN, PMAX]
+    (the default gate 0.9 brought down to PMAX = 0.85)."""
     path = tmp_path / "francis.dyr"
     path.write_text("7 'IEEEG3' 1 0.5 0.04 0.1 -0.1 0.85 0.1 0.05 0.4 8.0 1.5 0.58 1.1 1.4 "
                     "1.25 /\n")
     with warnings.catch_warnings():
         warnings.simplefilter("error", DyrWarning)  # nothing of the record is left out
         (record,) = read_dyr(path)
-    governor, turbine = (s.parameters for s in record.parameter_sets)
-    assert (turbine.TW, turbine.A11, turbine.A13, turbine.A21, turbine.A23) == \
-        (1.5, 0.58, 1.1, 1.4, 1.25)
-    assert (governor.GMAX, governor.GMIN, governor.gate_0) == (0.85, 0.1, 0.85)
+    (unit,) = (s.parameters for s in record.parameter_sets)
+    assert (unit.TW, unit.A11, unit.A13, unit.A21, unit.A23) == (1.5, 0.58, 1.1, 1.4, 1.25)
+    assert (unit.PMAX, unit.PMIN, unit.Pm_0) == (0.85, 0.1, 1.25 * 0.85)
 
 
 def test_ieeeg3_coefficient_out_of_range_names_it(tmp_path):
     path = tmp_path / "bad.dyr"
     path.write_text("7 'IEEEG3' 1 0.5 0.04 0.1 -0.1 1.0 0.0 0.05 0.4 8.0 2.0 0.0 1.0 1.5 1.0 /\n")
-    with pytest.raises(ParameterError, match=r"bad.dyr:1: IEEEG3 turbine parameter A11 = 0.0 "
+    with pytest.raises(ParameterError, match=r"bad.dyr:1: IEEEG3 parameter A11 = 0.0 "
                                              r"pu is out of range: expected >= 0.01 and <= 10"):
         read_dyr(path)
 
@@ -165,9 +162,10 @@ def test_dyr_command_builds_an_fmu_per_record_named_after_it(tmp_path, capsys):
     assert out[1].split() == ["HYGOV", "101", "1", "3", "hygov", "HYGOV_101_1.fmu"]
     assert out[2].split()[:4] == ["IEEEG3", "102", "G2", "5"]
     assert out[3].split()[:3] == ["GENROU", "2", "skipped"]
-    assert out[-1] == f"built 3 FMUs of 2 hydro records in {tmp_path}"
+    assert out[2].split()[4:] == ["ieeeg3", "IEEEG3_102_G2.fmu"]
+    assert out[-1] == f"built 2 FMUs of 2 hydro records in {tmp_path}"
     assert sorted(p.name for p in tmp_path.glob("*.fmu")) == [
-        "HYGOV_101_1.fmu", "IEEEG3_102_G2_governor.fmu", "IEEEG3_102_G2_turbine.fmu"]
+        "HYGOV_101_1.fmu", "IEEEG3_102_G2.fmu"]
 
 
 def _generator_power(raw: Path, bus: int) -> float:
