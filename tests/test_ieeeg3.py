@@ -426,16 +426,15 @@ def test_steady_state_away_from_rated_speed_and_the_load_reference(unit_fmus):
 
 
 @pytest.fixture(scope="module")
-def pair_and_unit_fmus(tmp_path_factory, unit_fmus):
+def pair_and_unit_fmus(tmp_path_factory, unit_fmus, turbine_fmus):
     """The unit's FMU of the record with the FRANCIS coefficients and the two FMUs it
     replaces, the Fig. 13 governor (the governor CONs by their meaning, pilot_limited = 1) and
-    ``turbine_ieeeg3``."""
-    folder = tmp_path_factory.mktemp("pair")
+    ``turbine_ieeeg3`` (the same record's)."""
     governor = {name: GOVERNOR[con] for con, name in FIG13_NAMES.items()}
     return {"unit": unit_fmus["francis"],
-            "governor": build_fmu("governor_mechanical", folder,
+            "governor": build_fmu("governor_mechanical", tmp_path_factory.mktemp("pair"),
                                   {**governor, "pilot_limited": 1.0, "gate_0": GATE_0}),
-            "turbine": build_fmu("turbine_ieeeg3", folder, FRANCIS)}
+            "turbine": turbine_fmus["francis"]}
 
 
 def _pair_and_unit(fmus, step, stop=12.0):
