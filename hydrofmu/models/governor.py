@@ -25,6 +25,7 @@ whose pilot drives servos of different rates, needs). With ``pilot_limited = 1``
 itself is held at MXGTOR and MXGTCR (a non-windup lag: its state stops at a limit and leaves it
 as soon as its input turns back), as PSS/E's IEEEG3 draws it; after a rate-limited movement
 the gate then leaves the limit up to MXGTOR Tp earlier. Below the rate limits the two agree.
+PSS/E's whole IEEEG3, the unit ``ieeeg3``, shares this servo (:func:`servo_rates`).
 """
 from __future__ import annotations
 

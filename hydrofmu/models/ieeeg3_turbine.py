@@ -33,7 +33,8 @@ the penstock's TW and eq. 6's At, so at the rated gate the response is eq. 7's
 ``At (1 - (G_r - q_nl) TW s)/(1 + G_r TW s/2)``; its static line ``Pm = At G`` passes through
 the origin, above Fig. 2's ``At (G - q_nl)`` by At q_nl.
 
-The flow lag is advanced exactly over a step with the gate held.
+The flow lag is advanced exactly over a step with the gate held. PSS/E's whole IEEEG3, this
+turbine driven by its governor, is the unit ``ieeeg3``, which shares these equations.
 """
 from __future__ import annotations
 
