@@ -9,6 +9,7 @@ from .models.enhanced_governor import EnhancedGovernor
 from .models.governor import MechanicalHydraulicGovernor
 from .models.hygov import Hygov
 from .models.ieeeg2 import Ieeeg2
+from .models.ieeeg3 import Ieeeg3
 from .models.ieeeg3_turbine import Ieeeg3Turbine
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.penstocks import penstock_family
@@ -82,6 +83,9 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
     Entry("wehgov", Wehgov, "HydroWEHGOV",
           "PSS/E WEHGOV (Woodward electric hydro) PID governor-turbine with flow and power "
           "tables, PSS/E parameters and meaning"),
+    Entry("ieeeg3", Ieeeg3, "HydroIEEEG3",
+          "PSS/E IEEEG3 (IEEE type 3) governor-turbine: pilot rate limits, non-windup gate, "
+          "transient droop, turbine A11..A23; PSS/E parameters and meaning"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
           "Rotor swing equation with an isolated, frequency-sensitive load"),
 )}
