@@ -19,6 +19,7 @@ from .models.surge_tank import SurgeTankTurbine
 from .models.surge_tank_elastic import SurgeTankElasticTurbine
 from .models.travelling_wave import TravellingWaveTurbine
 from .models.turbine import InelasticTurbine
+from .models.wpidhy import Wpidhy
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,8 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "PSS/E HYGOV governor-turbine, PSS/E parameters and meaning"),
     Entry("ieeeg2", Ieeeg2, "HydroIEEEG2",
           "PSS/E IEEEG2 (IEEE type 2) linear governor-turbine, PSS/E parameters and meaning"),
+    Entry("wpidhy", Wpidhy, "HydroWPIDHY",
+          "PSS/E WPIDHY (Woodward PID hydro) governor-turbine, PSS/E parameters and meaning"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
           "Rotor swing equation with an isolated, frequency-sensitive load"),
 )}

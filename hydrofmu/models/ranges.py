@@ -54,3 +54,12 @@ COMPENSATOR_TIME = {"ge": 0.001, "le": 1000.0}
 implementations' defaults; it divides, so 0 is refused: set a small value for no lag)."""
 LEAD_TIME = {"ge": 0.0, "le": 1000.0}
 """s: a lead time constant, IEEEG2's T2 (0 for none; multiplies only)."""
+REGULATION_GAIN = {"ge": -10.0, "le": 10.0}
+"""pu: WPIDHY's REG, the gain on (Pe - Pref): its droop on electrical power, negative as PSS/E
+records give it (-0.05 for a 5 % droop); 0 for none; positive (a rising power opening the gate)
+is accepted as PSS/E accepts it."""
+POWER_LIMIT = {"ge": -10.0, "le": 1e6}
+"""pu: a power limit on the machine base, WPIDHY's PMAX and PMIN; PSS/E records write a huge
+PMAX (52001 in a PSS/E benchmark case) for none."""
+GATE_POWER = {"ge": 0.0, "le": 10.0}
+"""pu: the power at a point of a gate-power curve (WPIDHY's P1, P2, P3), on the machine base."""

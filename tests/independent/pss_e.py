@@ -1,8 +1,10 @@
-"""PSS/E's IEEEG3 governor and HYGOV governor-turbine, transcribed from their block diagrams.
+"""PSS/E's IEEEG3 governor, HYGOV and WPIDHY governor-turbines, transcribed from their block
+diagrams.
 
-Each is a plain fixed-step loop (forward Euler at a step the caller chooses) with its own
-limiter logic, sharing no code with ``hydrofmu.models``: the tests drive the FMUs and these
-side by side. Speeds are deviations ``dw = speed - 1`` in pu, as PSS/E's models take them.
+IEEEG3 and HYGOV are plain fixed-step loops (forward Euler at a step the caller chooses),
+WPIDHY a right-hand side for scipy's solve_ivp; each has its own limiter logic, sharing no
+code with ``hydrofmu.models``: the tests drive the FMUs and these side by side. Speeds are
+deviations ``dw = speed - 1`` in pu, as PSS/E's models take them.
 
 IEEEG3 (PSS/E's block diagram, from the IEEE 1973 committee report)::
 
@@ -79,3 +81,84 @@ class Hygov:
         gate = self.gate + dt * (self.desired - self.gate) / self.Tg
         self.filtered += dt * d_filtered
         self.desired, self.gate, self.flow = desired, gate, flow
+
+
+class Wpidhy:
+    """PSS/E's WPIDHY, its right-hand side for scipy's ``solve_ivp``, in either public reading
+    of its diagram::
+
+        Pe - Pref - dL -> REG/(1 + TREG s) -> r;  e = r - dw
+        e -> (KP + KI/s + KD s)/(1 + TA s)^2 -> a
+        position (OpenIPSL):  dG/dt = (a - G)/TB within [VELMN, VELMX]
+        velocity (PSID):      a -> 1/(1 + TB s) -> z;  dG/dt = z within [VELMN, VELMX]
+        gate = G within [GATMN, GATMX] (clamped, G runs on) -> NGV -> Pg
+        Pg -> (1 - TW s)/(1 + TW s/2) -> Pw;  Pm = Pw within [PMIN, PMAX] - D dw
+
+    The PID is realised here in controllable canonical form (not as the model's partial
+    fractions): ``I = integral of e``, ``(1 + TA s)^2 w = I``, ``a = KI w + KP w' + KD w''``;
+    the water column as ``(TW/2) y' = Pg - y``, ``Pw = 3 y - 2 Pg``; NGV with numpy's interp
+    inside [G0, 1] and the end segments' lines outside. State: r, I, w, w', z, G, y (z is
+    PSID's TB lag, unused in the position reading). At rest e = 0: in the position reading the
+    gate demand a = KI I holds the gate (KI > 0 here), in the velocity reading a = 0.
+    """
+
+    def __init__(self, cons: dict[str, float], velocity: bool = False):
+        self.c = dict(cons)
+        self.velocity = velocity
+        c = self.c
+        self.gates = [c["G0"], c["G1"], c["G2"], 1.0]
+        self.powers = [0.0, c["P1"], c["P2"], c["P3"]]
+
+    def ngv(self, gate: float) -> float:
+        import numpy as np
+
+        g, p = self.gates, self.powers
+        if gate < g[0]:
+            return p[0] + (p[1] - p[0]) / (g[1] - g[0]) * (gate - g[0])
+        if gate > g[-1]:
+            return p[-1] + (p[-1] - p[-2]) / (g[-1] - g[-2]) * (gate - g[-1])
+        return float(np.interp(gate, g, p))
+
+    def initial_state(self, pm0: float, speed: float, dl: float, pe: float) -> list[float]:
+        """The steady state at these inputs (sets Pref), for the initial power pm0."""
+        import numpy as np
+
+        c = self.c
+        dw = speed - 1.0
+        self.pref = pe - dl - dw / c["REG"]
+        pg = pm0 + c["D"] * dw
+        gate = float(np.interp(pg, self.powers, self.gates))  # inside the curve here
+        y = pg
+        if self.velocity:
+            return [dw, 0.0, 0.0, 0.0, 0.0, gate, y]
+        return [dw, gate / c["KI"], gate / c["KI"], 0.0, 0.0, gate, y]
+
+    def _signals(self, x, speed, dl, pe):
+        c = self.c
+        r, integral, w, w1, z, servo, y = x
+        dw = speed - 1.0
+        e = r - dw
+        w2 = (integral - w - 2.0 * c["TA"] * w1) / c["TA"] ** 2
+        a = c["KI"] * w + c["KP"] * w1 + c["KD"] * w2
+        gate = min(max(servo, c["GATMN"]), c["GATMX"])
+        pg = self.ngv(gate)
+        return dw, e, w2, a, gate, pg
+
+    def rhs(self, x, speed, dl, pe):
+        c = self.c
+        r, integral, w, w1, z, servo, y = x
+        dw, e, w2, a, gate, pg = self._signals(x, speed, dl, pe)
+        if self.velocity:
+            dz, rate = (a - z) / c["TB"], z
+        else:
+            dz, rate = 0.0, (a - servo) / c["TB"]
+        rate = min(max(rate, c["VELMN"]), c["VELMX"])
+        return [(c["REG"] * (pe - self.pref - dl) - r) / c["TREG"], e, w1, w2, dz, rate,
+                (pg - y) / (0.5 * c["TW"])]
+
+    def outputs(self, x, speed, dl, pe) -> tuple[float, float]:
+        """Mechanical power and gate."""
+        c = self.c
+        dw, _, _, _, gate, pg = self._signals(x, speed, dl, pe)
+        pw = 3.0 * x[6] - 2.0 * pg
+        return min(max(pw, c["PMIN"]), c["PMAX"]) - c["D"] * dw, gate
