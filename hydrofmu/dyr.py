@@ -38,6 +38,12 @@ from the power flow (``dataclasses.replace`` on the parameter set).
 ``IEEEG2``: K, T1, T2, T3, PMAX, PMIN, T4 -> ``ieeeg2``, CON for CON (see
 :mod:`hydrofmu.models.ieeeg2`); like HYGOV, the initial power ``Pm_0`` comes from the power flow.
 
+``WPIDHY``: TREG, REG, KP, KI, KD, TA, TB, VELMX, VELMN, GATMX, GATMN, TW, PMAX, PMIN, D, G0,
+G1, P1, G2, P2, P3 -> ``wpidhy``, CON for CON (see :mod:`hydrofmu.models.wpidhy`: the PID
+output read as the gate position, as OpenIPSL reads PSS/E's diagram). Like HYGOV, the initial
+power ``Pm_0`` comes from the power flow; until it is set it is the default brought within
+what the record's limits allow (PMIN, PMAX and the curve's power at GATMN, GATMX).
+
 ``PIDGOV`` is not covered: its gate-power curve (G0..P3) and its servo differ from Fig. 15,
 so it is skipped with a warning rather than mapped approximately.
 """
@@ -61,6 +67,9 @@ IEEEG3_TO_FIG13 = {"TG": "Tg", "TP": "Tp", "UO": "MXGTOR", "UC": "MXGTCR", "PMAX
                    "PMIN": "GMIN", "SIGMA": "Rp", "DELTA": "Rt", "TR": "TR"}
 IEEEG2_CONS = ("K", "T1", "T2", "T3", "PMAX", "PMIN", "T4")
 """named alike in ``ieeeg2``"""
+WPIDHY_CONS = ("TREG", "REG", "KP", "KI", "KD", "TA", "TB", "VELMX", "VELMN", "GATMX", "GATMN",
+               "TW", "PMAX", "PMIN", "D", "G0", "G1", "P1", "G2", "P2", "P3")
+"""named alike in ``wpidhy``"""
 IEEEG3_TURBINE_CONS = ("TW", "A11", "A13", "A21", "A23")
 """named alike in ``turbine_ieeeg3``"""
 
@@ -89,7 +98,8 @@ class DyrFile:
     """model -> (line, bus, machine) of each record skipped"""
 
 
-RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS}
+RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS,
+               "WPIDHY": WPIDHY_CONS}
 """The hydro records hydrofmu covers and their CONs in PSS/E's order."""
 
 
@@ -166,11 +176,31 @@ def _ieeeg3_governor(cons: dict[str, float]) -> dict[str, float]:
     return governor
 
 
+def _wpidhy(cons: dict[str, float]) -> dict[str, float]:
+    """The ``wpidhy`` parameters of a WPIDHY record; ``Pm_0``, which the record does not give,
+    is the default brought within [PMIN, PMAX] and the curve's power at [GATMN, GATMX]."""
+    from types import SimpleNamespace
+
+    from .models.wpidhy import curve_points, power_at_gate
+
+    values = dict(cons)
+    points = curve_points(SimpleNamespace(**cons))
+    if all(a[0] < b[0] for a, b in zip(points, points[1:])):  # else the check names the curve
+        low = max(cons["PMIN"], power_at_gate(points, cons["GATMN"]))
+        high = min(cons["PMAX"], power_at_gate(points, cons["GATMX"]))
+        if low <= high:
+            default = REGISTRY["wpidhy"].model.Parameters().Pm_0
+            values["Pm_0"] = min(max(default, low), high)
+    return values
+
+
 def _parameter_sets(path, line, model: str, cons: dict[str, float]
                     ) -> tuple[ParameterSet, ...]:
     """The parameter sets of hydrofmu's models that a record of ``model`` becomes."""
     if model in ("HYGOV", "IEEEG2"):
         return (_parameter_set(path, line, model.lower(), cons),)
+    if model == "WPIDHY":
+        return (_parameter_set(path, line, "wpidhy", _wpidhy(cons)),)
     return (_parameter_set(path, line, "governor_mechanical", _ieeeg3_governor(cons)),
             _parameter_set(path, line, "turbine_ieeeg3",
                            {k: cons[k] for k in IEEEG3_TURBINE_CONS}))

@@ -13,6 +13,7 @@ from hydrofmu.fmi.build import build_fmu
 from hydrofmu.harness.cosim import CoSimulation
 from hydrofmu.harness.scenario import Event
 from hydrofmu.models.hygov import Hygov
+from hydrofmu.models.wpidhy import WpidhyParameters
 from hydrofmu.params import ParameterError
 
 DYR = Path(__file__).parent / "data" / "plant.dyr"
@@ -103,6 +104,7 @@ def test_hygov_record_builds_an_fmu_with_the_models_response(tmp_path):
 
 
 PSID = Path(__file__).parent / "data" / "psid"
+DEFAULT_WPIDHY_PM_0 = WpidhyParameters().Pm_0
 """PSS/E cases of PowerSimulationsDynamics.jl (see its README)."""
 
 
@@ -134,13 +136,39 @@ def test_ieeeg2_maps_con_for_con(tmp_path):
                                                             0.02, 1.6)
 
 
+def test_wpidhy_maps_con_for_con():
+    """PSID's three-bus WPIDHY record, over five lines in PSS/E's number format; PMAX =
+    52001 (no power limit) taken as it is; Pm_0, which the record does not give, is the
+    default (within the record's limits)."""
+    with pytest.warns(DyrWarning):
+        (record,) = read_dyr(PSID / "ThreeBus_WPIDHY.dyr")
+    (parameter_set,) = record.parameter_sets
+    p = parameter_set.parameters
+    assert parameter_set.model == "wpidhy" and (record.bus, record.machine) == (102, "1")
+    assert tuple(getattr(p, name) for name in record.cons) == (
+        0.01, -0.05, 3.0, 0.5, 3.0, 0.02, 0.01, 0.025, -0.025, 1.0, 0.2, 3.25, 52001.0, 0.0,
+        0.0, 0.12, 0.545, 0.4, 0.827, 0.83, 1.0)
+    assert p.Pm_0 == DEFAULT_WPIDHY_PM_0
+
+
+def test_wpidhy_default_power_is_brought_within_the_records_limits(tmp_path):
+    """A record whose PMAX (0.6) lies below the default initial power: Pm_0 becomes PMAX, so
+    the record reads (the power flow sets it after)."""
+    path = tmp_path / "wpidhy.dyr"
+    path.write_text("5 'WPIDHY' 1 0.01 -0.05 3.0 0.5 3.0 0.02 0.01 0.025 -0.025 1.0 0.2 3.25 "
+                    "0.6 0.0 0.0 0.12 0.545 0.4 0.827 0.83 1.0 /\n")
+    (record,) = read_dyr(path)
+    assert record.parameter_sets[0].parameters.Pm_0 == 0.6
+
+
 def _round_trip_records(tmp_path):
-    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), an IEEEG2 record, WECC."""
+    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), an IEEEG2 record, WECC,
+    PSID's WPIDHY case."""
     (tmp_path / "ieeeg2.dyr").write_text(IEEEG2_RECORD)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DyrWarning)
         return read_dyr(DYR) + read_dyr(tmp_path / "ieeeg2.dyr") + read_dyr(
-            PSID / "240busWECC_2018_PSS.dyr")
+            PSID / "240busWECC_2018_PSS.dyr") + read_dyr(PSID / "ThreeBus_WPIDHY.dyr")
 
 
 def test_records_round_trip_through_toml_and_dyr_exactly(tmp_path):
@@ -201,6 +229,28 @@ def test_a_real_case_record_builds_an_fmu_that_holds_the_cases_operating_point(t
                           output=["mech_power", "gate"])
     assert np.abs(result["mech_power"] - power).max() < 1e-12
     assert np.ptp(result["gate"]) < 1e-12
+
+
+def test_psids_wpidhy_case_builds_an_fmu_that_holds_the_cases_operating_point(tmp_path):
+    """PSID's three-bus WPIDHY case: ``hydrofmu dyr`` builds its one hydro record's FMU; at the
+    generator's power flow power (PG / MBASE = 0.7 from the .raw) as Pm_0 and as the electrical
+    power fed back to its droop, it stays there for 60 s in fmpy. Tolerance 1e-12 pu:
+    initialisation solves the steady state, so the derivatives are zero to rounding."""
+    from fmpy import simulate_fmu
+
+    from hydrofmu.cli import main
+
+    assert main(["dyr", str(PSID / "ThreeBus_WPIDHY.dyr"), "--dest", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.glob("*.fmu")) == ["WPIDHY_102_1.fmu"]
+    power = _generator_power(PSID / "ThreeBusMulti_WPIDHY.raw", 102)
+    assert power == 0.7
+    result = simulate_fmu(str(tmp_path / "WPIDHY_102_1.fmu"), stop_time=60.0,
+                          output_interval=0.1,
+                          start_values={"Pm_0": power, "elec_power": power},
+                          output=["mech_power", "gate"])
+    assert np.abs(result["mech_power"] - power).max() < 1e-12
+    assert np.ptp(result["gate"]) < 1e-12
+    assert result["gate"][0] == pytest.approx(0.741744186, abs=1e-9)  # PSID's initial x_g6
 
 
 def test_a_malformed_record_exits_2_naming_file_and_line(tmp_path, capsys):
