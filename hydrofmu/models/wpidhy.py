@@ -249,7 +249,12 @@ class Wpidhy(Model):
     terms = {"e": "PID input, the regulator's output less the speed deviation",
              "c": "PID output after the first TA lag",
              "P_g": "turbine power at the gate (the gate-power curve)",
-             "P_w": "power out of the water column, before PMAX and PMIN"}
+             "P_w": "power out of the water column, before PMAX and PMIN",
+             "P_e_ref": "power error, Pe - Pref - dL",
+             "servo_error": "gate demand less the servo's state, a - G",
+             "servo_speed": "servo speed before its limits, (a - G)/TB",
+             "v_G": "servo speed within [VELMN, VELMX]",
+             "P_lim": "the water column's power within [PMIN, PMAX]"}
     equations = (
         Equation("dw = w - 1", "speed deviation"),
         Equation("TREG*der(x_r) = REG*(Pe - P_ref - dL) - x_r",
@@ -270,6 +275,8 @@ class Wpidhy(Model):
         Equation("P_w = x_w - 2*P_g", "WPIDHY: water column, its output (eq. 8)"),
         Equation("Pm = clip(P_w, PMIN, PMAX) - D*dw", "WPIDHY: power limits, turbine damping"),
         Equation("P_ref = Pe - dL - dw/REG", "at initialisation: x_r = dw (REG = 0: dw = 0)"),
+        Equation("x_w = 3*(Pm_0 + D*dw)", "at initialisation: G = a = I, the curve's inverse of "
+                                          "Pm_0 + D dw, holds Pm_0"),
         Equation("limit_flag = 16 if G > GATMX or G < GATMN or P_w > PMAX or P_w < PMIN else 0",
                  "limits passed (not in PSS/E)"),
     )
