@@ -262,3 +262,28 @@ def test_bad_constants_are_refused_by_the_fmu_too(tmp_path):
     path = build_fmu("wpidhy", tmp_path, CONS)
     with pytest.raises(Exception, match="fmi2"):
         simulate_fmu(str(path), stop_time=1.0, start_values={"Pm_0": 0.05})
+
+
+def test_psids_record_is_a_gate_position_tuning():
+    """The docstring's reason for the position reading, in numbers: PSID's record is close to
+    eq. 21's PID tuning (a gate-position governor) for its unit (TW = 3.25 s, H = 6.175 s),
+    and the unit's speed loop on an isolated load of damping 1 pu (2H s + 1) with the gate at
+    0.742 (curve slope 0.43/0.282) is stable in the position reading, unstable in PSID's
+    velocity reading (the characteristic polynomials' roots)."""
+    from hydrofmu.tuning import pid_hagihara
+
+    gains = pid_hagihara(3.25, 6.175)
+    assert (gains.KP, gains.KI, gains.KD) == pytest.approx((3.04, 0.281, 3.29), abs=0.01)
+    c = PSID_RECORD
+    slope = (c["P2"] - c["P1"]) / (c["G2"] - c["G1"])
+    pid = np.polymul([c["KD"], c["KP"], c["KI"]], [slope])
+    water = ([-c["TW"], 1.0], [0.5 * c["TW"], 1.0])
+    lags = np.polymul([1.0, 0.0], np.polymul([c["TA"], 1.0], [c["TA"], 1.0]))
+    growth = {}
+    for reading, servo in (("position", [c["TB"], 1.0]),
+                           ("velocity", np.polymul([c["TB"], 1.0], [1.0, 0.0]))):
+        den = np.polymul(np.polymul(lags, servo), water[1])
+        characteristic = np.polyadd(np.polymul(den, [2 * 6.175, 1.0]),
+                                    np.polymul(pid, water[0]))
+        growth[reading] = max(np.roots(characteristic).real)
+    assert growth["position"] < -0.1 and growth["velocity"] > 0.4

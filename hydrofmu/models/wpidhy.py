@@ -41,10 +41,11 @@ s/(1 + s TB), the velocity limit and an integrator, which is 1/(1 + s TB) while 
 PSID (PowerSimulationsDynamics.jl) puts a lag 1/(1 + s TB), the velocity limit and the
 integrator after the PID, so that the PID output is the gate *speed* (KP acts as an integral
 gain, KI as a double integral). hydrofmu follows OpenIPSL's reading, which marks its model as
-verified, where PSID has not compared its WPIDHY with PSS/E; PSID's own benchmark record
-(KP = 3, KI = 0.5, KD = 3 with TW = 3.25 s and H = 6.175 s) is the usual tuning of a PID on
-the gate position (KP about 0.8 * 2H/TW = 3.0), and read as a gate speed it gives a double
-integrator in the speed loop. The servo is the usual rate-limited position servo: equal to
+verified, where PSID has not compared its WPIDHY with PSS/E; and PSID's own benchmark record
+(KP = 3, KI = 0.5, KD = 3 with TW = 3.25 s, H = 6.175 s) is a gate-position tuning: eq. 21's
+PID for that unit is KP = 3.04, KI = 0.28, KD = 3.29, and read as a gate speed the record makes
+the unit's speed loop on an isolated load (damping 1 pu) unstable, a pole at +0.47 1/s, where
+read as a position it is stable. The servo is the usual rate-limited position servo: equal to
 OpenIPSL's when the velocity limit does not act; after it acts, OpenIPSL's gate keeps the
 offset it took (its integrator has no feedback from the gate), a servo does not. Both tools
 clamp the gate and the power as here (wind-up), and agree on the rest. OpenIPSL filters KD s
