@@ -108,7 +108,8 @@ def _linear(cons, pm0):
                      [cons["TB"], 1.0])  # s (1 + s TA)^2 (1 + s TB)
     num = np.polymul(pid, [-tw, 1.0])
     den = np.polymul(den, [0.5 * tw, 1.0])
-    return signal.lti(num, den), signal.lti([cons["REG"]], [cons["TREG"], 1.0])
+    regulator = [cons["TREG"], 1.0] if cons["TREG"] > 0.0 else [1.0]
+    return signal.lti(num, den), signal.lti([cons["REG"]], regulator)
 
 
 def test_within_the_limits_the_power_is_the_diagrams_transfer_function(fmu_path):
@@ -116,16 +117,27 @@ def test_within_the_limits_the_power_is_the_diagrams_transfer_function(fmu_path)
     load reference step of 0.02 pu at t = 5 s and an electrical power step of -0.02 pu at
     t = 15 s; the servo's speed stays below 0.03 pu/s (VELMX = 0.1), the gate within 0.03 of
     its start (the segment is 0.4 to 0.7)."""
+    _check_linear(fmu_path, CONS)
+
+
+def test_treg_0_bypasses_the_regulators_lag(tmp_path):
+    """TREG = 0 (PSS/E, PSID and CGMES allow it): the same within the limits, the regulator
+    a plain gain REG."""
+    cons = {**CONS, "TREG": 0.0}
+    _check_linear(build_fmu("wpidhy", tmp_path, cons), cons)
+
+
+def _check_linear(fmu_path, cons):
     t = np.arange(0.0, 30.0 + H / 2, H)
     dw = 2e-4 * np.sin(2 * np.pi * 0.1 * t)
     dl = np.where(t >= 5.0, 0.02, 0.0)
     pe = 0.6 + np.where(t >= 15.0, -0.02, 0.0)
     profile = [(tn, 1.0 + w, load, p) for tn, w, load, p in zip(t, dw, dl, pe)]
     fmu = _fmu_run(fmu_path, profile, 30.0, 0.6)
-    pid_to_power, regulator = _linear(CONS, 0.6)
+    pid_to_power, regulator = _linear(cons, 0.6)
     # e = REG/(1 + s TREG) (Pe - Pref - dL) - dw: two inputs into one chain, each held over
     # a step (zero-order hold, as lsim's interp=False), so the state-space solution is exact.
-    # What is left is the FMU's RK4, one sub-step of H = 0.01 s against TA = TREG = 0.05 s:
+    # What is left is the FMU's RK4, one sub-step of H = 0.01 s against TA (= TREG) = 0.05 s:
     # a local error of (H/T)^5/120 ~ 3e-6 of each input step's effect (0.02 pu of dL through
     # REG, KP and the water column's -2: 6e-3 pu), some 2e-8 pu a step while the step's
     # transient lasts: measured 1.4e-7 pu.
@@ -133,7 +145,7 @@ def test_within_the_limits_the_power_is_the_diagrams_transfer_function(fmu_path)
                              np.polymul(pid_to_power.den, regulator.den))
     _, from_power, _ = signal.lsim(pe_to_power, pe - 0.6 - dl, t, interp=False)
     _, from_speed, _ = signal.lsim(pid_to_power, -dw, t, interp=False)
-    expected = 0.6 + from_power + from_speed - CONS["D"] * dw
+    expected = 0.6 + from_power + from_speed - cons["D"] * dw
     assert np.all(fmu[:, 2] == 0.0)  # no limit
     assert np.max(np.abs(fmu[:, 0] - expected)) < 3e-7
     assert np.ptp(fmu[:, 0]) > 5e-3  # the swings are there
@@ -241,7 +253,7 @@ def test_a_straight_curve_when_the_intermediate_points_are_zero():
 
 @pytest.mark.parametrize("change, message", [
     ({"TA": 0.0}, r"TA = 0.0 s is out of range"),
-    ({"TREG": 0.0}, r"TREG = 0.0 s is out of range"),
+    ({"TREG": 0.0005}, r"TREG = 0.0005 s must be 0 \(no lag\) or at least 0.001 s"),
     ({"GATMN": 0.96}, r"GATMN = 0.96 pu must be below GATMX = 0.95 pu"),
     ({"PMIN": 0.95}, r"PMIN = 0.95 pu must be below PMAX = 0.95 pu"),
     ({"G2": 0.3}, r"the gate-power curve must rise: G0 < G1 < G2 < 1 .* G2 = 0.3"),

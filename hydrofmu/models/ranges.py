@@ -61,5 +61,8 @@ is accepted as PSS/E accepts it."""
 POWER_LIMIT = {"ge": -10.0, "le": 1e6}
 """pu: a power limit on the machine base, WPIDHY's PMAX and PMIN; PSS/E records write a huge
 PMAX (52001 in a PSS/E benchmark case) for none."""
+TRANSDUCER_TIME = {"ge": 0.0, "le": 100.0}
+"""s: a measurement lag that may be 0 (bypassed), WPIDHY's TREG; between 0 and 0.001 s it is
+refused by the model (RK4 sub-steps), as SERVO_TIME's lower end."""
 GATE_POWER = {"ge": 0.0, "le": 10.0}
 """pu: the power at a point of a gate-power curve (WPIDHY's P1, P2, P3), on the machine base."""

@@ -18,7 +18,7 @@ TA filters is computed exactly (no hidden derivative filter), as the partial fra
 ``(KP + KI/s + KD s)/(1 + s TA) = KP' + KI/s + KD' s/(1 + s TA)`` with ``KP' = KP - TA KI``,
 ``KD' = KD - TA KP + TA^2 KI``, followed by the second TA lag::
 
-    TREG dx_r/dt = REG (Pe - Pref - dL) - x_r,   e = x_r - dw
+    TREG dx_r/dt = REG (Pe - Pref - dL) - x_r,   e = x_r - dw    (TREG = 0: x_r = REG (...))
     dI/dt = KI e,   TA dx_d/dt = -(KD'/TA) e - x_d,   c = KP' e + I + x_d + (KD'/TA) e
     TA da/dt = c - a
     (TW/2) dx_w/dt = 3 Pg - x_w,   Pw = x_w - 2 Pg
@@ -52,8 +52,8 @@ clamp the gate and the power as here (wind-up), and agree on the rest. OpenIPSL 
 with a hidden 0.01 s lag (Modelica's default), PSID not, nor hydrofmu. Below G0, PSID takes
 the power as 0, OpenIPSL extends the first segment, as hydrofmu. A record with
 G1 = P1 = G2 = P2 = 0 (seen in public .dyr files) is read as the straight line from (G0, 0)
-to (1, P3). TREG, TA, TB and TW divide: 0 is refused (PowerWorld bypasses a TREG of 0; give
-a small one).
+to (1, P3). TREG = 0 bypasses the regulator's lag, as PSID, PowerWorld and CGMES have it (its
+state is then held); TA, TB and TW divide, so 0 is refused (give a small value).
 
 **Defaults.** The Appendix plant, as for every model here: REG = -Rp of its Fig. 13
 governor, KP and KI the PI equivalent of ref. 11's tuning for its Tw and H (KD = 0), TB its
@@ -75,7 +75,7 @@ from .base import PLAUSIBLE_SPEED, Model, Port, State
 from .governor import MechanicalHydraulicGovernorParameters
 from .limits import DEMAND_BEYOND, limit_flag_port
 from .ranges import (CLOSING_RATE, DAMPING, GAIN, GATE_LIMIT, GATE_MAXIMUM, GATE_POWER,
-                     OPENING_RATE, POWER_LIMIT, REGULATION_GAIN, SERVO_TIME,
+                     OPENING_RATE, POWER_LIMIT, REGULATION_GAIN, SERVO_TIME, TRANSDUCER_TIME,
                      WATER_STARTING_TIME)
 from .schematic import Diagram, Equation, function, limiter, summing, transfer
 
@@ -137,8 +137,8 @@ class WpidhyParameters(Parameters):
     """PSS/E WPIDHY CONs (and the initial power); defaults: the Appendix plant."""
 
     label = "WPIDHY"
-    TREG: float = parameter(_APPENDIX["TREG"], unit="s", **SERVO_TIME,
-                            description="regulator (power transducer) time constant")
+    TREG: float = parameter(_APPENDIX["TREG"], unit="s", **TRANSDUCER_TIME,
+                            description="regulator (power transducer) time constant (0: none)")
     REG: float = parameter(_APPENDIX["REG"], unit="pu", **REGULATION_GAIN,
                            description="gain on (Pe - Pref): the droop on electrical power, "
                                        "negative")
@@ -186,6 +186,8 @@ class WpidhyParameters(Parameters):
         return cls(**_plant_values(sheet))
 
     def check_consistency(self) -> None:
+        if 0.0 < self.TREG < 0.001:
+            self.fail(f"TREG = {self.TREG} s must be 0 (no lag) or at least 0.001 s")
         if not self.GATMN < self.GATMX:
             self.fail(f"GATMN = {self.GATMN} pu must be below GATMX = {self.GATMX} pu")
         if not self.PMIN < self.PMAX:
@@ -230,7 +232,8 @@ class Wpidhy(Model):
                limit_flag_port(FLAGS))
     limit_flags = FLAGS
     states = (
-        State("regulator", "pu", "REG (Pe - Pref) through the lag TREG"),
+        State("regulator", "pu", "REG (Pe - Pref - dL) through the lag TREG (held when "
+                                 "TREG = 0)"),
         State("integral", "pu", "the PID's integral term (the gate demand at rest)"),
         State("derivative", "pu", "state of the PID's derivative term KD' s/(1 + s TA)"),
         State("gate_demand", "pu", "PID output after both TA lags: the gate demand"),
@@ -259,8 +262,10 @@ class Wpidhy(Model):
     equations = (
         Equation("dw = w - 1", "speed deviation"),
         Equation("TREG*der(x_r) = REG*(Pe - P_ref - dL) - x_r",
-                 "WPIDHY: regulator, droop on electrical power"),
-        Equation("e = x_r - dw", "WPIDHY: PID input"),
+                 "WPIDHY: regulator, droop on electrical power", when="TREG > 0"),
+        Equation("e = x_r - dw", "WPIDHY: PID input", when="TREG > 0"),
+        Equation("e = REG*(Pe - P_ref - dL) - dw", "WPIDHY: PID input, no lag",
+                 when="TREG == 0"),
         Equation("der(I) = KI*e", "WPIDHY: PID, integral"),
         Equation("TA*der(x_d) = -((KD - TA*KP + TA**2*KI)/TA)*e - x_d",
                  "WPIDHY: PID, derivative KD' s/(1 + s TA)"),
@@ -305,7 +310,8 @@ class Wpidhy(Model):
         self._points = curve_points(p)
         self._kp = p.KP - p.TA * p.KI  # KP' of the partial fractions
         self._kd = (p.KD - p.TA * p.KP + p.TA * p.TA * p.KI) / p.TA  # KD' / TA
-        self._max_step = 0.5 * min(p.TREG, p.TA, p.TB, 0.5 * p.TW)
+        lags = min(p.TA, p.TB, 0.5 * p.TW)
+        self._max_step = 0.5 * (min(p.TREG, lags) if p.TREG > 0.0 else lags)
 
     def initialize(self, u):
         p = self.p
@@ -332,11 +338,12 @@ class Wpidhy(Model):
         p = self.p
         speed, load_ref_change, elec_power = u
         regulator, integral, derivative, demand, servo, water = x
-        e = regulator - (speed - 1.0)
+        droop = p.REG * (elec_power - self.Pref - load_ref_change)
+        e = (regulator if p.TREG > 0.0 else droop) - (speed - 1.0)
         command = self._kp * e + integral + derivative + self._kd * e
         rate = min(max(self._servo_speed(x), p.VELMN), p.VELMX)
         turbine = power_at_gate(self._points, self._gate(servo))
-        return ((p.REG * (elec_power - self.Pref - load_ref_change) - regulator) / p.TREG,
+        return ((droop - regulator) / p.TREG if p.TREG > 0.0 else 0.0,
                 p.KI * e, (-self._kd * e - derivative) / p.TA, (command - demand) / p.TA, rate,
                 (3.0 * turbine - water) / (0.5 * p.TW))
 

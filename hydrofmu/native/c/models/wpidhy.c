@@ -4,6 +4,7 @@
  * the C mirror of hydrofmu/models/wpidhy.py (Wpidhy):
  *
  *   regulator  TREG dx_r/dt = REG (Pe - Pref - dL) - x_r,  e = x_r - dw     (dw = speed - 1)
+ *              (TREG = 0: no lag, e = REG (Pe - Pref - dL) - dw, x_r held)
  *   PID        dI/dt = KI e,  TA dx_d/dt = -(KD'/TA) e - x_d,
  *              c = KP' e + I + x_d + (KD'/TA) e,  TA da/dt = c - a
  *              (KP' = KP - TA KI, KD' = KD - TA KP + TA^2 KI: (KP + KI/s + KD s)/(1 + s TA)^2)
@@ -13,9 +14,10 @@
  *   power      Pm = clamp(Pw, PMIN, PMAX) - D dw
  *
  * The clamps hold no state (wind-up). Co-simulation: the default RK4 (Model.advance) in
- * sub-steps no longer than 0.5 min(TREG, TA, TB, TW/2). Model Exchange: the derivatives, and
- * event indicators where they switch (the servo speed at VELMX and VELMN, the servo's state
- * at GATMX and GATMN, the gate at the curve's points G0, G1, G2); nothing to project.
+ * sub-steps no longer than 0.5 min(TREG, TA, TB, TW/2) (TREG left out when 0). Model
+ * Exchange: the derivatives, and event indicators where they switch (the servo speed at
+ * VELMX and VELMN, the servo's state at GATMX and GATMN, the gate at the curve's points G0,
+ * G1, G2); nothing to project.
  */
 #include <math.h>
 #include <stdio.h>
@@ -78,7 +80,7 @@ static int operating_gate(const ModelData *m, double power, const char *where, d
 int model_setup(ModelData *m, const double *p, HfInstance *instance) {
     char a[HF_REPR_SIZE], b[HF_REPR_SIZE], c[HF_REPR_SIZE], d[HF_REPR_SIZE], e[HF_REPR_SIZE],
         f[HF_REPR_SIZE];
-    double gate;
+    double gate, lags;
     int i, rising = 1;
     m->TREG = p[P_TREG];
     m->REG = p[P_REG];
@@ -117,7 +119,13 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
     m->powers[m->n_points - 1] = m->P3;
     m->kp = m->KP - m->TA * m->KI;
     m->kd = (m->KD - m->TA * m->KP + m->TA * m->TA * m->KI) / m->TA;
-    m->max_step = 0.5 * hf_min(hf_min(m->TREG, m->TA), hf_min(m->TB, 0.5 * m->TW));
+    lags = hf_min(m->TA, hf_min(m->TB, 0.5 * m->TW));
+    m->max_step = 0.5 * (m->TREG > 0.0 ? hf_min(m->TREG, lags) : lags);
+    if (m->TREG > 0.0 && m->TREG < 0.001) {
+        hf_repr(m->TREG, a);
+        return hf_error(instance, "%s: TREG = %s s must be 0 (no lag) or at least 0.001 s",
+                        HF_LABEL, a);
+    }
     if (!(m->GATMN < m->GATMX)) {
         hf_repr(m->GATMN, a);
         hf_repr(m->GATMX, b);
@@ -188,12 +196,12 @@ static double clamped_gate(const ModelData *m, double servo) {
 }
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
-    double e = x[X_regulator] - (u[U_speed] - 1.0);
+    double droop = m->REG * (u[U_elec_power] - m->Pref - u[U_load_ref_change]);
+    double e = (m->TREG > 0.0 ? x[X_regulator] : droop) - (u[U_speed] - 1.0);
     double command = m->kp * e + x[X_integral] + x[X_derivative] + m->kd * e;
     double rate = hf_min(hf_max(servo_speed(m, x), m->VELMN), m->VELMX);
     double turbine = power_at_gate(m, clamped_gate(m, x[X_gate_servo]));
-    dx[X_regulator] =
-        (m->REG * (u[U_elec_power] - m->Pref - u[U_load_ref_change]) - x[X_regulator]) / m->TREG;
+    dx[X_regulator] = m->TREG > 0.0 ? (droop - x[X_regulator]) / m->TREG : 0.0;
     dx[X_integral] = m->KI * e;
     dx[X_derivative] = (-m->kd * e - x[X_derivative]) / m->TA;
     dx[X_gate_demand] = (command - x[X_gate_demand]) / m->TA;
