@@ -330,10 +330,12 @@ def test_each_model_exchange_fmu_follows_the_co_simulated_loop(fmu_paths, name):
 
 
 ODE_MODELS = [key for key in NATIVE if REGISTRY[key].model.has_ode]
-ME_BOUNDS = {"hygov": 1e-5}
+ME_BOUNDS = {"hygov": 1e-5, "wpidhy": 1e-5}
 """Where co-simulation is the less accurate side: HYGOV's RK4 sub-steps (up to 25 ms) straddle
 its VELM and GMAX switches, which model exchange locates as events; with co-simulation at 1 ms
-instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error."""
+instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error. So do
+WPIDHY's (10 ms) over its servo's velocity limits and the gate limits: 2.8e-6 pu on the power,
+7.6e-7 with co-simulation at 1 ms (measured)."""
 
 
 @pytest.mark.parametrize("key", ODE_MODELS)
