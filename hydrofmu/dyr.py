@@ -33,6 +33,7 @@ GMAX, GMIN, ATW, TW, VELMAX, VELMIN -> ``pidgov``, CON for CON (see
 ``1.0``; 0 feeds back the electrical power, 1 the gate), kept so in the records and written
 back so. The initial power ``Pm_0`` comes from the power flow, as HYGOV's; until it is set, the
 default is brought within the powers the curve gives on [GMIN, GMAX].
+
 ``WEHGOV``: ``IBUS 'WEHGOV' ID M CON(J) ... CON(J+48)``, the ICON M first (as PSS/E writes
 ICONs before CONs), then R_PERM_GATE, R_PERM_PE, TPE, KP, KI, KD, TD, TP, TDV, TG, GTMXOP,
 GTMXCL, GMAX, GMIN, DTURB, TW, DB, DPV, DICN and the two tables -> ``wehgov``, CON for CON (see
@@ -46,6 +47,12 @@ tables' order check (its gates would run 0, 0.5, 1, 0.25, ... read interleaved),
 message that says which order was read. Like HYGOV, the initial power ``Pm_0`` comes from the
 power flow; until it is set, it is the default, or the middle of the powers the gate limits
 allow when they do not allow the default.
+
+``WPIDHY``: TREG, REG, KP, KI, KD, TA, TB, VELMX, VELMN, GATMX, GATMN, TW, PMAX, PMIN, D, G0,
+G1, P1, G2, P2, P3 -> ``wpidhy``, CON for CON (see :mod:`hydrofmu.models.wpidhy`: the PID
+output read as the gate position, as OpenIPSL reads PSS/E's diagram). Like HYGOV, the initial
+power ``Pm_0`` comes from the power flow; until it is set it is the default brought within
+what the record's limits allow (PMIN, PMAX and the curve's power at GATMN, GATMX).
 """
 from __future__ import annotations
 
@@ -84,6 +91,9 @@ WEHGOV_TABLES = {
 WEHGOV_TABLE_ORDER = "interleaved"
 """the order the reader assumes (OPAL-RT's; PowerWorld lists them blocked)"""
 WEHGOV_CONS = WEHGOV_SCALARS + WEHGOV_TABLES[WEHGOV_TABLE_ORDER]
+WPIDHY_CONS = ("TREG", "REG", "KP", "KI", "KD", "TA", "TB", "VELMX", "VELMN", "GATMX", "GATMN",
+               "TW", "PMAX", "PMIN", "D", "G0", "G1", "P1", "G2", "P2", "P3")
+"""named alike in ``wpidhy``"""
 
 
 class DyrWarning(UserWarning):
@@ -111,7 +121,7 @@ class DyrFile:
 
 
 RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS,
-               "PIDGOV": PIDGOV_CONS, "WEHGOV": WEHGOV_CONS}
+               "PIDGOV": PIDGOV_CONS, "WEHGOV": WEHGOV_CONS, "WPIDHY": WPIDHY_CONS}
 """The hydro records hydrofmu covers and their CONs in PSS/E's order."""
 
 
@@ -230,6 +240,24 @@ def _wehgov(path, line, cons: dict[str, float]) -> ParameterSet:
             "them: a record written otherwise fails this check") from None
 
 
+def _wpidhy(cons: dict[str, float]) -> dict[str, float]:
+    """The ``wpidhy`` parameters of a WPIDHY record; ``Pm_0``, which the record does not give,
+    is the default brought within [PMIN, PMAX] and the curve's power at [GATMN, GATMX]."""
+    from types import SimpleNamespace
+
+    from .models.wpidhy import curve_points, power_at_gate
+
+    values = dict(cons)
+    points = curve_points(SimpleNamespace(**cons))
+    if all(a[0] < b[0] for a, b in zip(points, points[1:])):  # else the check names the curve
+        low = max(cons["PMIN"], power_at_gate(points, cons["GATMN"]))
+        high = min(cons["PMAX"], power_at_gate(points, cons["GATMX"]))
+        if low <= high:
+            default = REGISTRY["wpidhy"].model.Parameters().Pm_0
+            values["Pm_0"] = min(max(default, low), high)
+    return values
+
+
 def _parameter_sets(path, line, model: str, cons: dict[str, float]
                     ) -> tuple[ParameterSet, ...]:
     """The parameter sets of hydrofmu's models that a record of ``model`` becomes."""
@@ -239,6 +267,8 @@ def _parameter_sets(path, line, model: str, cons: dict[str, float]
         return (_parameter_set(path, line, "pidgov", _pidgov(cons)),)
     if model == "WEHGOV":
         return (_wehgov(path, line, cons),)
+    if model == "WPIDHY":
+        return (_parameter_set(path, line, "wpidhy", _wpidhy(cons)),)
     return (_parameter_set(path, line, model.lower(), cons),)
 
 

@@ -22,6 +22,7 @@ from .models.surge_tank_elastic import SurgeTankElasticTurbine
 from .models.travelling_wave import TravellingWaveTurbine
 from .models.turbine import InelasticTurbine
 from .models.wehgov import Wehgov
+from .models.wpidhy import Wpidhy
 
 
 @dataclass(frozen=True)
@@ -86,6 +87,8 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
     Entry("ieeeg3", Ieeeg3, "HydroIEEEG3",
           "PSS/E IEEEG3 (IEEE type 3) governor-turbine: pilot rate limits, non-windup gate, "
           "transient droop, turbine A11..A23; PSS/E parameters and meaning"),
+    Entry("wpidhy", Wpidhy, "HydroWPIDHY",
+          "PSS/E WPIDHY (Woodward PID hydro) governor-turbine, PSS/E parameters and meaning"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
           "Rotor swing equation with an isolated, frequency-sensitive load"),
 )}
