@@ -187,7 +187,9 @@ figures = ["peak_overspeed"]
 
 
 def _study(folder: Path, cases: int) -> Path:
-    (folder / "scenario.toml").write_text(scenario_text(stop=20.0))
+    """A study of 2 x ``cases`` runs of 200 s (some 20 ms each on the native engine: 400 of
+    them take seconds, so a Ctrl-C one second after the first tenth lands among them)."""
+    (folder / "scenario.toml").write_text(scenario_text(stop=200.0))
     rt = ", ".join(f"{0.2 + 0.3 * i / cases:.6f}" for i in range(cases))
     path = folder / "study.toml"
     path.write_text(STUDY.format(rt=rt))

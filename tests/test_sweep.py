@@ -388,3 +388,20 @@ def test_the_scatter_of_a_random_sample_marks_its_failed_runs(tmp_path):
     assert len(coloured.get_offsets()) == len(rows) - 3 and len(failed.get_offsets()) == 3
     assert failed.get_hatch() == ".."
     assert "(3 runs failed)" in axis.get_title() and "stability not judged" in axis.get_title()
+
+
+def test_ctrl_c_while_plotting_says_the_table_is_whole(study_file, fmu_dir, tmp_path,
+                                                       monkeypatch):
+    """Every run done and the table written when Ctrl-C comes (while matplotlib draws): the
+    interruption says so, rather than a bare 'interrupted'."""
+    import hydrofmu.sweep as sweeps
+
+    def interrupted(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweeps, "plot_study", interrupted)
+    with pytest.raises(KeyboardInterrupt) as caught:
+        sweep(study_file, fmu_dir, tmp_path / "out", serial=True, show_progress=False)
+    table = tmp_path / "out" / "small.csv"
+    assert str(caught.value) == f"all 4 runs written to {table}; the plot not written"
+    assert len(read_table(table)) == 4

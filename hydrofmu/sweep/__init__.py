@@ -43,4 +43,9 @@ def sweep(study_path: str | Path, fmu_dir: str | Path = "fmus", out_dir: str | P
         raise KeyboardInterrupt(f"{len(interrupt.rows)} of {len(study.cases)} runs kept in "
                                 f"{partial}") from None
     table = write_table(study, rows, out_dir / f"{study.name}.csv")
-    return SweepOutput(rows, table, plot_study(study, rows, out_dir / f"{study.name}.png"))
+    try:
+        png = plot_study(study, rows, out_dir / f"{study.name}.png")
+    except KeyboardInterrupt:  # every run is done and in the table: say so
+        raise KeyboardInterrupt(f"all {len(rows)} runs written to {table}; the plot not "
+                                "written") from None
+    return SweepOutput(rows, table, png)
