@@ -8,6 +8,7 @@ from .models.characteristics import Characteristics
 from .models.enhanced_governor import EnhancedGovernor
 from .models.governor import MechanicalHydraulicGovernor
 from .models.hygov import Hygov
+from .models.hygov4 import Hygov4
 from .models.ieeeg2 import Ieeeg2
 from .models.ieeeg3_turbine import Ieeeg3Turbine
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
@@ -73,6 +74,9 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "Proportional governor, for the analysis of Figs. 10-12 (sec. 3.0)"),
     Entry("hygov", Hygov, "HydroHYGOV",
           "PSS/E HYGOV governor-turbine, PSS/E parameters and meaning"),
+    Entry("hygov4", Hygov4, "HydroHYGOV4",
+          "PSLF hygov4 (CGMES GovHydro4) dashpot governor-turbine, Francis/Pelton form, PSLF "
+          "parameters and meaning"),
     Entry("ieeeg2", Ieeeg2, "HydroIEEEG2",
           "PSS/E IEEEG2 (IEEE type 2) linear governor-turbine, PSS/E parameters and meaning"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",

@@ -34,7 +34,9 @@ class Unit:
     def kind(self) -> str:
         """The quantity in words, for messages: "a time", "a per-unit value"."""
         if self.quantity:
-            return "a per-unit value" if "pu" in self.quantity else f"an {self.quantity}"
+            if "pu" in self.quantity:
+                return "a per-unit value"
+            return f"{'an' if self.quantity[0] in 'aeiou' else 'a'} {self.quantity}"
         return _KINDS.get(tuple(sorted(self.exponents.items())), "another quantity")
 
 
@@ -58,6 +60,7 @@ DEFINITIONS: dict[str, Unit] = dict([
     ("ms", Unit({"s": 1}, Fraction(1, 1000))),
     ("min", Unit({"s": 1}, Fraction(60))),
     ("1/s", Unit({"s": -1})),
+    ("Hz", Unit({"s": -1}, quantity="frequency")),
     ("m", Unit({"m": 1})),
     ("km", Unit({"m": 1}, Fraction(1000))),
     ("ft", Unit({"m": 1}, FOOT)),
