@@ -38,6 +38,14 @@ from the power flow (``dataclasses.replace`` on the parameter set).
 ``IEEEG2``: K, T1, T2, T3, PMAX, PMIN, T4 -> ``ieeeg2``, CON for CON (see
 :mod:`hydrofmu.models.ieeeg2`); like HYGOV, the initial power ``Pm_0`` comes from the power flow.
 
+``HYGOV4``: Trate, Tg, Tp, Uo, Uc, Pmax, Pmin, Rperm, Rtemp, Tr, Tw, At, Dturb, Hdam, Qnl, db1,
+Eps, db2, Gv0, Pgv0, ..., Gv5, Pgv5, Hdam1, Bgv0, ..., Bgv5, Bmax, Tblade -> ``hygov4``, CON for
+CON and with PSLF's meaning (see :mod:`hydrofmu.models.hygov4`). PSS/E has no HYGOV4 model: the
+CON order is PSLF's (``hygov4`` of a .dyd file), the one a PSS/E user-model record of it carries.
+Like HYGOV, ``Pm_0`` comes from the power flow, and so does the machine base ``MBASE`` (the base
+of the power when Trate differs); ``fnom``, the base of db1 in Hz, keeps 60 Hz unless set. A
+record whose Kaplan blade (Bgv0..Bgv5, Bmax, Tblade) or Eps is not 0 is refused, naming it.
+
 ``PIDGOV`` is not covered: its gate-power curve (G0..P3) and its servo differ from Fig. 15,
 so it is skipped with a warning rather than mapped approximately.
 """
@@ -61,6 +69,11 @@ IEEEG3_TO_FIG13 = {"TG": "Tg", "TP": "Tp", "UO": "MXGTOR", "UC": "MXGTCR", "PMAX
                    "PMIN": "GMIN", "SIGMA": "Rp", "DELTA": "Rt", "TR": "TR"}
 IEEEG2_CONS = ("K", "T1", "T2", "T3", "PMAX", "PMIN", "T4")
 """named alike in ``ieeeg2``"""
+HYGOV4_CONS = ("Trate", "Tg", "Tp", "Uo", "Uc", "Pmax", "Pmin", "Rperm", "Rtemp", "Tr", "Tw", "At",
+               "Dturb", "Hdam", "Qnl", "db1", "Eps", "db2", "Gv0", "Pgv0", "Gv1", "Pgv1", "Gv2",
+               "Pgv2", "Gv3", "Pgv3", "Gv4", "Pgv4", "Gv5", "Pgv5", "Hdam1", "Bgv0", "Bgv1",
+               "Bgv2", "Bgv3", "Bgv4", "Bgv5", "Bmax", "Tblade")
+"""PSLF's order, named alike in ``hygov4``"""
 IEEEG3_TURBINE_CONS = ("TW", "A11", "A13", "A21", "A23")
 """named alike in ``turbine_ieeeg3``"""
 
@@ -89,8 +102,9 @@ class DyrFile:
     """model -> (line, bus, machine) of each record skipped"""
 
 
-RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS}
-"""The hydro records hydrofmu covers and their CONs in PSS/E's order."""
+RECORD_CONS = {"HYGOV": HYGOV_CONS, "HYGOV4": HYGOV4_CONS, "IEEEG2": IEEEG2_CONS,
+               "IEEEG3": IEEEG3_CONS}
+"""The hydro records hydrofmu covers and their CONs in PSS/E's order (HYGOV4: PSLF's)."""
 
 
 class _Malformed(Exception):
@@ -169,7 +183,7 @@ def _ieeeg3_governor(cons: dict[str, float]) -> dict[str, float]:
 def _parameter_sets(path, line, model: str, cons: dict[str, float]
                     ) -> tuple[ParameterSet, ...]:
     """The parameter sets of hydrofmu's models that a record of ``model`` becomes."""
-    if model in ("HYGOV", "IEEEG2"):
+    if model in ("HYGOV", "HYGOV4", "IEEEG2"):
         return (_parameter_set(path, line, model.lower(), cons),)
     return (_parameter_set(path, line, "governor_mechanical", _ieeeg3_governor(cons)),
             _parameter_set(path, line, "turbine_ieeeg3",

@@ -134,13 +134,51 @@ def test_ieeeg2_maps_con_for_con(tmp_path):
                                                             0.02, 1.6)
 
 
+HYGOV4_CONS = (90.0, 0.5, 0.1, 0.2, -0.2, 1.0, 0.0, 0.05, 0.3, 5.0, 1.0, 1.2, 1.1, 1.0, 0.0,
+               0.036, 0.0, 0.5, 0.1, 0.0, 0.4, 0.42, 0.5, 0.56, 0.7, 0.8, 0.8, 0.9, 0.9, 0.97,
+               0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+"""A Francis/Pelton record in PSLF's order (Trate, Tg, Tp, Uo, Uc, Pmax, Pmin, Rperm, Rtemp, Tr,
+Tw, At, Dturb, Hdam, Qnl, db1, Eps, db2, Gv0, Pgv0, ..., Gv5, Pgv5, Hdam1, Bgv0..Bgv5, Bmax,
+Tblade): CGMES GovHydro4's typical values, its Francis/Pelton curve and no blade."""
+HYGOV4_RECORD = ("4 'HYGOV4' 'H2' " + " ".join(map(repr, HYGOV4_CONS[:20])) + "\n    "
+                 + " ".join(map(repr, HYGOV4_CONS[20:])) + " /\n")
+"""over two lines, as a 39-CON user-model record is written"""
+
+
+def test_hygov4_maps_con_for_con_in_pslfs_order(tmp_path):
+    from hydrofmu.dyr import HYGOV4_CONS as NAMES
+
+    path = tmp_path / "hygov4.dyr"
+    path.write_text(HYGOV4_RECORD)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DyrWarning)
+        (record,) = read_dyr(path)
+    (parameter_set,) = record.parameter_sets
+    p = parameter_set.parameters
+    assert parameter_set.model == "hygov4" and (record.bus, record.machine) == (4, "H2")
+    assert NAMES[:3] == ("Trate", "Tg", "Tp") and NAMES[-1] == "Tblade"
+    assert tuple(getattr(p, name) for name in NAMES) == HYGOV4_CONS
+    assert (p.Trate, p.Uc, p.db1, p.db2, p.Gv3, p.Pgv5) == (90.0, -0.2, 0.036, 0.5, 0.7, 0.97)
+
+
+def test_a_hygov4_record_with_a_kaplan_blade_is_refused_naming_file_and_line(tmp_path):
+    path = tmp_path / "kaplan.dyr"
+    kaplan = HYGOV4_CONS[:-2] + (1.1276, 100.0)  # Bmax, Tblade of CGMES's Kaplan record
+    path.write_text("\n4 'HYGOV4' 'K' " + " ".join(map(repr, kaplan)) + " /\n")
+    with pytest.raises(ParameterError, match=f"{path}:2: HYGOV4: Bmax = 1.1276: the Kaplan "
+                                             "blade"):
+        read_dyr(path)
+
+
 def _round_trip_records(tmp_path):
-    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), an IEEEG2 record, WECC."""
+    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), an IEEEG2 and a HYGOV4
+    record, WECC."""
     (tmp_path / "ieeeg2.dyr").write_text(IEEEG2_RECORD)
+    (tmp_path / "hygov4.dyr").write_text(HYGOV4_RECORD)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DyrWarning)
         return read_dyr(DYR) + read_dyr(tmp_path / "ieeeg2.dyr") + read_dyr(
-            PSID / "240busWECC_2018_PSS.dyr")
+            tmp_path / "hygov4.dyr") + read_dyr(PSID / "240busWECC_2018_PSS.dyr")
 
 
 def test_records_round_trip_through_toml_and_dyr_exactly(tmp_path):
