@@ -330,10 +330,12 @@ def test_each_model_exchange_fmu_follows_the_co_simulated_loop(fmu_paths, name):
 
 
 ODE_MODELS = [key for key in NATIVE if REGISTRY[key].model.has_ode]
-ME_BOUNDS = {"hygov": 1e-5}
+ME_BOUNDS = {"hygov": 1e-5, "hygov4": 2e-5}
 """Where co-simulation is the less accurate side: HYGOV's RK4 sub-steps (up to 25 ms) straddle
 its VELM and GMAX switches, which model exchange locates as events; with co-simulation at 1 ms
-instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error."""
+instead of 10 ms the gap falls to 1e-6 (measured), so it is the co-simulation's error. HYGOV4's
+the same at its Uo/Uc and Pmax/Pmin switches: 8.0e-6 pu on the power, 9.9e-6 on the head, 5.5e-6
+on the gate at 10 ms; 1.4e-7, 1.5e-7, 1.1e-7 at 1 ms (measured)."""
 
 
 @pytest.mark.parametrize("key", ODE_MODELS)

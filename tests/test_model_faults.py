@@ -87,7 +87,7 @@ def test_each_model_claims_only_the_limit_flags_its_equations_can_set(fmu_paths)
         str(fmu_paths["turbine_inelastic"])).modelVariables}["limit_flag"]
     assert "negative" not in described and "8 the gate input" in described
     for key in ("governor_mechanical", "governor_enhanced", "governor_pid",
-                "governor_proportional", "hygov", "ieeeg2"):
+                "governor_proportional", "hygov", "hygov4", "ieeeg2"):
         assert set(REGISTRY[key].model.limit_flags) == {DEMAND_BEYOND}, key
     assert {NEGATIVE_HEAD, TANK_EMPTY} <= set(REGISTRY["turbine_surge_tank"].model.limit_flags)
 

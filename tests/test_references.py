@@ -33,9 +33,13 @@ SINGLE_FMU_TOLERANCE = 1e-7
 # IEEEG2's gate is its demand clamped to PMAX: the water column's RK4 steps over the kinks where
 # the gate meets and leaves PMAX (the gate itself, a clamp of states that are not limited, is
 # within 1e-7): measured 5.1e-6 pu on the power.
+# HYGOV4's gate servo meets its velocity limit Uo just after the load reference step (RK4
+# steps over the switch, the reference locates no event; the flow as HYGOV's): measured
+# 2.8e-6 on the gate, 5.4e-6 pu on the power, 1.5e-6 on the flow, 5.3e-6 on the head (at 1.2 s).
 SINGLE_FMU_TOLERANCE_OF = {"governor.relief_valve": 3e-5, "hygov.mech_power": 1e-5,
                            "hygov.flow": 1e-5, "hygov.head": 1e-5, "hygov.gate": 1e-5,
-                           "ieeeg2.mech_power": 1.5e-5}
+                           "ieeeg2.mech_power": 1.5e-5, "hygov4.mech_power": 1.5e-5,
+                           "hygov4.flow": 5e-6, "hygov4.head": 1.5e-5, "hygov4.gate": 1e-5}
 
 # Closed loop at 10 ms: the coupling error of the zero-order hold (first order in h, see
 # test_cosim.py) measured 1.3e-4 / 1.9e-4 pu on speed and up to 9.7e-4 pu on head in the two

@@ -34,14 +34,18 @@ damping and the curve from the gate after the backlash, as here. Dynawo's dead b
 to its output outside the band (a jump, without memory), which is not what "hysteresis" means in
 PSLF's text, and PSLF's convention is public nowhere: Eps other than 0 is refused. The backlash
 is Dynawo's (a play of +-db2 around the servo's gate) with db2 turned from MW into per unit of
-Trate, but it starts centred (Gv = G), the only start at rest with the gate Pm_0 needs (Dynawo
-starts it on its upper side, db2 below the table's initial gate). Both tools start the flow at
-``Pm_0/(At Hdam) + Qnl``; ANDES takes the gate as flow/sqrt(Hdam), Dynawo through the curve
-with Hdam = 1: here the curve's inverse at flow/sqrt(Hdam), which is both. **The Kaplan blade**
-(Bgv0..Bgv5, Bmax, Tblade) is defined publicly nowhere (Dynawo's "Kaplan" is only another gate
-curve), so this is the simple and Francis/Pelton model: a record that gives the blade any value
-other than 0 is refused, not run without it. The flow is integrated exactly (Riccati) with the
-curve's gate held at each sub-step's midpoint, as HYGOV's.
+Trate, but it starts centred (Gv = G): Dynawo starts the servo at the curve's initial gate and
+the gate after the backlash db2 below it, which is not at rest when db2 > 0. Both tools start
+the flow at ``Pm_0/(At Hdam) + Qnl``; ANDES takes the gate as flow/sqrt(Hdam), Dynawo through
+the curve with Hdam = 1: here the curve's inverse at flow/sqrt(Hdam), which is both.
+
+**The Kaplan blade** (Bgv0..Bgv5, Bmax, Tblade) is defined publicly nowhere (Dynawo's "Kaplan"
+is only another gate curve), so this is the simple and Francis/Pelton model: a record that
+gives the blade any value other than 0 is refused, not run without it. hygov4 has no surge
+tank either (no parameter of it describes one). In co-simulation the flow is integrated
+exactly (Riccati) with the curve's gate held at each sub-step's midpoint, as HYGOV's, and the
+gate is taken through the backlash along the servo's path, clip(Gv, G - b, G + b) after each
+sub-step; model exchange integrates the backlash as a switched rate with events.
 
 **Defaults.** The Appendix plant, as for every model here: its Fig. 13 governor gives Tg, Tp,
 Uo, Uc, Pmax, Pmin, Rperm, Rtemp and Tr one for one, since PSLF's governor is that diagram; the
@@ -60,7 +64,7 @@ from ..params import Parameters, parameter
 from ..plant import PlantDataSheet, appendix_plant, per_unit
 from .base import PLAUSIBLE_SPEED, Model, Port, State
 from .governor import MechanicalHydraulicGovernorParameters
-from .limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag
+from .limits import DEMAND_BEYOND, demand_flag, limit_flag_port
 from .ranges import (CLOSING_RATE, DAMPING, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE,
                      RESET_TIME, SERVO_TIME, TURBINE_GAIN, WATER_STARTING_TIME)
 from .schematic import Diagram, Equation, function, summing, transfer
@@ -70,6 +74,9 @@ CLOSED = 1e-6
 """pu: the curve's gate below which the head counts the gate as closed (as HYGOV's guard)."""
 BLADE = ("Bgv0", "Bgv1", "Bgv2", "Bgv3", "Bgv4", "Bgv5", "Bmax", "Tblade")
 """The Kaplan blade's parameters: public nowhere, so refused unless 0."""
+SERVO_FLAGS = {DEMAND_BEYOND: "the governor demands a gate beyond Pmin or Pmax (the gate servo is "
+                              "held at the limit, without wind-up)"}
+"""HYGOV4's one limit, named with PSLF's Pmin and Pmax."""
 CURVE = ("Gv0", "Pgv0", "Gv1", "Pgv1", "Gv2", "Pgv2", "Gv3", "Pgv3", "Gv4", "Pgv4", "Gv5",
          "Pgv5")
 
@@ -250,8 +257,8 @@ class Hygov4(Model):
         Port("load_ref_change", "pu", "change of the load reference Pref", start=0.0),
     )
     outputs = TURBINE_OUTPUTS + (Port("gate", "pu", "gate opening seen by the turbine (after "
-                                                    "the backlash)"), GOVERNOR_FLAG_PORT)
-    limit_flags = GOVERNOR_FLAGS
+                                                    "the backlash)"), limit_flag_port(SERVO_FLAGS))
+    limit_flags = SERVO_FLAGS
     states = (
         State("pilot", "pu", "pilot servo output x_p (Tg times the demanded gate velocity)"),
         State("gate_servo", "pu", "gate servo position G, within [Pmin, Pmax]"),
