@@ -7,6 +7,7 @@ solve_ivp at tight tolerance with an event at every switch of a limit's mode:
   held there without wind-up, leaves it closing at Uc with the backlash's play taken up on the
   way back, sees a speed step beyond the dead band db1 and one inside it, then is driven onto
   Pmin and off it; limit_flag says when a position limit holds the gate;
+* the same as model exchange (CVode locating the switches), over the first 50 s;
 * with the gate held at Pmax the flow is the exact solution of the water column,
   q = sqrt(H) Pgv tanh(...) (hygov4 has no surge tank: one column, no mass oscillation);
 * the steady state at several initial powers (and at an initial speed away from 1 with a load
@@ -21,6 +22,7 @@ import math
 
 import numpy as np
 import pytest
+from fmpy import simulate_fmu
 from scipy.integrate import solve_ivp
 
 from hydrofmu.fmi.build import build_fmu
@@ -255,6 +257,31 @@ def test_the_limits_hit_and_left_are_the_diagrams(limits_run):
         without, _ = Diagram({**CONS, name: 0.0}).run(times[part], speeds[part],
                                                        limits_run_dls(times[part]))
         assert np.max(np.abs(without[:, 3] - fmu[part, 3])) > 1e-3, name
+
+
+def test_model_exchange_locates_the_limits_and_the_backlash(fmu_path, limits_run):
+    """The same FMU as model exchange (CVode, events at the switches) over the first 50 s of
+    the limits run (onto Pmax at Uo, off it, the play taken up both ways): against the diagram
+    within 1e-5 (measured 4.3e-6 pu on the power, 6.8e-8 on the gate; before the backlash
+    counted as taken up within 1e-6 of its play, rounding made it chatter: over 10 minutes)."""
+    times, speeds, _, reference, _ = limits_run
+    part = times <= 50.0 + H / 2
+    times, speeds, dls = times[part], speeds[part], limits_run_dls(times[part])
+    rows = []
+    for t in (0.0, 1.0, 15.0, 40.0):
+        i = np.searchsorted(times, t - 1e-9)
+        if i:
+            rows.append((t, speeds[i - 1], dls[i - 1]))
+        rows.append((t, speeds[i], dls[i]))
+    rows.append((50.0, speeds[-1], dls[-1]))
+    held = np.array(rows, dtype=[("time", float), ("speed", float), ("load_ref_change", float)])
+    names = ["mech_power", "flow", "head", "gate"]
+    me = simulate_fmu(str(fmu_path), fmi_type="ModelExchange", relative_tolerance=1e-10,
+                      stop_time=50.0, output_interval=H, input=held, output=names)
+    after = np.searchsorted(me["time"], times + 1e-9) - 1  # the side after an input step
+    for k, name in enumerate(names):
+        error = np.max(np.abs(me[name][after] - reference[part, k]))
+        assert error < 1e-5, (name, error)
 
 
 def test_with_the_gate_held_the_flow_is_the_water_columns_exact_solution(limits_run):

@@ -77,6 +77,10 @@ BLADE = ("Bgv0", "Bgv1", "Bgv2", "Bgv3", "Bgv4", "Bgv5", "Bmax", "Tblade")
 SERVO_FLAGS = {DEMAND_BEYOND: "the governor demands a gate beyond Pmin or Pmax (the gate servo is "
                               "held at the limit, without wind-up)"}
 """HYGOV4's one limit, named with PSLF's Pmin and Pmax."""
+TAKEN_UP = 1.0 - 1e-6
+"""The backlash counts as taken up within a millionth of its play: on the switch itself the
+servo and the gate of a model-exchange solver differ by rounding, which would make the gate
+stop and start at every step."""
 CURVE = ("Gv0", "Pgv0", "Gv1", "Pgv1", "Gv2", "Pgv2", "Gv3", "Pgv3", "Gv4", "Pgv4", "Gv5",
          "Pgv5")
 
@@ -295,8 +299,8 @@ class Hygov4(Model):
                  "PSLF hygov4: gate servo within [Pmin, Pmax], without wind-up"),
         Equation("b = db2/(Trate if Trate > 0 else MBASE)", "PSLF hygov4: db2 in MW"),
         Equation("der(G_v) = der(G) if G - G_v >= b and der(G) > 0 or G - G_v <= -b and "
-                 "der(G) < 0 else 0", "Dynawo GovHydro4: backlash of the gate, |G - G_v| <= b",
-                 when="b > 0"),
+                 "der(G) < 0 else 0", "Dynawo GovHydro4: backlash of the gate, |G - G_v| <= b "
+                 "(taken up within 1e-6 b)", when="b > 0"),
         Equation("G_v = G", "no unintentional dead band", when="b == 0"),
         Equation("P_gv = G_v", "the simple turbine's curve",
                  when="Gv0 == Pgv0 == Gv1 == Pgv1 == Gv2 == Pgv2 == Gv3 == Pgv3 == Gv4 == Pgv4 "
@@ -359,6 +363,7 @@ class Hygov4(Model):
         p = self.p
         self._band = p.db1 / p.fnom
         self._play = p.db2 / p.turbine_base
+        self._taken_up = TAKEN_UP * self._play
         self._curve = p.curve()
         self._power_base = p.turbine_base / p.MBASE
         self._head = p.head
@@ -391,9 +396,9 @@ class Hygov4(Model):
         rate = p.Uo if rate > p.Uo else p.Uc if rate < p.Uc else rate
         if (servo >= p.Pmax and rate > 0.0) or (servo <= p.Pmin and rate < 0.0):
             rate = 0.0
-        play = self._play
-        follows = play == 0.0 or (servo - gate >= play and rate > 0.0) \
-            or (servo - gate <= -play and rate < 0.0)
+        play, taken_up = self._play, self._taken_up
+        follows = play == 0.0 or (servo - gate >= taken_up and rate > 0.0) \
+            or (servo - gate <= -taken_up and rate < 0.0)
         return ((error - pilot) / p.Tp, rate, rate if follows else 0.0,
                 (gate - dashpot) / p.Tr)
 
@@ -413,7 +418,7 @@ class Hygov4(Model):
         p = self.p
         pilot, servo, gate = x[0], x[1], x[2]
         rate = pilot / p.Tg
-        play, band, dw = self._play, self._band, u[0] - 1.0
+        play, band, dw = self._taken_up, self._band, u[0] - 1.0
         return (rate - p.Uo, rate - p.Uc, pilot, servo - p.Pmax, servo - p.Pmin,
                 servo - gate - play if play > 0.0 else 1.0,
                 servo - gate + play if play > 0.0 else 1.0,

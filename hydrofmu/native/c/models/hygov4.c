@@ -28,10 +28,11 @@
 
 #define CLOSED 1e-6
 #define MAX_POINTS 7
+#define TAKEN_UP (1.0 - 1e-6) /* the Python module's TAKEN_UP: the play counts as taken up */
 
 struct ModelData {
     double Tg, Tp, Uo, Uc, Pmax, Pmin, Rperm, Rtemp, Tr, Tw, At, Dturb, Qnl;
-    double band, play, power_base, head, root_head, max_step;
+    double band, play, taken_up, power_base, head, root_head, max_step;
     double gates[MAX_POINTS], powers[MAX_POINTS];
     int points;
     double gate_0, q_0;
@@ -129,6 +130,7 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
     m->root_head = sqrt(m->head);
     m->band = p[P_db1] / p[P_fnom];
     m->play = p[P_db2] / turbine_base;
+    m->taken_up = TAKEN_UP * m->play;
     m->power_base = turbine_base / p[P_MBASE];
     loop = m->Rperm + m->Rtemp > 0.0 ? m->Tg / (m->Rperm + m->Rtemp) : INFINITY;
     m->max_step = 0.5 * hf_min(hf_min(m->Tp, m->Tr), loop);
@@ -185,12 +187,12 @@ static void governor_rates(const ModelData *m, const double *y, const double *u,
     double error = m->Pref + u[U_load_ref_change] - dead_band(m, u[U_speed]) - m->Rperm * gate
                    - m->Rtemp * (gate - dashpot);
     double rate = pilot / m->Tg;
-    double play = m->play;
+    double play = m->play, taken_up = m->taken_up;
     int follows;
     rate = rate > m->Uo ? m->Uo : rate < m->Uc ? m->Uc : rate;
     if ((servo >= m->Pmax && rate > 0.0) || (servo <= m->Pmin && rate < 0.0)) rate = 0.0;
-    follows = play == 0.0 || (servo - gate >= play && rate > 0.0)
-              || (servo - gate <= -play && rate < 0.0);
+    follows = play == 0.0 || (servo - gate >= taken_up && rate > 0.0)
+              || (servo - gate <= -taken_up && rate < 0.0);
     dy[0] = (error - pilot) / m->Tp;
     dy[1] = rate;
     dy[2] = follows ? rate : 0.0;
@@ -242,8 +244,8 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
     z[2] = pilot;
     z[3] = servo - m->Pmax;
     z[4] = servo - m->Pmin;
-    z[5] = m->play > 0.0 ? servo - gate - m->play : 1.0;
-    z[6] = m->play > 0.0 ? servo - gate + m->play : 1.0;
+    z[5] = m->play > 0.0 ? servo - gate - m->taken_up : 1.0;
+    z[6] = m->play > 0.0 ? servo - gate + m->taken_up : 1.0;
     z[7] = m->band > 0.0 ? dw - m->band : 1.0;
     z[8] = m->band > 0.0 ? dw + m->band : 1.0;
     z[9] = curve_gate(m, gate) - CLOSED;
