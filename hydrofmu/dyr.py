@@ -14,26 +14,15 @@ a turbine rated otherwise has the ratio folded into At, as in PSS/E; ``load_ref_
 change of PSS/E's Pref. The record has no initial power: ``Pm_0`` keeps its default until set
 from the power flow (``dataclasses.replace`` on the parameter set).
 
-``IEEEG3``: TG, TP, UO, UC, PMAX, PMIN, SIGMA, DELTA, TR, TW, A11, A13, A21, A23 -> two sets:
-
-* the turbine ``turbine_ieeeg3`` (TW, A11, A13, A21, A23): IEEEG3's turbine block
-  ``(A23 + (A11 A23 - A13 A21) TW s)/(1 + A11 TW s)`` at every gate, all four coefficients
-  as given;
-* the Fig. 13 governor ``governor_mechanical``: TG -> Tg, TP -> Tp, UO -> MXGTOR, UC -> MXGTCR,
-  PMAX -> GMAX, PMIN -> GMIN, SIGMA -> Rp, DELTA -> Rt, TR -> TR. IEEEG3's error
-  ``Pref - dw - SIGMA G - DELTA TR s/(1 + TR s) G`` is Fig. 13's with the load reference
-  ``Pref = SIGMA G_ref`` (so a change of Pref is ``SIGMA * load_ref_change``); its pilot
-  ``(1/TG)/(1 + TP s)`` gives the gate velocity, UO and UC (negative) are gate rates in pu/s with
-  the paper's sign convention, and PMAX, PMIN limit the gate (in gate units, whatever PSS/E's
-  manual calls them; the power limits are A23 PMAX and A23 PMIN), held without wind-up in both.
-  PSS/E holds the pilot lag itself at UO and UC (a non-windup lag), so the governor is set to
-  ``pilot_limited = 1``, which does the same (by default Fig. 13 limits the gate's velocity
-  after the lag, whose state can pass the limits; ``tests/test_ieeeg3.py`` shows the two
-  readings differ by 5.7e-4 pu after speed steps of 0.05 pu, and the imported governor equal
-  to PSS/E's diagram);
-* the record has no initial power either: the governor's ``gate_0`` keeps its default, brought
-  within [PMIN, PMAX]; set it from the power flow, ``gate_0 = Pm0 / A23`` (the turbine sits
-  at the gate it is given).
+``IEEEG3``: TG, TP, UO, UC, PMAX, PMIN, SIGMA, DELTA, TR, TW, A11, A13, A21, A23 -> ``ieeeg3``,
+CON for CON and with PSS/E's meaning (see :mod:`hydrofmu.models.ieeeg3`): the pilot lag
+``(1/TG)/(1 + TP s)`` held at the gate rates UO and UC (negative), the gate held in [PMIN,
+PMAX] (gate units; the power limits are A23 PMAX and A23 PMIN), both without wind-up, the
+permanent droop SIGMA, the transient droop DELTA with TR, and the turbine block
+``(A23 + (A11 A23 - A13 A21) TW s)/(1 + A11 TW s)`` with all four coefficients as given;
+``load_ref_change`` is a change of PSS/E's Pref. The record has no initial power either: its
+``Pm_0`` is the default unit's gate brought within [PMIN, PMAX], times A23, until set from the
+power flow (the unit sits at the gate ``Pm_0/A23``).
 
 ``IEEEG2``: K, T1, T2, T3, PMAX, PMIN, T4 -> ``ieeeg2``, CON for CON (see
 :mod:`hydrofmu.models.ieeeg2`); like HYGOV, the initial power ``Pm_0`` comes from the power flow.
@@ -46,8 +35,32 @@ Like HYGOV, ``Pm_0`` comes from the power flow, and so does the machine base ``M
 of the power when Trate differs); ``fnom``, the base of db1 in Hz, keeps 60 Hz unless set. A
 record whose Kaplan blade (Bgv0..Bgv5, Bmax, Tblade) or Eps is not 0 is refused, naming it.
 
-``PIDGOV`` is not covered: its gate-power curve (G0..P3) and its servo differ from Fig. 15,
-so it is skipped with a warning rather than mapped approximately.
+``PIDGOV``: ICON M, then RPERM, TREG, KP, KI, KD, TA, TB, DTURB, G0, G1, P1, G2, P2, P3,
+GMAX, GMIN, ATW, TW, VELMAX, VELMIN -> ``pidgov``, CON for CON (see
+:mod:`hydrofmu.models.pidgov`). M is an ICON, a whole number as PSS/E writes it (``1``, not
+``1.0``; 0 feeds back the electrical power, 1 the gate), kept so in the records and written
+back so. The initial power ``Pm_0`` comes from the power flow, as HYGOV's; until it is set, the
+default is brought within the powers the curve gives on [GMIN, GMAX].
+
+``WEHGOV``: ``IBUS 'WEHGOV' ID M CON(J) ... CON(J+48)``, the ICON M first (as PSS/E writes
+ICONs before CONs), then R_PERM_GATE, R_PERM_PE, TPE, KP, KI, KD, TD, TP, TDV, TG, GTMXOP,
+GTMXCL, GMAX, GMIN, DTURB, TW, DB, DPV, DICN and the two tables -> ``wehgov``, CON for CON (see
+:mod:`hydrofmu.models.wehgov`). **The tables are read interleaved**: GATE1, FLOWG1, GATE2,
+FLOWG2, ..., GATE5, FLOWG5, then FLOWP1, PMECH1, ..., FLOWP10, PMECH10, the order in which
+OPAL-RT's ePHASORsim (which reads PSS/E .dyr files, its other governors' parameters in PSS/E's
+CON order) declares them. PowerWorld's WEHGOV page lists them blocked (GATE1..GATE5,
+FLOWG1..FLOWG5, FLOWP1..FLOWP10, PMECH1..PMECH10), and no record written by PSS/E is public
+to settle it; ``WEHGOV_TABLE_ORDER`` is the one switch. A record written blocked fails the
+tables' order check (its gates would run 0, 0.5, 1, 0.25, ... read interleaved), with a
+message that says which order was read. Like HYGOV, the initial power ``Pm_0`` comes from the
+power flow; until it is set, it is the default, or the middle of the powers the gate limits
+allow when they do not allow the default.
+
+``WPIDHY``: TREG, REG, KP, KI, KD, TA, TB, VELMX, VELMN, GATMX, GATMN, TW, PMAX, PMIN, D, G0,
+G1, P1, G2, P2, P3 -> ``wpidhy``, CON for CON (see :mod:`hydrofmu.models.wpidhy`: the PID
+output read as the gate position, as OpenIPSL reads PSS/E's diagram). Like HYGOV, the initial
+power ``Pm_0`` comes from the power flow; until it is set it is the default brought within
+what the record's limits allow (PMIN, PMAX and the curve's power at GATMN, GATMX).
 """
 from __future__ import annotations
 
@@ -65,8 +78,7 @@ from .registry import REGISTRY
 HYGOV_CONS = ("R", "r", "Tr", "Tf", "Tg", "VELM", "GMAX", "GMIN", "TW", "At", "Dturb", "qNL")
 IEEEG3_CONS = ("TG", "TP", "UO", "UC", "PMAX", "PMIN", "SIGMA", "DELTA", "TR", "TW", "A11",
                "A13", "A21", "A23")
-IEEEG3_TO_FIG13 = {"TG": "Tg", "TP": "Tp", "UO": "MXGTOR", "UC": "MXGTCR", "PMAX": "GMAX",
-                   "PMIN": "GMIN", "SIGMA": "Rp", "DELTA": "Rt", "TR": "TR"}
+"""named alike in ``ieeeg3``"""
 IEEEG2_CONS = ("K", "T1", "T2", "T3", "PMAX", "PMIN", "T4")
 """named alike in ``ieeeg2``"""
 HYGOV4_CONS = ("Trate", "Tg", "Tp", "Uo", "Uc", "Pmax", "Pmin", "Rperm", "Rtemp", "Tr", "Tw", "At",
@@ -74,8 +86,27 @@ HYGOV4_CONS = ("Trate", "Tg", "Tp", "Uo", "Uc", "Pmax", "Pmin", "Rperm", "Rtemp"
                "Pgv2", "Gv3", "Pgv3", "Gv4", "Pgv4", "Gv5", "Pgv5", "Hdam1", "Bgv0", "Bgv1",
                "Bgv2", "Bgv3", "Bgv4", "Bgv5", "Bmax", "Tblade")
 """PSLF's order, named alike in ``hygov4``"""
-IEEEG3_TURBINE_CONS = ("TW", "A11", "A13", "A21", "A23")
-"""named alike in ``turbine_ieeeg3``"""
+PIDGOV_CONS = ("M", "RPERM", "TREG", "KP", "KI", "KD", "TA", "TB", "DTURB", "G0", "G1", "P1",
+               "G2", "P2", "P3", "GMAX", "GMIN", "ATW", "TW", "VELMAX", "VELMIN")
+"""the ICON M, then the CONs; named alike in ``pidgov``"""
+ICONS = {"PIDGOV": ("M",), "WEHGOV": ("M",)}
+"""the integer values (ICONs) of a record, read and written as whole numbers"""
+WEHGOV_SCALARS = ("M", "R_PERM_GATE", "R_PERM_PE", "TPE", "KP", "KI", "KD", "TD", "TP", "TDV",
+                  "TG", "GTMXOP", "GTMXCL", "GMAX", "GMIN", "DTURB", "TW", "DB", "DPV", "DICN")
+"""WEHGOV's ICON M and its 19 scalar CONs, named alike in ``wehgov``"""
+WEHGOV_TABLES = {
+    "interleaved": tuple(f"{name}{i}" for i in range(1, 6) for name in ("GATE", "FLOWG"))
+    + tuple(f"{name}{i}" for i in range(1, 11) for name in ("FLOWP", "PMECH")),
+    "blocked": tuple(f"{name}{i}" for name, n in (("GATE", 5), ("FLOWG", 5), ("FLOWP", 10),
+                                                  ("PMECH", 10)) for i in range(1, n + 1)),
+}
+"""WEHGOV's 30 table CONs in the two orders the public sources give"""
+WEHGOV_TABLE_ORDER = "interleaved"
+"""the order the reader assumes (OPAL-RT's; PowerWorld lists them blocked)"""
+WEHGOV_CONS = WEHGOV_SCALARS + WEHGOV_TABLES[WEHGOV_TABLE_ORDER]
+WPIDHY_CONS = ("TREG", "REG", "KP", "KI", "KD", "TA", "TB", "VELMX", "VELMN", "GATMX", "GATMN",
+               "TW", "PMAX", "PMIN", "D", "G0", "G1", "P1", "G2", "P2", "P3")
+"""named alike in ``wpidhy``"""
 
 
 class DyrWarning(UserWarning):
@@ -103,7 +134,8 @@ class DyrFile:
 
 
 RECORD_CONS = {"HYGOV": HYGOV_CONS, "HYGOV4": HYGOV4_CONS, "IEEEG2": IEEEG2_CONS,
-               "IEEEG3": IEEEG3_CONS}
+               "IEEEG3": IEEEG3_CONS, "PIDGOV": PIDGOV_CONS, "WEHGOV": WEHGOV_CONS,
+               "WPIDHY": WPIDHY_CONS}
 """The hydro records hydrofmu covers and their CONs in PSS/E's order (HYGOV4: PSLF's)."""
 
 
@@ -153,12 +185,15 @@ def _numbers(path, line, model, values, names):
         raise ParameterError(f"{path}:{line}: {model} record has {len(values)} CONs; expected "
                              f"{len(names)} ({', '.join(names)})")
     numbers = {}
+    icons = ICONS.get(model, ())
     for name, value in zip(names, values):
         try:
-            numbers[name] = float(value)
+            numbers[name] = int(value) if name in icons else float(value)
         except ValueError:
-            raise ParameterError(f"{path}:{line}: {model} CON {name} = {value!r} is not a "
-                                 "number") from None
+            expected = "ICON" if name in icons else "CON"
+            raise ParameterError(f"{path}:{line}: {model} {expected} {name} = {value!r} is not "
+                                 f"{'a whole number' if name in icons else 'a number'}") \
+                from None
     return numbers
 
 
@@ -169,25 +204,86 @@ def _parameter_set(path, line, key, values) -> ParameterSet:
         raise ParameterError(f"{path}:{line}: {error}") from None
 
 
-def _ieeeg3_governor(cons: dict[str, float]) -> dict[str, float]:
-    """The Fig. 13 governor's parameters of an IEEEG3 record; ``gate_0``, which the record does
-    not give, is the default brought within [PMIN, PMAX]."""
-    governor = {IEEEG3_TO_FIG13[k]: cons[k] for k in IEEEG3_TO_FIG13}
-    governor["pilot_limited"] = 1.0  # PSS/E's non-windup pilot lag
-    default = REGISTRY["governor_mechanical"].model.Parameters().gate_0
-    if cons["PMIN"] < cons["PMAX"]:  # otherwise the governor's own check names the limits
-        governor["gate_0"] = min(max(default, cons["PMIN"]), cons["PMAX"])
-    return governor
+def _ieeeg3(cons: dict[str, float]) -> dict[str, float]:
+    """The ``ieeeg3`` parameters of an IEEEG3 record: its CONs, and ``Pm_0``, which the record
+    does not give, A23 times the default unit's gate brought within [PMIN, PMAX]."""
+    default = REGISTRY["ieeeg3"].model.Parameters()
+    values = dict(cons)
+    if cons["PMIN"] < cons["PMAX"]:  # otherwise the unit's own check names the limits
+        gate = min(max(default.Pm_0 / default.A23, cons["PMIN"]), cons["PMAX"])
+        values["Pm_0"] = cons["A23"] * gate
+    return values
+
+
+def _pidgov(cons: dict[str, float]) -> dict[str, float]:
+    """The ``pidgov`` parameters of a PIDGOV record; ``Pm_0``, which the record does not give,
+    is the default brought within the powers of the curve on [GMIN, GMAX]."""
+    from types import SimpleNamespace
+
+    from .models.pidgov import PidgovParameters, gate_power
+
+    values = {**cons, "M": float(cons["M"])}
+    curve = SimpleNamespace(**values)
+    if curve.G0 < curve.G1 < curve.G2 < 1.0 and 0.0 < curve.P1 < curve.P2 < curve.P3:
+        low, high = (gate_power(curve, values[k]) for k in ("GMIN", "GMAX"))
+        values["Pm_0"] = min(max(PidgovParameters.Pm_0, low), high)  # else the check says why
+    return values
+def _wehgov(path, line, cons: dict[str, float]) -> ParameterSet:
+    """A WEHGOV record's parameter set; ``Pm_0``, which the record does not give, is the
+    default if the gate limits allow it (at head 1), else the middle of the powers they allow.
+    An error of the tables' order says which order was read."""
+    from .models.wehgov import interpolate
+
+    values = {**cons, "Pm_0": REGISTRY["wehgov"].model.Parameters().Pm_0}
+    gates, flows = (tuple(cons[f"{n}{i}"] for i in range(1, 6)) for n in ("GATE", "FLOWG"))
+    points, powers = (tuple(cons[f"{n}{i}"] for i in range(1, 11)) for n in ("FLOWP", "PMECH"))
+    if all(a < b for a, b in zip(gates, gates[1:])) and \
+            all(a < b for a, b in zip(points, points[1:])):  # else the check names the CON
+        low, high = (interpolate(interpolate(cons[g], gates, flows), points, powers)
+                     for g in ("GMIN", "GMAX"))
+        if not low < values["Pm_0"] < high:
+            values["Pm_0"] = 0.5 * (low + high)
+    try:
+        return _parameter_set(path, line, "wehgov", values)
+    except ParameterError as error:
+        if "table" not in str(error):
+            raise
+        raise ParameterError(
+            f"{error}; hydrofmu reads WEHGOV's tables {WEHGOV_TABLE_ORDER} ("
+            f"{', '.join(WEHGOV_TABLES[WEHGOV_TABLE_ORDER][:4])}, ...), as OPAL-RT declares "
+            "them: a record written otherwise fails this check") from None
+
+
+def _wpidhy(cons: dict[str, float]) -> dict[str, float]:
+    """The ``wpidhy`` parameters of a WPIDHY record; ``Pm_0``, which the record does not give,
+    is the default brought within [PMIN, PMAX] and the curve's power at [GATMN, GATMX]."""
+    from types import SimpleNamespace
+
+    from .models.wpidhy import curve_points, power_at_gate
+
+    values = dict(cons)
+    points = curve_points(SimpleNamespace(**cons))
+    if all(a[0] < b[0] for a, b in zip(points, points[1:])):  # else the check names the curve
+        low = max(cons["PMIN"], power_at_gate(points, cons["GATMN"]))
+        high = min(cons["PMAX"], power_at_gate(points, cons["GATMX"]))
+        if low <= high:
+            default = REGISTRY["wpidhy"].model.Parameters().Pm_0
+            values["Pm_0"] = min(max(default, low), high)
+    return values
 
 
 def _parameter_sets(path, line, model: str, cons: dict[str, float]
                     ) -> tuple[ParameterSet, ...]:
     """The parameter sets of hydrofmu's models that a record of ``model`` becomes."""
-    if model in ("HYGOV", "HYGOV4", "IEEEG2"):
-        return (_parameter_set(path, line, model.lower(), cons),)
-    return (_parameter_set(path, line, "governor_mechanical", _ieeeg3_governor(cons)),
-            _parameter_set(path, line, "turbine_ieeeg3",
-                           {k: cons[k] for k in IEEEG3_TURBINE_CONS}))
+    if model == "IEEEG3":
+        return (_parameter_set(path, line, "ieeeg3", _ieeeg3(cons)),)
+    if model == "PIDGOV":
+        return (_parameter_set(path, line, "pidgov", _pidgov(cons)),)
+    if model == "WEHGOV":
+        return (_wehgov(path, line, cons),)
+    if model == "WPIDHY":
+        return (_parameter_set(path, line, "wpidhy", _wpidhy(cons)),)
+    return (_parameter_set(path, line, model.lower(), cons),)
 
 
 def read_dyr_file(path: str | Path) -> DyrFile:
@@ -251,13 +347,8 @@ def _safe(text: str) -> str:
 
 def fmu_names(record: DyrRecord) -> list[str]:
     """The FMU file of each of a record's parameter sets, after model, bus and machine id:
-    ``HYGOV_101_1.fmu``; an IEEEG3 record's two FMUs add their role (``_governor``,
-    ``_turbine``)."""
-    stem = f"{record.model}_{record.bus}_{_safe(record.machine)}"
-    if len(record.parameter_sets) == 1:
-        return [f"{stem}.fmu"]
-    roles = {"governor_mechanical": "governor", "turbine_ieeeg3": "turbine"}
-    return [f"{stem}_{roles[s.model]}.fmu" for s in record.parameter_sets]
+    ``HYGOV_101_1.fmu``, ``IEEEG3_102_G2.fmu`` (every record covered is one unit, one FMU)."""
+    return [f"{record.model}_{record.bus}_{_safe(record.machine)}.fmu"]
 
 
 def build_records(records: list[DyrRecord], dest: str | Path,
@@ -290,7 +381,7 @@ def build_records(records: list[DyrRecord], dest: str | Path,
 def write_records(records: list[DyrRecord], path: str | Path, source: str = "") -> Path:
     """The records as TOML: one ``[[records]]`` table each (model, bus, machine, the line it
     came from, its CONs by PSS/E's names), every value the shortest text that reads back
-    exactly."""
+    exactly, an ICON a whole number."""
     from .files import to_toml
     from .harness.results import atomic_path
 
@@ -299,7 +390,8 @@ def write_records(records: list[DyrRecord], path: str | Path, source: str = "") 
     for record in records:
         lines += ["[[records]]", f"model = {json.dumps(record.model)}", f"bus = {record.bus}",
                   f"machine = {json.dumps(record.machine)}", f"line = {record.line}",
-                  "[records.cons]", to_toml(record.cons)]
+                  "[records.cons]", *(f"{k} = {v}" if type(v) is int else to_toml({k: v})
+                                      .strip() for k, v in record.cons.items()), ""]
     with atomic_path(path) as temp:
         Path(temp).write_text("\n".join(lines))
     return Path(path)

@@ -10,16 +10,20 @@ from .models.governor import MechanicalHydraulicGovernor
 from .models.hygov import Hygov
 from .models.hygov4 import Hygov4
 from .models.ieeeg2 import Ieeeg2
+from .models.ieeeg3 import Ieeeg3
 from .models.ieeeg3_turbine import Ieeeg3Turbine
 from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
 from .models.penstocks import penstock_family
 from .models.pid_governor import PIDGovernor
+from .models.pidgov import Pidgov
 from .models.proportional_governor import ProportionalGovernor
 from .models.rotor import RotorIsolatedLoad
 from .models.surge_tank import SurgeTankTurbine
 from .models.surge_tank_elastic import SurgeTankElasticTurbine
 from .models.travelling_wave import TravellingWaveTurbine
 from .models.turbine import InelasticTurbine
+from .models.wehgov import Wehgov
+from .models.wpidhy import Wpidhy
 
 
 @dataclass(frozen=True)
@@ -79,6 +83,16 @@ REGISTRY: dict[str, Entry] = {e.key: e for e in (
           "parameters and meaning"),
     Entry("ieeeg2", Ieeeg2, "HydroIEEEG2",
           "PSS/E IEEEG2 (IEEE type 2) linear governor-turbine, PSS/E parameters and meaning"),
+    Entry("pidgov", Pidgov, "HydroPIDGOV",
+          "PSS/E PIDGOV PID governor-turbine, gate-power curve, PSS/E parameters and meaning"),
+    Entry("wehgov", Wehgov, "HydroWEHGOV",
+          "PSS/E WEHGOV (Woodward electric hydro) PID governor-turbine with flow and power "
+          "tables, PSS/E parameters and meaning"),
+    Entry("ieeeg3", Ieeeg3, "HydroIEEEG3",
+          "PSS/E IEEEG3 (IEEE type 3) governor-turbine: pilot rate limits, non-windup gate, "
+          "transient droop, turbine A11..A23; PSS/E parameters and meaning"),
+    Entry("wpidhy", Wpidhy, "HydroWPIDHY",
+          "PSS/E WPIDHY (Woodward PID hydro) governor-turbine, PSS/E parameters and meaning"),
     Entry("rotor_isolated", RotorIsolatedLoad, "RotorIsolatedLoad",
           "Rotor swing equation with an isolated, frequency-sensitive load"),
 )}

@@ -13,6 +13,7 @@ from hydrofmu.fmi.build import build_fmu
 from hydrofmu.harness.cosim import CoSimulation
 from hydrofmu.harness.scenario import Event
 from hydrofmu.models.hygov import Hygov
+from hydrofmu.models.wpidhy import WpidhyParameters
 from hydrofmu.params import ParameterError
 
 DYR = Path(__file__).parent / "data" / "plant.dyr"
@@ -28,37 +29,34 @@ def test_reads_hygov_and_ieeeg3_and_warns_about_the_rest():
     p = hygov.parameter_sets[0].parameters
     assert (p.R, p.r, p.Tr, p.Tf, p.Tg, p.VELM, p.GMAX, p.GMIN, p.TW, p.At, p.Dturb, p.qNL) == \
         (0.04, 0.4, 6.0, 0.05, 0.4, 0.12, 0.98, 0.0, 1.8, 1.15, 0.5, 0.06)
-    governor, turbine = ieeeg3.parameter_sets
-    assert governor.model == "governor_mechanical" and ieeeg3.machine == "G2"
-    g = governor.parameters
-    assert (g.Tg, g.Tp, g.MXGTOR, g.MXGTCR, g.GMAX, g.GMIN, g.Rp, g.Rt, g.TR) == \
+    (unit,) = ieeeg3.parameter_sets
+    assert unit.model == "ieeeg3" and ieeeg3.machine == "G2"
+    g = unit.parameters
+    assert (g.TG, g.TP, g.UO, g.UC, g.PMAX, g.PMIN, g.SIGMA, g.DELTA, g.TR) == \
         (0.5, 0.04, 0.1, -0.1, 1.0, 0.0, 0.05, 0.4, 8.0)
-    assert g.pilot_limited == 1.0  # PSS/E holds the pilot lag at UO and UC
-    assert g.gate_0 == 0.9  # the default: the record has no power
-    t = turbine.parameters
-    assert turbine.model == "turbine_ieeeg3"
-    assert (t.TW, t.A11, t.A13, t.A21, t.A23) == (2.0, 0.5, 1.0, 1.5, 1.0)
+    assert (g.TW, g.A11, g.A13, g.A21, g.A23) == (2.0, 0.5, 1.0, 1.5, 1.0)
+    assert g.Pm_0 == 0.9  # the default gate, A23 = 1: the record has no power
 
 
 def test_ieeeg3_takes_every_turbine_coefficient_and_keeps_the_gate_within_its_limits(tmp_path):
-    """Non-ideal A coefficients are read as they are (no warning about them), and the
-    governor's initial gate, which the record does not give, lies within [PMIN, PMAX]."""
+    """Non-ideal A coefficients are read as they are (no warning about them), and the unit's
+    initial power, which the record does not give, puts its gate Pm_0/A23 within [PMIN, PMAX]
+    (the default gate 0.9 brought down to PMAX = 0.85)."""
     path = tmp_path / "francis.dyr"
     path.write_text("7 'IEEEG3' 1 0.5 0.04 0.1 -0.1 0.85 0.1 0.05 0.4 8.0 1.5 0.58 1.1 1.4 "
                     "1.25 /\n")
     with warnings.catch_warnings():
         warnings.simplefilter("error", DyrWarning)  # nothing of the record is left out
         (record,) = read_dyr(path)
-    governor, turbine = (s.parameters for s in record.parameter_sets)
-    assert (turbine.TW, turbine.A11, turbine.A13, turbine.A21, turbine.A23) == \
-        (1.5, 0.58, 1.1, 1.4, 1.25)
-    assert (governor.GMAX, governor.GMIN, governor.gate_0) == (0.85, 0.1, 0.85)
+    (unit,) = (s.parameters for s in record.parameter_sets)
+    assert (unit.TW, unit.A11, unit.A13, unit.A21, unit.A23) == (1.5, 0.58, 1.1, 1.4, 1.25)
+    assert (unit.PMAX, unit.PMIN, unit.Pm_0) == (0.85, 0.1, 1.25 * 0.85)
 
 
 def test_ieeeg3_coefficient_out_of_range_names_it(tmp_path):
     path = tmp_path / "bad.dyr"
     path.write_text("7 'IEEEG3' 1 0.5 0.04 0.1 -0.1 1.0 0.0 0.05 0.4 8.0 2.0 0.0 1.0 1.5 1.0 /\n")
-    with pytest.raises(ParameterError, match=r"bad.dyr:1: IEEEG3 turbine parameter A11 = 0.0 "
+    with pytest.raises(ParameterError, match=r"bad.dyr:1: IEEEG3 parameter A11 = 0.0 "
                                              r"pu is out of range: expected >= 0.01 and <= 10"):
         read_dyr(path)
 
@@ -103,6 +101,7 @@ def test_hygov_record_builds_an_fmu_with_the_models_response(tmp_path):
 
 
 PSID = Path(__file__).parent / "data" / "psid"
+DEFAULT_WPIDHY_PM_0 = WpidhyParameters().Pm_0
 """PSS/E cases of PowerSimulationsDynamics.jl (see its README)."""
 
 
@@ -170,15 +169,132 @@ def test_a_hygov4_record_with_a_kaplan_blade_is_refused_naming_file_and_line(tmp
         read_dyr(path)
 
 
+PIDGOV_CASES = {"ThreeBus_PIDGOV_GateFlag.dyr": 1, "ThreeBus_PIDGOV_PowerFlag.dyr": 0}
+"""PSID's two PIDGOV cases and their ICON M (1: gate feedback, 0: electrical power)"""
+
+
+@pytest.mark.parametrize("name, icon", PIDGOV_CASES.items())
+def test_pidgov_maps_icon_and_cons_as_pss_e_writes_them(name, icon):
+    """PSID's PIDGOV records (PSS/E's number format, over four lines): the ICON M stays a
+    whole number in the record, the CONs map one for one; the record has no power, so Pm_0
+    is brought within what the curve gives on [GMIN, GMAX] (P3 = 0.9 at GMAX = 1)."""
+    with pytest.warns(DyrWarning):  # GENCLS, GENROU, SEXS
+        (record,) = read_dyr(PSID / name)
+    (parameter_set,) = record.parameter_sets
+    p = parameter_set.parameters
+    assert parameter_set.model == "pidgov" and (record.bus, record.machine, record.line) == \
+        (102, "1", 6)
+    assert type(record.cons["M"]) is int and record.cons["M"] == icon and p.M == icon
+    assert [getattr(p, k) for k in list(record.cons)[1:]] == [
+        0.05, 0.01, 5.0, 1.0, 0.1, 0.5, 0.99, 0.001, 0.1, 0.7, 0.3, 0.9, 0.5, 0.9, 1.0, 0.05, 1.0,
+        0.6, 0.04, -0.04]
+    assert p.Pm_0 == 0.9
+
+
+@pytest.mark.parametrize("icon, message", [
+    ("1.0", r"bad.dyr:1: PIDGOV ICON M = '1.0' is not a whole number"),
+    ("2", r"bad.dyr:1: PIDGOV parameter M = 2.0 1 is out of range: expected >= 0 and <= 1"),
+])
+def test_pidgov_icon_must_be_0_or_1_written_whole(tmp_path, icon, message):
+    path = tmp_path / "bad.dyr"
+    path.write_text(f"102 'PIDGOV' 1 {icon} 0.05 0.01 5 1 0.1 0.5 0.99 0.001 0.1 0.7 0.3 0.9 "
+                    "0.5 0.9 1 0.05 1 0.6 0.04 -0.04 /\n")
+    with pytest.raises(ParameterError, match=message):
+        read_dyr(path)
+
+
+WEHGOV_RECORD = """7 'WEHGOV' 'W1' 1  0.04 0.0 0.3 3.0 1.5 0.4 0.15 0.05 0.12 0.3
+   0.08 -0.12 0.95 0.05 0.4 1.3 0.0015 0.02 0.03
+   0.0 0.0  0.2 0.18  0.45 0.47  0.75 0.8  1.0 1.0
+   0.0 0.0  0.08 0.0  0.2 0.1  0.32 0.22  0.45 0.36  0.58 0.5  0.7 0.63  0.82 0.76
+   0.92 0.86  1.05 0.95 /
+"""
+"""M, the 19 scalar CONs, then the tables interleaved (GATE1 FLOWG1 ... FLOWP10 PMECH10), over
+several lines. No public .dyr file has a WEHGOV record: this one is written for the test."""
+WEHGOV_BLOCKED = WEHGOV_RECORD.split("\n")[0] + """
+   0.08 -0.12 0.95 0.05 0.4 1.3 0.0015 0.02 0.03
+   0.0 0.2 0.45 0.75 1.0  0.0 0.18 0.47 0.8 1.0
+   0.0 0.08 0.2 0.32 0.45 0.58 0.7 0.82 0.92 1.05  0.0 0.0 0.1 0.22 0.36 0.5 0.63 0.76 0.86 0.95 /
+"""
+"""the same record with its tables blocked, as PowerWorld lists the CONs"""
+
+
+def test_wehgov_maps_con_for_con_with_its_tables_interleaved(tmp_path):
+    from hydrofmu.models.wehgov import FLOWGS, FLOWPS, GATES, PMECHS, interpolate
+
+    path = tmp_path / "wehgov.dyr"
+    path.write_text(WEHGOV_RECORD)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DyrWarning)
+        (record,) = read_dyr(path)
+    (parameter_set,) = record.parameter_sets
+    p = parameter_set.parameters
+    assert parameter_set.model == "wehgov" and (record.bus, record.machine) == (7, "W1")
+    assert (p.M, p.R_PERM_GATE, p.R_PERM_PE, p.TPE, p.KP, p.KI, p.KD, p.TD, p.TP, p.TDV, p.TG,
+            p.GTMXOP, p.GTMXCL, p.GMAX, p.GMIN, p.DTURB, p.TW, p.DB, p.DPV, p.DICN) == (
+        1.0, 0.04, 0.0, 0.3, 3.0, 1.5, 0.4, 0.15, 0.05, 0.12, 0.3, 0.08, -0.12, 0.95, 0.05,
+        0.4, 1.3, 0.0015, 0.02, 0.03)
+    assert [getattr(p, n) for n in GATES] == [0.0, 0.2, 0.45, 0.75, 1.0]
+    assert [getattr(p, n) for n in FLOWGS] == [0.0, 0.18, 0.47, 0.8, 1.0]
+    assert [getattr(p, n) for n in FLOWPS] == [0.0, 0.08, 0.2, 0.32, 0.45, 0.58, 0.7, 0.82,
+                                               0.92, 1.05]
+    assert [getattr(p, n) for n in PMECHS] == [0.0, 0.0, 0.1, 0.22, 0.36, 0.5, 0.63, 0.76,
+                                               0.86, 0.95]
+    # the default Pm_0 (0.9094) needs a gate beyond this GMAX: until the power flow sets it,
+    # it is the middle of the powers between GMIN and GMAX
+    low, high = (interpolate(interpolate(g, p.gates(), p.gate_flows()), p.flows(), p.powers())
+                 for g in (0.05, 0.95))
+    assert p.Pm_0 == 0.5 * (low + high) and high < 0.9094
+    assert record.cons["M"] == 1.0 and list(record.cons)[:2] == ["M", "R_PERM_GATE"]
+
+
+def test_a_wehgov_record_with_its_tables_blocked_is_refused_saying_the_order_read(tmp_path):
+    path = tmp_path / "blocked.dyr"
+    path.write_text(WEHGOV_BLOCKED)
+    with pytest.raises(ParameterError, match=r"blocked.dyr:1: WEHGOV: GATE4 = 0.18 pu must be "
+                                             r"above GATE3 = 1.0 pu .*; hydrofmu reads "
+                                             r"WEHGOV's tables interleaved \(GATE1, FLOWG1, "
+                                             r"GATE2, FLOWG2, ...\)"):
+        read_dyr(path)
+
+
+def test_wpidhy_maps_con_for_con():
+    """PSID's three-bus WPIDHY record, over five lines in PSS/E's number format; PMAX =
+    52001 (no power limit) taken as it is; Pm_0, which the record does not give, is the
+    default (within the record's limits)."""
+    with pytest.warns(DyrWarning):
+        (record,) = read_dyr(PSID / "ThreeBus_WPIDHY.dyr")
+    (parameter_set,) = record.parameter_sets
+    p = parameter_set.parameters
+    assert parameter_set.model == "wpidhy" and (record.bus, record.machine) == (102, "1")
+    assert tuple(getattr(p, name) for name in record.cons) == (
+        0.01, -0.05, 3.0, 0.5, 3.0, 0.02, 0.01, 0.025, -0.025, 1.0, 0.2, 3.25, 52001.0, 0.0,
+        0.0, 0.12, 0.545, 0.4, 0.827, 0.83, 1.0)
+    assert p.Pm_0 == DEFAULT_WPIDHY_PM_0
+
+
+def test_wpidhy_default_power_is_brought_within_the_records_limits(tmp_path):
+    """A record whose PMAX (0.6) lies below the default initial power: Pm_0 becomes PMAX, so
+    the record reads (the power flow sets it after)."""
+    path = tmp_path / "wpidhy.dyr"
+    path.write_text("5 'WPIDHY' 1 0.01 -0.05 3.0 0.5 3.0 0.02 0.01 0.025 -0.025 1.0 0.2 3.25 "
+                    "0.6 0.0 0.0 0.12 0.545 0.4 0.827 0.83 1.0 /\n")
+    (record,) = read_dyr(path)
+    assert record.parameter_sets[0].parameters.Pm_0 == 0.6
+
+
 def _round_trip_records(tmp_path):
-    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), an IEEEG2 and a HYGOV4
-    record, WECC."""
+    """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), IEEEG2, WEHGOV and HYGOV4
+    records, PSID's PIDGOV and WPIDHY cases, WECC."""
     (tmp_path / "ieeeg2.dyr").write_text(IEEEG2_RECORD)
+    (tmp_path / "wehgov.dyr").write_text(WEHGOV_RECORD)
     (tmp_path / "hygov4.dyr").write_text(HYGOV4_RECORD)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DyrWarning)
         return read_dyr(DYR) + read_dyr(tmp_path / "ieeeg2.dyr") + read_dyr(
-            tmp_path / "hygov4.dyr") + read_dyr(PSID / "240busWECC_2018_PSS.dyr")
+            tmp_path / "wehgov.dyr") + read_dyr(tmp_path / "hygov4.dyr") + [
+            r for name in PIDGOV_CASES for r in read_dyr(PSID / name)] + read_dyr(
+            PSID / "240busWECC_2018_PSS.dyr") + read_dyr(PSID / "ThreeBus_WPIDHY.dyr")
 
 
 def test_records_round_trip_through_toml_and_dyr_exactly(tmp_path):
@@ -192,6 +308,8 @@ def test_records_round_trip_through_toml_and_dyr_exactly(tmp_path):
     assert [(r.bus, r.model, r.machine, r.cons) for r in back] == [
         (r.bus, r.model, r.machine, r.cons) for r in records]
     assert [r.parameter_sets for r in back] == [r.parameter_sets for r in records]
+    assert "102 'PIDGOV' '1' 1 0.05 " in (tmp_path / "records.dyr").read_text()  # ICON whole
+    assert "\nM = 1\nRPERM = 0.05\n" in (tmp_path / "records.toml").read_text()
 
 
 def test_dyr_command_builds_an_fmu_per_record_named_after_it(tmp_path, capsys):
@@ -203,9 +321,10 @@ def test_dyr_command_builds_an_fmu_per_record_named_after_it(tmp_path, capsys):
     assert out[1].split() == ["HYGOV", "101", "1", "3", "hygov", "HYGOV_101_1.fmu"]
     assert out[2].split()[:4] == ["IEEEG3", "102", "G2", "5"]
     assert out[3].split()[:3] == ["GENROU", "2", "skipped"]
-    assert out[-1] == f"built 3 FMUs of 2 hydro records in {tmp_path}"
+    assert out[2].split()[4:] == ["ieeeg3", "IEEEG3_102_G2.fmu"]
+    assert out[-1] == f"built 2 FMUs of 2 hydro records in {tmp_path}"
     assert sorted(p.name for p in tmp_path.glob("*.fmu")) == [
-        "HYGOV_101_1.fmu", "IEEEG3_102_G2_governor.fmu", "IEEEG3_102_G2_turbine.fmu"]
+        "HYGOV_101_1.fmu", "IEEEG3_102_G2.fmu"]
 
 
 def _generator_power(raw: Path, bus: int) -> float:
@@ -239,6 +358,59 @@ def test_a_real_case_record_builds_an_fmu_that_holds_the_cases_operating_point(t
                           output=["mech_power", "gate"])
     assert np.abs(result["mech_power"] - power).max() < 1e-12
     assert np.ptp(result["gate"]) < 1e-12
+
+
+PSID_PIDGOV_X0 = (0.0, 0.95, 0.95, 0.0, 0.95, 0.95, 2.1)
+"""PSID's initial PIDGOV states of both cases (``test58_x0_init_PowerFlag``/``_GateFlag`` in
+its test/results/results_initial_conditions.jl), x_g1..x_g7: droop filter, PI integrator
+(PSID's x_g2 times KI = 1), first lag, derivative, second lag, gate, water (3 Pm_0)"""
+
+
+@pytest.mark.parametrize("name", PIDGOV_CASES)
+def test_psid_pidgov_cases_build_fmus_that_hold_their_operating_point(tmp_path, name):
+    """PSID's two PIDGOV cases: the FMU built from each record by ``hydrofmu dyr``, at the
+    generator's power flow power (PG / MBASE = 70/100 from the case's .raw; with M = 0 the
+    electrical power fed back is that too), starts in PSID's initial state and stays there for
+    60 s in fmpy. Tolerance 1e-12 pu: initialisation solves the steady state in closed form,
+    so the derivatives are zero to rounding."""
+    from fmpy import simulate_fmu
+
+    from hydrofmu.cli import main
+
+    assert main(["dyr", str(PSID / name), "--dest", str(tmp_path)]) == 0
+    power = _generator_power(PSID / "ThreeBusMulti_PIDGOV.raw", 102)
+    assert power == 0.7
+    states = ["droop_filter", "integral", "pi_lag", "derivative", "gate_demand",
+              "gate_position", "water"]
+    result = simulate_fmu(str(tmp_path / "PIDGOV_102_1.fmu"), stop_time=60.0,
+                          output_interval=0.1, start_values={"Pm_0": power, "elec_power": power},
+                          output=["mech_power", "gate", "limit_flag", *states])
+    assert np.abs(result["mech_power"] - power).max() < 1e-12
+    assert np.ptp(result["gate"]) < 1e-12 and not result["limit_flag"].any()
+    for state, expected in zip(states, PSID_PIDGOV_X0):
+        assert np.abs(result[state] - expected).max() < 1e-12, state
+
+
+def test_psids_wpidhy_case_builds_an_fmu_that_holds_the_cases_operating_point(tmp_path):
+    """PSID's three-bus WPIDHY case: ``hydrofmu dyr`` builds its one hydro record's FMU; at the
+    generator's power flow power (PG / MBASE = 0.7 from the .raw) as Pm_0 and as the electrical
+    power fed back to its droop, it stays there for 60 s in fmpy. Tolerance 1e-12 pu:
+    initialisation solves the steady state, so the derivatives are zero to rounding."""
+    from fmpy import simulate_fmu
+
+    from hydrofmu.cli import main
+
+    assert main(["dyr", str(PSID / "ThreeBus_WPIDHY.dyr"), "--dest", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.glob("*.fmu")) == ["WPIDHY_102_1.fmu"]
+    power = _generator_power(PSID / "ThreeBusMulti_WPIDHY.raw", 102)
+    assert power == 0.7
+    result = simulate_fmu(str(tmp_path / "WPIDHY_102_1.fmu"), stop_time=60.0,
+                          output_interval=0.1,
+                          start_values={"Pm_0": power, "elec_power": power},
+                          output=["mech_power", "gate"])
+    assert np.abs(result["mech_power"] - power).max() < 1e-12
+    assert np.ptp(result["gate"]) < 1e-12
+    assert result["gate"][0] == pytest.approx(0.741744186, abs=1e-9)  # PSID's initial x_g6
 
 
 def test_a_malformed_record_exits_2_naming_file_and_line(tmp_path, capsys):
