@@ -27,6 +27,14 @@ power flow (the unit sits at the gate ``Pm_0/A23``).
 ``IEEEG2``: K, T1, T2, T3, PMAX, PMIN, T4 -> ``ieeeg2``, CON for CON (see
 :mod:`hydrofmu.models.ieeeg2`); like HYGOV, the initial power ``Pm_0`` comes from the power flow.
 
+``HYGOV4``: Trate, Tg, Tp, Uo, Uc, Pmax, Pmin, Rperm, Rtemp, Tr, Tw, At, Dturb, Hdam, Qnl, db1,
+Eps, db2, Gv0, Pgv0, ..., Gv5, Pgv5, Hdam1, Bgv0, ..., Bgv5, Bmax, Tblade -> ``hygov4``, CON for
+CON and with PSLF's meaning (see :mod:`hydrofmu.models.hygov4`). PSS/E has no HYGOV4 model: the
+CON order is PSLF's (``hygov4`` of a .dyd file), the one a PSS/E user-model record of it carries.
+Like HYGOV, ``Pm_0`` comes from the power flow, and so does the machine base ``MBASE`` (the base
+of the power when Trate differs); ``fnom``, the base of db1 in Hz, keeps 60 Hz unless set. A
+record whose Kaplan blade (Bgv0..Bgv5, Bmax, Tblade) or Eps is not 0 is refused, naming it.
+
 ``PIDGOV``: ICON M, then RPERM, TREG, KP, KI, KD, TA, TB, DTURB, G0, G1, P1, G2, P2, P3,
 GMAX, GMIN, ATW, TW, VELMAX, VELMIN -> ``pidgov``, CON for CON (see
 :mod:`hydrofmu.models.pidgov`). M is an ICON, a whole number as PSS/E writes it (``1``, not
@@ -73,6 +81,11 @@ IEEEG3_CONS = ("TG", "TP", "UO", "UC", "PMAX", "PMIN", "SIGMA", "DELTA", "TR", "
 """named alike in ``ieeeg3``"""
 IEEEG2_CONS = ("K", "T1", "T2", "T3", "PMAX", "PMIN", "T4")
 """named alike in ``ieeeg2``"""
+HYGOV4_CONS = ("Trate", "Tg", "Tp", "Uo", "Uc", "Pmax", "Pmin", "Rperm", "Rtemp", "Tr", "Tw", "At",
+               "Dturb", "Hdam", "Qnl", "db1", "Eps", "db2", "Gv0", "Pgv0", "Gv1", "Pgv1", "Gv2",
+               "Pgv2", "Gv3", "Pgv3", "Gv4", "Pgv4", "Gv5", "Pgv5", "Hdam1", "Bgv0", "Bgv1",
+               "Bgv2", "Bgv3", "Bgv4", "Bgv5", "Bmax", "Tblade")
+"""PSLF's order, named alike in ``hygov4``"""
 PIDGOV_CONS = ("M", "RPERM", "TREG", "KP", "KI", "KD", "TA", "TB", "DTURB", "G0", "G1", "P1",
                "G2", "P2", "P3", "GMAX", "GMIN", "ATW", "TW", "VELMAX", "VELMIN")
 """the ICON M, then the CONs; named alike in ``pidgov``"""
@@ -120,9 +133,10 @@ class DyrFile:
     """model -> (line, bus, machine) of each record skipped"""
 
 
-RECORD_CONS = {"HYGOV": HYGOV_CONS, "IEEEG2": IEEEG2_CONS, "IEEEG3": IEEEG3_CONS,
-               "PIDGOV": PIDGOV_CONS, "WEHGOV": WEHGOV_CONS, "WPIDHY": WPIDHY_CONS}
-"""The hydro records hydrofmu covers and their CONs in PSS/E's order."""
+RECORD_CONS = {"HYGOV": HYGOV_CONS, "HYGOV4": HYGOV4_CONS, "IEEEG2": IEEEG2_CONS,
+               "IEEEG3": IEEEG3_CONS, "PIDGOV": PIDGOV_CONS, "WEHGOV": WEHGOV_CONS,
+               "WPIDHY": WPIDHY_CONS}
+"""The hydro records hydrofmu covers and their CONs in PSS/E's order (HYGOV4: PSLF's)."""
 
 
 class _Malformed(Exception):
