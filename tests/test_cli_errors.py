@@ -249,8 +249,9 @@ def test_ctrl_c_during_simulate_keeps_the_rows_computed_in_a_partial_file(tmp_pa
     path = tmp_path / "scenario.toml"
     path.write_text(scenario_text(name="long", stop=20000.0))
     temporary = tmp_path / "tmp"
-    process = _hydrofmu(["simulate", path, "--fmu-dir", plant_fmus, "--out", "out"],
-                        temporary, tmp_path)
+    process = _hydrofmu(["simulate", path, "--fmu-dir", plant_fmus, "--out", "out",
+                         "--engine", "fmpy"],  # the native engine is over in 2 s: see
+                        temporary, tmp_path)   # test_engine.py for its Ctrl-C
     deadline = time.monotonic() + 120
     while len(os.listdir(temporary)) < 3 and time.monotonic() < deadline:
         time.sleep(0.05)  # until the three FMUs are extracted: the run is about to start
@@ -438,3 +439,28 @@ def test_ctrl_c_during_paper_keeps_the_figures_written_and_writes_no_report(tmp_
     assert sorted(os.listdir(tmp_path / "out")) == sorted(
         [f"{n}.png" for n in written] + ["fig20.csv"])
     assert os.listdir(temporary) == []
+
+
+def test_ctrl_c_after_the_run_waits_for_its_csv(tmp_path, plant_fmus, monkeypatch):
+    """A Ctrl-C while the finished run's CSV is written: the CSV is finished first, whole, and
+    the interruption says so (the plot, not drawn, is all that is lost)."""
+    import signal
+
+    from hydrofmu.harness.results import Result
+    from hydrofmu.harness.run import run_scenario
+    from hydrofmu.harness.scenario import load_scenario
+
+    path = tmp_path / "scenario.toml"
+    path.write_text(scenario_text(name="short"))
+    writing = Result.to_csv
+
+    def interrupted_while_writing(self, *args, **kwargs):
+        signal.raise_signal(signal.SIGINT)  # as a Ctrl-C from the terminal would
+        return writing(self, *args, **kwargs)
+
+    monkeypatch.setattr(Result, "to_csv", interrupted_while_writing)
+    with pytest.raises(KeyboardInterrupt) as caught:
+        run_scenario(load_scenario(path), plant_fmus, tmp_path / "out")
+    csv = tmp_path / "out" / "short.csv"
+    assert str(caught.value) == f"the run is whole in {csv}; the plot not written"
+    assert len(Result.from_csv(csv).time) == 501 and not (tmp_path / "out" / "short.png").exists()

@@ -15,8 +15,12 @@ from hydrofmu.harness.run import scenario_fmus
 from hydrofmu.harness.scenario import SCENARIO_DIR, load_scenario
 
 SCENARIOS = sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
-FIGURE_SCENARIOS = sorted({(figure, label) for figure in FIGURES
-                           for label in figure_scenarios(figure)})
+_SHIPPED = [load_scenario(name) for name in SCENARIOS]
+FIGURE_SCENARIOS = sorted((figure, label) for figure in FIGURES
+                          for label, scenario in figure_scenarios(figure).items()
+                          if scenario not in _SHIPPED)
+"""the figures' scenarios that are not shipped ones as they are (Fig. 22's short-term model,
+started at the power of the plant with a surge tank)"""
 
 
 def run(fmus, start_values, engine, *args, **kwargs):
@@ -157,3 +161,32 @@ def test_a_sweep_task_runs_a_batch_of_cases():
         assert [c for part in parts for c in part] == cases
         assert len(parts) <= 8 * workers and len(parts) >= min(200, 8 * workers) - workers
     assert batches(cases[:3], 2) == [[0], [1], [2]]
+
+
+def test_ctrl_c_during_a_native_run_keeps_the_rows_computed(fmu_paths, monkeypatch):
+    """A Ctrl-C (here SIGINT from a timer, 0.2 s after the C loop starts) lands while the loop
+    runs: Python takes it when the loop hands back (every CHUNK steps), and the rows computed
+    are kept whole."""
+    import signal
+
+    from hydrofmu.harness.engine import NativeLoop
+
+    stepping = NativeLoop.run
+
+    def interrupted_soon(self, *args):
+        signal.setitimer(signal.ITIMER_REAL, 0.2)
+        return stepping(self, *args)
+
+    monkeypatch.setattr(NativeLoop, "run", interrupted_soon)
+    fmus = {"governor": fmu_paths["governor_mechanical"], "turbine":
+            fmu_paths["turbine_inelastic"], "rotor": fmu_paths["rotor_isolated"]}
+    previous = signal.signal(signal.SIGALRM, lambda *_: signal.raise_signal(signal.SIGINT))
+    try:
+        with pytest.raises(KeyboardInterrupt) as caught:
+            run(fmus, {}, "native", 2e4, 0.01)  # 2e6 steps: some 2 s
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    kept = caught.value.partial
+    assert 4096 <= len(kept.time) < 2_000_001 and not np.isnan(kept.data).any()
+    assert np.array_equal(kept.time, np.arange(len(kept.time)) * 0.01)

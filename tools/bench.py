@@ -48,7 +48,11 @@ writes the figures, the machine and the command line as JSON (atomically; defaul
    method of characteristics at its default resolution, 400 simulated seconds of the closed
    loop under hydrofmu's master, native and pythonfmu: wall time, simulated seconds per wall
    second, and the native loop's time over the native floor's (target: within 1.5x).
-5. The process's peak resident set size at the end (ru_maxrss, KiB on Linux).
+5. The master's two engines (``tools/bench_engine.py``, which runs this part alone): the
+   closed loop's cost per step on the fmpy and the native engine against the models'
+   arithmetic alone, and the long lattice study on both engines, their results compared to the
+   bit.
+6. The process's peak resident set size at the end (ru_maxrss, KiB on Linux).
 
 Times are medians of ``--repeats`` runs; every ratio is taken within one repeat.
 """
@@ -79,6 +83,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from pythonfmu import FmuBuilder
 
+import bench_engine as engines  # tools/, beside this file
 from hydrofmu import __version__
 from hydrofmu.fmi.build import build, fmi_headers, fmu_path
 from hydrofmu.harness.cosim import CoSimulation
@@ -473,6 +478,10 @@ def main() -> int:
         figures["lattice_alone"] = run_lattice_alone(hydro["native"], floor, Path(temp),
                                                      args.repeats)
         figures["long_lattice"] = run_long(hydro, floor, args.repeats)
+        print("the master's engines:")
+        figures["engines"] = engines.measure(hydro["native"], Path(temp), args.seconds,
+                                             args.repeats)
+        engines.print_figures(figures["engines"], args.repeats)
     figures["peak_rss_kib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(f"peak resident set size of the process: {figures['peak_rss_kib']} KiB "
           f"({figures['peak_rss_kib'] / 1024:.1f} MiB)")

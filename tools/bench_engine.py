@@ -128,23 +128,19 @@ def long_lattice(fmus, repeats: int) -> dict:
             "identical": identical}
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seconds", type=float, default=60.0)
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--json", type=Path, default=Path("out/bench_engine.json"))
-    args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as temp:
-        folder = Path(temp)
-        keys = sorted({key for loop in LOOPS.values() for key in loop.values()})
-        build(keys, folder / "fmus")
-        fmus = {label: {name: fmu_path(key, folder / "fmus") for name, key in loop.items()}
-                for label, loop in LOOPS.items()}
-        loop = step_loop(folder)
-        closed = closed_loop(fmus["closed loop"], args.seconds, args.repeats, loop)
-        lattice = long_lattice(fmus["long lattice"], max(1, args.repeats // 2))
-    print(f"closed loop (Fig. 13 + Fig. 2 + rotor), {args.seconds:g} s at {STEP * 1e3:g} ms, "
-          f"median of {args.repeats}:")
+def measure(fmu_dir: Path, folder: Path, seconds: float, repeats: int) -> dict:
+    """Both parts, with the native FMUs of ``fmu_dir`` (built by ``hydrofmu build``)."""
+    fmus = {label: {name: fmu_path(key, fmu_dir) for name, key in loop.items()}
+            for label, loop in LOOPS.items()}
+    loop = step_loop(folder)
+    return {"closed_loop": closed_loop(fmus["closed loop"], seconds, repeats, loop),
+            "long_lattice": long_lattice(fmus["long lattice"], max(1, repeats // 2))}
+
+
+def print_figures(figures: dict, repeats: int) -> None:
+    closed, lattice = figures["closed_loop"], figures["long_lattice"]
+    print(f"closed loop (Fig. 13 + Fig. 2 + rotor), {closed['simulated_s']:g} s at "
+          f"{STEP * 1e3:g} ms, median of {repeats}:")
     print(f"  fmpy engine     {closed['fmpy_us_per_step']:8.2f} us per step")
     print(f"  native engine   {closed['native_us_per_step']:8.2f} us per step   "
           f"fmpy / native {closed['fmpy_to_native']:6.1f}x")
@@ -158,14 +154,29 @@ def main() -> int:
           f"{lattice['fmpy_to_native']:6.1f}x, "
           f"{lattice['native_simulated_s_per_wall_s']:.0f} simulated s per wall s")
     print(f"  results identical to the bit: {lattice['identical']}")
-    figures = {"closed_loop": closed, "long_lattice": lattice,
-               "machine": {"platform": platform.platform(), "python": platform.python_version(),
-                           "cpu_count": os.cpu_count(), "hydrofmu": __version__},
-               "command": " ".join(sys.argv),
-               "date": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seconds", type=float, default=60.0)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--json", type=Path, default=Path("out/bench_engine.json"))
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as temp:
+        folder = Path(temp)
+        keys = sorted({key for loop in LOOPS.values() for key in loop.values()})
+        build(keys, folder / "fmus")
+        figures = measure(folder / "fmus", folder, args.seconds, args.repeats)
+    print_figures(figures, args.repeats)
+    figures.update({"machine": {"platform": platform.platform(),
+                                "python": platform.python_version(),
+                                "cpu_count": os.cpu_count(), "hydrofmu": __version__},
+                    "command": " ".join(sys.argv),
+                    "date": datetime.now(timezone.utc).isoformat(timespec="seconds")})
     with atomic_path(args.json) as temp_json:
         temp_json.write_text(json.dumps(figures, indent=2) + "\n")
-    return 0 if closed["identical"] and lattice["identical"] else 1
+    return 0 if figures["closed_loop"]["identical"] and figures["long_lattice"]["identical"] \
+        else 1
 
 
 if __name__ == "__main__":

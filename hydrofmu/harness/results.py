@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import os
+import signal
 import tempfile
+import threading
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -79,6 +81,23 @@ class Result:
         with open(path) as stream:
             names = stream.readline().strip().split(",")
         return cls(names, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2))
+
+
+@contextmanager
+def interrupt_deferred() -> Iterator[None]:
+    """A Ctrl-C during the block waits until the block is done, then is raised: to finish
+    writing a finished run's results. In the main thread only (elsewhere, a plain block)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda *_: caught.append(True))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
 
 
 @contextmanager

@@ -7,7 +7,7 @@ from pathlib import Path
 from ..fmi.build import fmu_path
 from .cosim import CoSimulation
 from .plot import plot_result
-from .results import Result, partial_results_kept
+from .results import Result, interrupt_deferred, partial_results_kept
 from .scenario import Scenario
 
 
@@ -35,14 +35,20 @@ def run_scenario(scenario: Scenario, fmu_dir: str | Path = "fmus",
 
     If an FMU fails mid-run, or the run is interrupted (Ctrl-C), what was computed goes to
     ``<name>.partial.csv`` (never to the name of a complete result) and the error is raised
-    with the FMU's message (a KeyboardInterrupt with where the partial results are).
+    with the FMU's message (a KeyboardInterrupt with where the partial results are). A Ctrl-C
+    once the run is done waits until its CSV is written whole, and says that the plot is not.
     """
     out_dir = Path(out_dir)
     with partial_results_kept(out_dir / f"{scenario.name}.partial.csv"):
         result = co_simulate(scenario, fmu_dir)
-    csv = result.to_csv(out_dir / f"{scenario.name}.csv")
-    png = None
-    if plot:
-        png = plot_result(result, scenario.plot_signals, out_dir / f"{scenario.name}.png",
-                          title=scenario.description)
+    try:
+        with interrupt_deferred():  # the run is done: its CSV is written whole first
+            csv = result.to_csv(out_dir / f"{scenario.name}.csv")
+        png = None
+        if plot:
+            png = plot_result(result, scenario.plot_signals, out_dir / f"{scenario.name}.png",
+                              title=scenario.description)
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(f"the run is whole in {out_dir / scenario.name}.csv; the "
+                                "plot not written") from None
     return ScenarioOutput(result, csv, png)
