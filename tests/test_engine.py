@@ -190,3 +190,34 @@ def test_ctrl_c_during_a_native_run_keeps_the_rows_computed(fmu_paths, monkeypat
     kept = caught.value.partial
     assert 4096 <= len(kept.time) < 2_000_001 and not np.isnan(kept.data).any()
     assert np.array_equal(kept.time, np.arange(len(kept.time)) * 0.01)
+
+
+class _InterruptingLog(list):
+    """An FMU's log whose first message comes with a Ctrl-C, as a Ctrl-C that lands while the
+    FMU logs (the callback is the only Python a native loop runs)."""
+
+    def append(self, text):
+        import signal
+
+        if not self:
+            signal.raise_signal(signal.SIGINT)
+        super().append(text)
+
+
+@pytest.mark.parametrize("engine", ["fmpy", "native"])
+def test_a_ctrl_c_that_lands_in_an_fmus_log_callback_is_not_lost(fmu_paths, engine):
+    """The governor logs when its demand passes GMAX (a speed of 0.9 pu from t = 1 s); a Ctrl-C
+    then, inside the log callback, used to be printed by ctypes and dropped, and the run went
+    on. It stops the run at the next step (fmpy) or chunk (native), the rows kept."""
+    from hydrofmu.harness.scenario import Event
+
+    events = [Event(time=1.0, component="governor", input="speed", value=0.9)]
+    from hydrofmu.harness import cosim
+
+    with CoSimulation({"governor": fmu_paths["governor_mechanical"]}, engine=engine) as sim:
+        sim.messages = cosim._LOG_SINKS[sim._log_key] = _InterruptingLog()
+        with pytest.raises(KeyboardInterrupt) as caught:
+            sim.run(200.0, 0.01, events)
+    kept = caught.value.partial
+    assert 100 < len(kept.time) < 20_001 and not np.isnan(kept.data).any()
+    assert sim.messages and "GMIN or GMAX" in sim.messages[0]

@@ -41,7 +41,7 @@ from fmpy.logging import addLoggerProxy
 
 from .engine import (CALLS, ENGINE_VARIABLE, ENGINES, EngineUnavailable, Failure,
                      NativeLoop, engine_library)
-from .results import Result
+from .results import Interrupts, Result
 from .scenario import Event
 from .wiring import Connection, connect_by_name
 
@@ -401,21 +401,23 @@ class CoSimulation:
         pending = sorted(events, key=lambda e: e.time)
         next_event = 0
         tolerance = 1e-9 * max(1.0, abs(start_time + n_steps * step))
-        for n in range(n_steps):
-            t = start_time + n * step
-            while next_event < len(pending) and pending[next_event].time <= t + tolerance:
-                event = pending[next_event]
-                next_event += 1
-                self._set(self._components[event.component], event.input, event.value, time=t)
-            for component, port, function in driven:
-                self._set(component, port, function(t), time=t)
-            self._transfer(plan, time=t)
-            for c in components:
-                self._call(c, "fmi2DoStep", c.fmu.fmi2DoStep, c.fmu.component, t, step, 1,
-                           time=t)
-            for c in components:
-                self._call(c, "fmi2GetReal", self._read_outputs, c, time=t + step)
-            record(n + 1, start_time + (n + 1) * step)
+        with Interrupts() as interrupts:  # a Ctrl-C between steps, never in an FMU's log
+            for n in range(n_steps):
+                t = start_time + n * step
+                while next_event < len(pending) and pending[next_event].time <= t + tolerance:
+                    event = pending[next_event]
+                    next_event += 1
+                    self._set(self._components[event.component], event.input, event.value, time=t)
+                for component, port, function in driven:
+                    self._set(component, port, function(t), time=t)
+                self._transfer(plan, time=t)
+                for c in components:
+                    self._call(c, "fmi2DoStep", c.fmu.fmi2DoStep, c.fmu.component, t, step, 1,
+                               time=t)
+                for c in components:
+                    self._call(c, "fmi2GetReal", self._read_outputs, c, time=t + step)
+                record(n + 1, start_time + (n + 1) * step)
+                interrupts.check()
 
     def _step_natively(self, data, n_steps, start_time, step, events, driven, plan):
         """The loop of :meth:`_step_all` in C (:mod:`hydrofmu.harness.engine`), with its

@@ -32,6 +32,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from .results import Interrupts
+
 ENGINES = ("auto", "native", "fmpy")
 ENGINE_VARIABLE = "HYDROFMU_ENGINE"
 """the environment variable that sets the default engine (the commands' ``--engine`` sets it, so
@@ -201,8 +203,10 @@ class NativeLoop:
         """Steps 0 .. n_steps - 1, :data:`CHUNK` at a time; ``on_failure`` raises the error of
         a failed call."""
         failure = Failure()
-        for first in range(0, n_steps, CHUNK):
-            last = min(n_steps, first + CHUNK)
-            if self._library.hf_engine_run(ctypes.byref(self._system), first, last,
-                                           ctypes.byref(failure)):
-                on_failure(failure)
+        with Interrupts() as interrupts:  # the loop's only Python is an FMU's log callback
+            for first in range(0, n_steps, CHUNK):
+                last = min(n_steps, first + CHUNK)
+                if self._library.hf_engine_run(ctypes.byref(self._system), first, last,
+                                               ctypes.byref(failure)):
+                    on_failure(failure)
+                interrupts.check()

@@ -83,21 +83,30 @@ class Result:
         return cls(names, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2))
 
 
-@contextmanager
-def interrupt_deferred() -> Iterator[None]:
-    """A Ctrl-C during the block waits until the block is done, then is raised: to finish
-    writing a finished run's results. In the main thread only (elsewhere, a plain block)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught = []
-    previous = signal.signal(signal.SIGINT, lambda *_: caught.append(True))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if caught:
-        raise KeyboardInterrupt
+class Interrupts:
+    """Within the block, a Ctrl-C is recorded, not raised: :meth:`check` raises it at a point
+    where it is safe, and leaving the block raises one still pending. For the stepping loops,
+    whose FMUs may log through a Python callback, where a KeyboardInterrupt raised would be
+    lost (ctypes prints it and goes on); and to finish writing a finished run's results. In the
+    main thread only: elsewhere Python delivers no signal, and the block is plain."""
+
+    def __enter__(self) -> "Interrupts":
+        self._caught: list[bool] = []
+        self._previous = None
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, lambda *_: self._caught.append(True))
+        return self
+
+    def check(self) -> None:
+        if self._caught:
+            self._caught.clear()
+            raise KeyboardInterrupt
+
+    def __exit__(self, kind, error, trace) -> None:
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+        if kind is None:
+            self.check()
 
 
 @contextmanager

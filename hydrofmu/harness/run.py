@@ -7,7 +7,7 @@ from pathlib import Path
 from ..fmi.build import fmu_path
 from .cosim import CoSimulation
 from .plot import plot_result
-from .results import Result, interrupt_deferred, partial_results_kept
+from .results import Interrupts, Result, partial_results_kept
 from .scenario import Scenario
 
 
@@ -42,7 +42,7 @@ def run_scenario(scenario: Scenario, fmu_dir: str | Path = "fmus",
     with partial_results_kept(out_dir / f"{scenario.name}.partial.csv"):
         result = co_simulate(scenario, fmu_dir)
     try:
-        with interrupt_deferred():  # the run is done: its CSV is written whole first
+        with Interrupts():  # the run is done: its CSV is written whole first
             csv = result.to_csv(out_dir / f"{scenario.name}.csv")
         png = None
         if plot:
