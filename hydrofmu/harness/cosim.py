@@ -127,13 +127,10 @@ class CoSimulation:
                  parameters: Mapping[str, Mapping[str, float]] | None = None,
                  debug_logging: bool = False, connections: Sequence[Connection] | None = None,
                  unzip_root: str | Path | None = None, engine: str | None = None):
-        if engine is None:
-            engine = os.environ.get(ENGINE_VARIABLE) or "auto"
-            if engine not in ENGINES:
-                raise SimulationError(f"{ENGINE_VARIABLE} = {engine!r}: expected one of "
-                                      f"{', '.join(ENGINES)}")
+        source = "engine" if engine is not None else ENGINE_VARIABLE
+        engine = engine if engine is not None else os.environ.get(ENGINE_VARIABLE) or "auto"
         if engine not in ENGINES:
-            raise SimulationError(f"engine = {engine!r}: expected one of {', '.join(ENGINES)}")
+            raise SimulationError(f"{source} = {engine!r}: expected one of {', '.join(ENGINES)}")
         self.messages: list[str] = []
         self._log_key = next(_LOG_KEYS)
         _LOG_SINKS[self._log_key] = self.messages

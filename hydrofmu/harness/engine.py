@@ -23,7 +23,6 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
-import shutil
 import subprocess
 import tempfile
 from functools import lru_cache
@@ -105,22 +104,24 @@ def cache_folder() -> Path:
 def engine_library() -> ctypes.CDLL:
     """The compiled engine (compiled on first use; :class:`EngineUnavailable` if it cannot
     be)."""
-    from ..fmi.build import fmi_headers
+    from ..fmi.build import BuildError, fmi_headers
+    from ..native.build import compiler
 
     text = SOURCE.read_bytes()
     digest = hashlib.sha256(text).hexdigest()[:16]
     library = cache_folder() / f"hydrofmu_engine_{digest}.so"
     if not library.exists():
-        compiler = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
-        if compiler is None:
+        try:
+            cc = compiler()
+        except BuildError:
             raise EngineUnavailable("no C compiler to compile the native engine (set CC, or "
-                                    "install gcc)")
+                                    "install gcc)") from None
         try:
             library.parent.mkdir(parents=True, exist_ok=True)
             with tempfile.TemporaryDirectory(dir=library.parent) as scratch:
                 built = Path(scratch) / library.name
                 result = subprocess.run(
-                    [compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-Wall", "-Wextra",
+                    [cc, "-std=c99", "-O2", "-shared", "-fPIC", "-Wall", "-Wextra",
                      "-Werror", f"-I{fmi_headers()}", str(SOURCE), "-o", str(built)],
                     capture_output=True, text=True)
                 if result.returncode != 0:
