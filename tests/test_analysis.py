@@ -45,6 +45,61 @@ def test_table_1_phase_margins(gains, turbine, margin):
         assert round(m.crossover, 2) == 0.54  # the one frequency the scan shows
 
 
+def test_margins_of_a_delayed_integrator_are_exact():
+    """L = K exp(-tau s) / s: the crossover is K, the phase margin 90 deg - tau K, the phase
+    crossover pi / (2 tau) with the gain margin -20 log10(K / w) there (closed forms; the
+    search's roots are to 1e-12 rad/s, so 1e-9 holds)."""
+    K, tau = 0.8, 0.6
+    m = margins(lambda s: K * np.exp(-tau * s) / s)
+    assert m.crossovers == pytest.approx((K,), abs=1e-9)
+    assert m.phase_margin == pytest.approx(90.0 - np.degrees(tau * K), abs=1e-9)
+    assert m.phase_crossover == pytest.approx(np.pi / (2 * tau), abs=1e-9)
+    assert m.gain_margin_db == pytest.approx(-20 * np.log10(K * 2 * tau / np.pi), abs=1e-9)
+
+
+def test_margins_through_a_sharp_resonance():
+    """L = K w0^2 / (s (s^2 + 2 zeta w0 s + w0^2)) with zeta 0.0005 and a peak |L| of 2: the
+    phase falls through -180 deg exactly at w0, the gain margin there is -20 log10(K / (2
+    zeta w0)) = -6.02 dB, and |L| = 1 at K and on both flanks of the peak (closed forms, to
+    1e-9). |L| exceeds 1 over 0.17 % of frequency about w0, less than the 0.58 % between the
+    search's coarse frequencies: only the refined grid finds the flanks."""
+    zeta, w0 = 0.0005, 5.0
+    K = 4 * zeta * w0
+
+    def tf(s):
+        return K * w0 ** 2 / (s * (s * s + 2 * zeta * w0 * s + w0 ** 2))
+
+    m = margins(tf)
+    assert m.phase_crossover == pytest.approx(w0, abs=1e-9)
+    assert m.gain_margin_db == pytest.approx(-20 * np.log10(K / (2 * zeta * w0)), abs=1e-9)
+    assert len(m.crossovers) == 3  # K at low frequency, then both flanks of the peak
+    for wc in m.crossovers:
+        assert abs(tf(1j * wc)) == pytest.approx(1.0, abs=1e-9)
+    assert m.phase_margins[0] == pytest.approx(90.0 - np.degrees(np.arctan2(
+        2 * zeta * w0 * m.crossovers[0], w0 ** 2 - m.crossovers[0] ** 2)), abs=1e-9)
+
+
+def test_margins_equal_those_of_a_dense_grid():
+    """The refined search grid gives Table 1's loops the margins that a grid of a million
+    frequencies, linearly interpolated, gives: to 1e-6 deg and 1e-6 dB (the dense grid's
+    interpolation error is about 3e-7)."""
+    from hydrofmu.analysis.frequency import W_MAX, W_MIN, magnitude_phase
+
+    w = np.logspace(np.log10(W_MIN), np.log10(W_MAX), 1_000_000)
+    for gains in ((2.0, 0.25, 0.0), (3.2, 0.48, 2.13)):
+        for hydraulics in (classical_turbine(TW), travelling_wave_turbine(TW, TE)):
+            tf = loop(pid(*gains), hydraulics, rotor(H))
+            m = margins(tf)
+            magnitude, phase = magnitude_phase(tf, w)
+            i = np.flatnonzero(np.diff(np.sign(np.log(magnitude))))[0]
+            assert m.phase_margin == pytest.approx(180 + np.interp(m.crossover, w, phase),
+                                                   abs=1e-6)
+            j = np.flatnonzero(phase <= -180)[0]
+            assert m.phase_crossover == pytest.approx(
+                np.interp(-180, phase[j - 1:j + 1][::-1], w[j - 1:j + 1][::-1]), rel=1e-6)
+            assert w[i] <= m.crossover <= w[i + 1]
+
+
 def test_eq24_error_of_ignoring_travelling_waves():
     """The per-unit error of the lumped head-flow relation, |Zo tanh(Te s) - Tw s| / |Tw s|,
     approaches Te^2 w^2 / 3 for small Te w."""
