@@ -94,9 +94,10 @@ def package_hash() -> str:
 
 
 def fmi_headers() -> Path:
-    import fmpy  # the FMI 2.0 headers ship with fmpy, a hydrofmu requirement
-
-    return Path(fmpy.__file__).resolve().parent / "c-code"
+    """The folder of the FMI 2.0.1 and 3.0 standard headers (the Modelica Association's,
+    2-clause BSD licence, as fmpy ships them), which every C file of hydrofmu compiles with:
+    the native FMUs, the pythonfmu shim, the master's native engine (at install too)."""
+    return FMI_DIR / "include"
 
 
 def _compiler() -> str:

@@ -13,15 +13,21 @@ the rows computed) and at a failure, which it reports as the fmpy engine does.
 It drives hydrofmu's native FMUs (no Python inside: the loop never waits on the interpreter).
 pythonfmu FMUs and FMUs of other tools stay with the fmpy engine, the reference.
 
-The C is compiled on first use with the system's C compiler (``CC``, else ``cc``) into
-hydrofmu's cache folder (``HYDROFMU_CACHE``, else ``$XDG_CACHE_HOME/hydrofmu``, else
-``~/.cache/hydrofmu``), named after the hash of its source; without a compiler the master uses
-the fmpy engine and says why (:func:`engine_library` raises :class:`EngineUnavailable`).
+The C is compiled when hydrofmu is installed (``setup.py``: the library ``_engine`` beside this
+module). Where that was not done (no compiler at install, or the source has changed since, as in
+an editable install being worked on), it is compiled on first use with the system's C compiler
+(``CC``, else ``cc``) into hydrofmu's cache folder (``HYDROFMU_CACHE``, else
+``$XDG_CACHE_HOME/hydrofmu``, else ``~/.cache/hydrofmu``). Either library carries the hash of
+the source it was compiled from, and only one compiled from this source is loaded. Without
+either, the master uses the fmpy engine and says why (:func:`engine_library` raises
+:class:`EngineUnavailable`).
 """
 from __future__ import annotations
 
 import ctypes
 import hashlib
+import importlib.machinery
+import importlib.metadata
 import os
 import subprocess
 import tempfile
@@ -38,6 +44,9 @@ ENGINE_VARIABLE = "HYDROFMU_ENGINE"
 """the environment variable that sets the default engine (the commands' ``--engine`` sets it, so
 the processes of a local dask cluster follow it too)"""
 SOURCE = Path(__file__).resolve().parent / "c" / "engine.c"
+INSTALLED = "_engine"
+"""the name of the engine compiled at install, beside this module, without its platform's suffix
+(setup.py)"""
 CHUNK = 4096
 """steps per call into C: some milliseconds of a small plant's run, so a Ctrl-C is prompt"""
 
@@ -100,42 +109,82 @@ def cache_folder() -> Path:
     return Path(base) / "hydrofmu"
 
 
-@lru_cache(maxsize=None)
-def engine_library() -> ctypes.CDLL:
-    """The compiled engine (compiled on first use; :class:`EngineUnavailable` if it cannot
-    be)."""
+def source_hash() -> str:
+    """The hash of ``c/engine.c`` that a library compiled from it carries (setup.py computes
+    it the same way)."""
+    return hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:16]
+
+
+def installed_library() -> Path | None:
+    """The engine compiled at install, if the install compiled it: beside this module, else
+    in an installed distribution of hydrofmu (this module run from a source tree, as the tests
+    are)."""
+    folders = [Path(__file__).resolve().parent]
+    for distribution in importlib.metadata.distributions(name="hydrofmu"):
+        folders.append(Path(distribution.locate_file("hydrofmu/harness")).resolve())
+    for folder in dict.fromkeys(folders):
+        for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+            if (path := folder / f"{INSTALLED}{suffix}").exists():
+                return path
+    return None
+
+
+def _compile(library: Path) -> None:
+    """Compile the engine into ``library`` (whole or not at all, for parallel workers too)."""
     from ..fmi.build import BuildError, fmi_headers
     from ..native.build import compiler
 
-    text = SOURCE.read_bytes()
-    digest = hashlib.sha256(text).hexdigest()[:16]
-    library = cache_folder() / f"hydrofmu_engine_{digest}.so"
-    if not library.exists():
-        try:
-            cc = compiler()
-        except BuildError:
-            raise EngineUnavailable("no C compiler to compile the native engine (set CC, or "
-                                    "install gcc)") from None
-        try:
-            library.parent.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory(dir=library.parent) as scratch:
-                built = Path(scratch) / library.name
-                result = subprocess.run(
-                    [cc, "-std=c99", "-O2", "-shared", "-fPIC", "-Wall", "-Wextra",
-                     "-Werror", f"-I{fmi_headers()}", str(SOURCE), "-o", str(built)],
-                    capture_output=True, text=True)
-                if result.returncode != 0:
-                    raise EngineUnavailable(f"compiling the native engine failed: "
-                                            f"{result.stderr.strip()[:500]}")
-                os.replace(built, library)  # whole or not at all, for parallel workers too
-        except OSError as error:
-            raise EngineUnavailable(f"cannot compile the native engine into "
-                                    f"{library.parent}: {error}") from None
-    engine = ctypes.CDLL(str(library))
-    engine.hf_engine_run.argtypes = [ctypes.POINTER(_System), ctypes.c_long, ctypes.c_long,
-                                     ctypes.POINTER(Failure)]
-    engine.hf_engine_run.restype = ctypes.c_int
-    return engine
+    try:
+        cc = compiler()
+    except BuildError:
+        raise EngineUnavailable("no C compiler to compile the native engine (set CC, or "
+                                "install gcc)") from None
+    try:
+        library.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=library.parent) as scratch:
+            built = Path(scratch) / library.name
+            result = subprocess.run(
+                [cc, "-std=c99", "-O2", "-shared", "-fPIC", "-Wall", "-Wextra", "-Werror",
+                 f"-I{fmi_headers()}", f'-DHF_ENGINE_SOURCE="{source_hash()}"', str(SOURCE),
+                 "-o", str(built)], capture_output=True, text=True)
+            if result.returncode != 0:
+                raise EngineUnavailable(f"compiling the native engine failed: "
+                                        f"{result.stderr.strip()[:500]}")
+            os.replace(built, library)
+    except OSError as error:
+        raise EngineUnavailable(f"cannot compile the native engine into "
+                                f"{library.parent}: {error}") from None
+
+
+def _load(path: Path) -> ctypes.CDLL | None:
+    """The library at ``path`` if it was compiled from this engine.c, else None."""
+    try:
+        library = ctypes.CDLL(str(path))
+        library.hf_engine_source.restype = ctypes.c_char_p
+        if library.hf_engine_source() != source_hash().encode():
+            return None
+    except (OSError, AttributeError):  # not a library of this platform, or an older engine
+        return None
+    library.hf_engine_run.argtypes = [ctypes.POINTER(_System), ctypes.c_long, ctypes.c_long,
+                                      ctypes.POINTER(Failure)]
+    library.hf_engine_run.restype = ctypes.c_int
+    return library
+
+
+@lru_cache(maxsize=None)
+def engine_library() -> ctypes.CDLL:
+    """The compiled engine: the one compiled at install if it is of this source, else the
+    cache's, compiled on first use (:class:`EngineUnavailable` if it cannot be)."""
+    installed = installed_library()
+    if installed is not None and (library := _load(installed)) is not None:
+        return library
+    cached = cache_folder() / f"hydrofmu_engine_{source_hash()}.so"
+    if not cached.exists():
+        _compile(cached)
+    library = _load(cached)
+    if library is None:
+        raise EngineUnavailable(f"{cached}: not a native engine of this hydrofmu (remove it)")
+    return library
 
 
 def _address(fmu, name: str) -> int:

@@ -18,10 +18,17 @@
  * component, which call and which event or signal, and Python writes the same message as the
  * fmpy engine. hf_engine_run runs the steps [first, last) and returns, so that Python can keep
  * the progress and a Ctrl-C between two calls.
+ *
+ * HF_ENGINE_SOURCE, the hash of this file, is compiled in (by setup.py at install, or by
+ * engine.py on first use): a library built from another version of it is never loaded.
  */
 #include <stddef.h>
 
 #include "fmi2Functions.h"
+
+#ifndef HF_ENGINE_SOURCE
+#error "HF_ENGINE_SOURCE (the hash of engine.c, as hydrofmu/harness/engine.py computes it) must be defined"
+#endif
 
 typedef struct {
     fmi2Component component;
@@ -107,6 +114,9 @@ static fmi2Status read_outputs(HfComponent *c, int *call) {
 }
 
 /* Steps first .. last - 1; 0 when done, 1 at a failure (described in *failure). */
+/* The hash of the source this library was compiled from. */
+const char *hf_engine_source(void) { return HF_ENGINE_SOURCE; }
+
 int hf_engine_run(HfSystem *s, long first, long last, HfFailure *failure) {
     long n;
     size_t i, k;
