@@ -81,6 +81,14 @@ def parameter(default: Any = dataclasses.MISSING, *, unit: str, description: str
     return field(default=default, metadata={_META_KEY: info})
 
 
+def same_parameter(parameters: type, name: str):
+    """The parameter ``name`` of the parameter set ``parameters`` declared again, with its
+    default, unit, description and range, for a set that shares it (a unit whose turbine is
+    also a model of its own); declared once, it cannot drift."""
+    original = parameters.__dataclass_fields__[name]
+    return field(default=original.default, metadata=original.metadata)
+
+
 def param_info(f: dataclasses.Field) -> ParamInfo:
     """The metadata of a field declared with :func:`parameter`."""
     return f.metadata[_META_KEY]

@@ -100,12 +100,13 @@ def fmi_headers() -> Path:
     return FMI_DIR / "include"
 
 
-def _compiler() -> str:
-    compiler = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
-    if compiler is None:
-        raise BuildError("no C compiler found (set CC, or install gcc): the FMU binary is "
+def compiler() -> str:
+    """The C compiler to use: ``CC``, else ``cc``, else ``gcc``."""
+    found = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+    if found is None:
+        raise BuildError("no C compiler found (set CC, or install gcc): an FMU's binary is "
                          "compiled at build time")
-    return compiler
+    return found
 
 
 def _compile(command: list[str]) -> None:
@@ -121,7 +122,7 @@ def compile_shim(output: Path, *, last_real_vr: int, input_vrs: list[int],
     first, last = (min(input_vrs), max(input_vrs)) if input_vrs else (1, 0)
     if input_vrs and input_vrs != list(range(first, last + 1)):
         raise BuildError(f"input value references {input_vrs} are not contiguous")
-    _compile([_compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Werror",
+    _compile([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Werror",
                f"-I{fmi_headers()}", f"-I{FMI_DIR}", f"-DHYDROFMU_STATUS_VR={STATUS_VR}",
                f"-DHYDROFMU_LAST_REAL_VR={last_real_vr}", f"-DHYDROFMU_FIRST_INPUT_VR={first}",
                f"-DHYDROFMU_LAST_INPUT_VR={last}",
@@ -137,7 +138,7 @@ def compile_python_starter(output: Path) -> None:
         raise BuildError(f"Python.h not found in {include}: a pythonfmu FMU's binary is "
                          f"compiled against the headers of the Python it runs (install "
                          f"this Python's development files, e.g. python{python_version()}-dev)")
-    _compile([_compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror",
+    _compile([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror",
               "-fvisibility=hidden", f"-I{include}", str(FMI_DIR / "python_start.c"),
               "-o", str(output), "-ldl", "-pthread"])
 

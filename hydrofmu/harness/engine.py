@@ -131,8 +131,7 @@ def installed_library() -> Path | None:
 
 def _compile(library: Path) -> None:
     """Compile the engine into ``library`` (whole or not at all, for parallel workers too)."""
-    from ..fmi.build import BuildError, fmi_headers
-    from ..native.build import compiler
+    from ..fmi.build import BuildError, compiler, fmi_headers
 
     try:
         cc = compiler()

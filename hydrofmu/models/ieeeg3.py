@@ -53,7 +53,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..params import Parameters, parameter
+from ..params import Parameters, parameter, same_parameter
 from ..plant import PlantDataSheet, appendix_plant
 from .base import PLAUSIBLE_SPEED, Model, Port, State
 from .governor import (MechanicalHydraulicGovernorParameters, servo_event_indicators,
@@ -61,8 +61,7 @@ from .governor import (MechanicalHydraulicGovernorParameters, servo_event_indica
 from .ieeeg3_turbine import Ieeeg3TurbineParameters, flow_rate, power_and_head
 from .limits import DEMAND_BEYOND, demand_flag, limit_flag_port
 from .ranges import (CLOSING_RATE, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, RESET_TIME,
-                     SERVO_TIME, TURBINE_COEFFICIENT, TURBINE_COEFFICIENT_POSITIVE,
-                     WATER_STARTING_TIME)
+                     SERVO_TIME)
 from .schematic import Diagram, Equation, function, summing, transfer
 
 FIG13_NAMES = {"TG": "Tg", "TP": "Tp", "UO": "MXGTOR", "UC": "MXGTCR", "PMAX": "GMAX",
@@ -113,16 +112,11 @@ class Ieeeg3Parameters(Parameters):
                              description="transient droop")
     TR: float = parameter(_APPENDIX["TR"], unit="s", **RESET_TIME,
                           description="dashpot (reset) time constant of the transient droop")
-    TW: float = parameter(_APPENDIX["TW"], unit="s", **WATER_STARTING_TIME,
-                          description="water starting time")
-    A11: float = parameter(_APPENDIX["A11"], unit="pu", **TURBINE_COEFFICIENT_POSITIVE,
-                           description="partial derivative of flow with respect to head")
-    A13: float = parameter(_APPENDIX["A13"], unit="pu", **TURBINE_COEFFICIENT,
-                           description="partial derivative of flow with respect to gate")
-    A21: float = parameter(_APPENDIX["A21"], unit="pu", **TURBINE_COEFFICIENT,
-                           description="partial derivative of power with respect to head")
-    A23: float = parameter(_APPENDIX["A23"], unit="pu", **TURBINE_COEFFICIENT_POSITIVE,
-                           description="partial derivative of power with respect to gate")
+    TW: float = same_parameter(Ieeeg3TurbineParameters, "TW")
+    A11: float = same_parameter(Ieeeg3TurbineParameters, "A11")
+    A13: float = same_parameter(Ieeeg3TurbineParameters, "A13")
+    A21: float = same_parameter(Ieeeg3TurbineParameters, "A21")
+    A23: float = same_parameter(Ieeeg3TurbineParameters, "A23")
     Pm_0: float = parameter(_APPENDIX["Pm_0"], unit="pu",
                             description="mechanical power at initialisation (machine base)")
 

@@ -40,7 +40,8 @@ from pathlib import Path
 from typing import Mapping
 
 from .. import __version__
-from ..fmi.build import BuildError, DEFAULT_STEP, DEFAULT_STOP, fmi_headers, fmu_path, write_fmu
+from ..fmi.build import (BuildError, DEFAULT_STEP, DEFAULT_STOP, compiler, fmi_headers,
+                          fmu_path, write_fmu)
 from ..fmi.documentation import documentation_html
 from ..fmi.model_description import model_description
 from ..fmi.model_description_fmi3 import build_description, model_description_fmi3
@@ -85,15 +86,6 @@ def native_source(spec: Entry) -> Path:
 def has_native(key: str) -> bool:
     """Whether the model of registry key ``key`` has a C implementation."""
     return bool(own(entry(key).model, "native"))
-
-
-def compiler() -> str:
-    """The C compiler to use: ``CC``, else ``cc``, else ``gcc``."""
-    found = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
-    if found is None:
-        raise BuildError("no C compiler found (set CC, or install gcc): a native FMU's binary is "
-                         "compiled at build time")
-    return found
 
 
 WINDOWS_COMPILER = "x86_64-w64-mingw32-gcc"

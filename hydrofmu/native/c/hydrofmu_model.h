@@ -88,16 +88,21 @@ int model_memory_load(ModelData *m, const double *buffer, size_t n, HfInstance *
                                                "beyond the states; this model has none", n); \
     }
 
+/* For a model whose limits act on its outputs and derivatives only, not on its states:
+ * nothing to project. */
+#define HF_NOTHING_TO_PROJECT                                                             \
+    int model_limit(const ModelData *m, double *x, const double *u) {                     \
+        (void)m; (void)x; (void)u;                                                        \
+        return 0;                                                                         \
+    }
+
 /* For an ODE form without switches: no event indicators, nothing to project. */
 #define HF_NO_SWITCHES                                                                    \
     void model_event_indicators(const ModelData *m, const double *x, const double *u,     \
                                 double *z) {                                              \
         (void)m; (void)x; (void)u; (void)z;                                               \
     }                                                                                     \
-    int model_limit(const ModelData *m, double *x, const double *u) {                     \
-        (void)m; (void)x; (void)u;                                                        \
-        return 0;                                                                         \
-    }
+    HF_NOTHING_TO_PROJECT
 
 #define HF_NO_SETPOINTS                                                                   \
     void model_setpoints(const ModelData *m, double *s) { (void)m; (void)s; }             \

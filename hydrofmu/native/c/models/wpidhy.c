@@ -221,12 +221,7 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
     z[6] = gate - m->G2;
 }
 
-int model_limit(const ModelData *m, double *x, const double *u) {
-    (void)m;
-    (void)x;
-    (void)u;
-    return 0;
-}
+HF_NOTHING_TO_PROJECT
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
