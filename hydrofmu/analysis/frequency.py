@@ -87,7 +87,7 @@ def search_grid(loop: TransferFunction, w_min: float = W_MIN, w_max: float = W_M
     w = _logspace(w_min, w_max, max(2, points // REFINE))
     values = response(loop, w)
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = values[1:] / values[:-1]
+        ratio = values[1:] / values[:-1]  # NaN or inf beside a zero or pole: fast too
         fast = ~(np.abs(np.angle(ratio)) <= FAST_TURN) | ~(np.abs(np.log(np.abs(ratio)))
                                                             <= FAST_SWING)
     where = np.flatnonzero(fast)
@@ -114,8 +114,7 @@ def margins(loop: TransferFunction, w_min: float = W_MIN, w_max: float = W_MAX,
     def phase_at(x: float, i: int) -> float:  # [rad], continued from grid point i
         return float(phase[i] + np.angle(complex(loop(1j * x)) / values[i]))
 
-    with np.errstate(divide="ignore"):
-        above = np.abs(values) > 1.0
+    above = np.abs(values) > 1.0
     crossings, phases = [], []
     for i in np.flatnonzero(above[1:] != above[:-1]):
         wc = brentq(lambda x: np.log(abs(loop(1j * x))), w[i], w[i + 1], xtol=1e-12)
