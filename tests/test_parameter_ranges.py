@@ -45,7 +45,7 @@ def parameter_sets(draw, key):
     changed = {}
     for f, info in defaults.fields():
         if draw(st.booleans()):
-            changed[f.name] = draw(_value(info, getattr(defaults, f.name)), label=f.name)
+            changed[f.name] = draw(_value(info, getattr(defaults, f.name)))
     return changed
 
 
