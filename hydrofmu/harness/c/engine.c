@@ -113,10 +113,10 @@ static fmi2Status read_outputs(HfComponent *c, int *call) {
     return status;
 }
 
-/* Steps first .. last - 1; 0 when done, 1 at a failure (described in *failure). */
 /* The hash of the source this library was compiled from. */
 const char *hf_engine_source(void) { return HF_ENGINE_SOURCE; }
 
+/* Steps first .. last - 1; 0 when done, 1 at a failure (described in *failure). */
 int hf_engine_run(HfSystem *s, long first, long last, HfFailure *failure) {
     long n;
     size_t i, k;
