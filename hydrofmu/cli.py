@@ -364,6 +364,15 @@ def _version() -> str:
     return f"hydrofmu {__version__} (Python {platform.python_version()})"
 
 
+def _interrupt_handled() -> None:
+    """Tell CPython the Ctrl-C is handled, so that ``python -m hydrofmu`` exits with 130.
+    CPython marks a KeyboardInterrupt "unhandled" whenever one leaves an exec or eval of a
+    string, even if caught later, and ``python -m`` then ends the process by SIGINT after our
+    exit code; ANDES reaches its lazily imported modules through eval of their names, so a
+    Ctrl-C during a grid run sets the mark. Every exec of a string clears it first."""
+    exec("pass")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hydrofmu", description=__doc__, epilog=EXIT_CODES,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -512,6 +521,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt as interrupt:
         kept = f"; {interrupt.args[0]}" if interrupt.args else ""
         print(f"hydrofmu: interrupted{kept}", file=sys.stderr)
+        _interrupt_handled()
         return 130
     except (ParameterError, WiringError, KeyError) as error:
         print(f"hydrofmu: error: {error.args[0] if error.args else error}", file=sys.stderr)

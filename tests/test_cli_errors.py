@@ -464,3 +464,22 @@ def test_ctrl_c_after_the_run_waits_for_its_csv(tmp_path, plant_fmus, monkeypatc
     csv = tmp_path / "out" / "short.csv"
     assert str(caught.value) == f"the run is whole in {csv}; the plot not written"
     assert len(Result.from_csv(csv).time) == 501 and not (tmp_path / "out" / "short.png").exists()
+
+
+def test_ctrl_c_that_left_an_eval_still_exits_130(tmp_path):
+    """``python -m hydrofmu`` after a Ctrl-C that left an eval of a string (as ANDES's lazy
+    imports make it during a grid run): exit 130, not killed by SIGINT, which CPython does to
+    a ``-m`` program when such a KeyboardInterrupt was not marked handled."""
+    package = tmp_path / "interrupted_in_eval"
+    package.mkdir()
+    (package / "__main__.py").write_text(
+        "import sys\n"
+        "from hydrofmu import cli\n"
+        "def listing(args):\n"
+        "    eval('(_ for _ in ()).throw(KeyboardInterrupt)')\n"
+        "cli._list = listing\n"
+        "sys.exit(cli.main(['list']))\n")
+    process = subprocess.run([sys.executable, "-m", "interrupted_in_eval"], cwd=tmp_path,
+                             capture_output=True, text=True, timeout=60)
+    assert process.returncode == 130, process.stderr
+    assert process.stderr == "hydrofmu: interrupted\n"

@@ -207,9 +207,7 @@ def test_ctrl_c_keeps_the_rows_computed_in_a_partial_file(tmp_path, grid_fmus):
     os.killpg(process.pid, signal.SIGINT)
     _, err = process.communicate(timeout=120)
     lines = [line for line in err.splitlines() if not line.startswith("[")]
-    # 130, or killed by the SIGINT itself, which a shell also reports as 130: with ANDES loaded,
-    # `python -m hydrofmu` sometimes ends so after printing its line (not understood yet)
-    assert process.returncode in (130, -signal.SIGINT), err
+    assert process.returncode == 130, err  # not killed by SIGINT (cli._interrupt_handled)
     assert len(lines) == 1 and "Traceback" not in err, err
     partial = tmp_path / "ieee14_hydro.partial.csv"
     assert lines[0].startswith("hydrofmu: interrupted; partial results (up to t = ")
