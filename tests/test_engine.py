@@ -259,3 +259,23 @@ def test_a_ctrl_c_that_lands_in_an_fmus_log_callback_is_not_lost(fmu_paths, engi
     kept = caught.value.partial
     assert 100 < len(kept.time) < 20_001 and not np.isnan(kept.data).any()
     assert sim.messages and "GMIN or GMAX" in sim.messages[0]
+
+
+def test_a_ctrl_c_in_an_fmus_log_outside_the_stepping_loop_is_not_lost(fmu_paths,
+                                                                       monkeypatch):
+    """Initialisation, outside the loops' Interrupts: the governor refuses Tg = -1 s and logs
+    why, and a Ctrl-C comes inside that log callback. ctypes used to print it ("Exception
+    ignored", a traceback) and drop it, and the run failed as the FMU's error; the Ctrl-C is
+    the user's, and is what the run ends with."""
+    import sys
+
+    from hydrofmu.harness import cosim
+
+    ignored = []
+    monkeypatch.setattr(sys, "unraisablehook", ignored.append)  # where ctypes reports it
+    with CoSimulation({"governor": fmu_paths["governor_mechanical"]},
+                      {"governor": {"Tg": -1.0}}) as sim:
+        sim.messages = cosim._LOG_SINKS[sim._log_key] = _InterruptingLog()
+        with pytest.raises(KeyboardInterrupt):
+            sim.run(1.0, 0.01)
+    assert ignored == []

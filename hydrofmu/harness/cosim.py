@@ -56,17 +56,29 @@ _INIT_PASSES = 50
 # and dispatches on the component environment to the simulation the message belongs to.
 _LOG_SINKS: dict[int, list[str]] = {}
 _LOG_KEYS = itertools.count(1)
+_CTRL_C_IN_LOG: list[bool] = []
+"""a Ctrl-C that came while an FMU logged, outside the stepping loops' Interrupts: ctypes
+would print it and drop it, so _log keeps it here and CoSimulation._call raises it"""
 
 
 def _log(environment, instance, status, category, message) -> None:
-    text = (f"[{_STATUS[status] if 0 <= status < 6 else status}] "
-            f"{(instance or b'').decode(errors='replace')}: "
-            f"{(message or b'').decode(errors='replace')}")
-    sink = _LOG_SINKS.get(environment or 0)
-    if sink is None:
-        print(text, file=sys.stderr)
-    else:
-        sink.append(text)
+    try:
+        text = (f"[{_STATUS[status] if 0 <= status < 6 else status}] "
+                f"{(instance or b'').decode(errors='replace')}: "
+                f"{(message or b'').decode(errors='replace')}")
+        sink = _LOG_SINKS.get(environment or 0)
+        if sink is None:
+            print(text, file=sys.stderr)
+        else:
+            sink.append(text)
+    except KeyboardInterrupt:
+        _CTRL_C_IN_LOG.append(True)
+
+
+def _raise_ctrl_c_from_log() -> None:
+    if _CTRL_C_IN_LOG:
+        _CTRL_C_IN_LOG.clear()
+        raise KeyboardInterrupt
 
 
 _LOGGER = fmi2CallbackLoggerTYPE(_log)
@@ -235,10 +247,12 @@ class CoSimulation:
             and (description.generationTool or "").endswith(NATIVE_TOOL))
         try:
             fmu.instantiate(callbacks=self._callbacks, loggingOn=debug_logging)
+            _raise_ctrl_c_from_log()
         except BaseException as error:
             fmu.freeLibrary()
             if not isinstance(error, Exception):  # Ctrl-C: not the FMU's failure
                 raise
+            _raise_ctrl_c_from_log()
             raise SimulationError(f"{name}: fmi2Instantiate of {path} failed"
                                   + self._recent_messages()) from None
         return component
@@ -255,11 +269,15 @@ class CoSimulation:
 
     def _call(self, component: _Component, what: str, function, *args, time=None):
         try:
-            return function(*args)
+            result = function(*args)
         except FMICallException as error:
+            _raise_ctrl_c_from_log()  # Ctrl-C while the FMU said why: the user's, not its
             when = f" at t = {time:.9g} s" if time is not None else ""
             raise SimulationError(f"{component.name}: {what} failed{when} ({error})"
                                   + self._recent_messages()) from None
+        if _CTRL_C_IN_LOG:
+            _raise_ctrl_c_from_log()
+        return result
 
     # ------------------------------------------------------------------ running
     def _read_outputs(self, component: _Component) -> None:
@@ -497,6 +515,7 @@ class CoSimulation:
             shutil.rmtree(c.unzip_dir, ignore_errors=True)
         self._components = {}
         _LOG_SINKS.pop(self._log_key, None)
+        _raise_ctrl_c_from_log()  # one that came as an instance said goodbye: all is freed
 
     def __enter__(self) -> "CoSimulation":
         return self
