@@ -185,6 +185,26 @@ def test_a_random_sample_is_reproducible_and_inside_its_bounds(tmp_path):
     assert len(rt) == 50 and rt.min() >= 0.2 and rt.max() < 0.6 and rt.std() > 0.05
 
 
+def test_study_values_with_their_units_are_converted_to_the_parameters(tmp_path):
+    """A list with one unit, or a unit per value, as a scenario takes them: TR in minutes, Tg
+    in s and ms, a random sample's bounds in minutes; all read in seconds, the sample the same
+    as from its bounds in seconds."""
+    path = tmp_path / "units.toml"
+    path.write_text('scenario = "load_rejection"\n[grid]\n'
+                    '"governor.TR" = { values = [0.05, 0.1], unit = "min" }\n'
+                    '"governor.Tg" = [0.5, { value = 200, unit = "ms" }]\n')
+    study = load_study(path)
+    assert [c.values for c in study.cases] == [
+        {"governor.TR": 3.0, "governor.Tg": 0.5}, {"governor.TR": 3.0, "governor.Tg": 0.2},
+        {"governor.TR": 6.0, "governor.Tg": 0.5}, {"governor.TR": 6.0, "governor.Tg": 0.2}]
+    path.write_text('scenario = "load_rejection"\n[random]\nsamples = 20\nseed = 3\n'
+                    '"governor.TR" = { values = [1, 10], unit = "min" }\n')
+    in_minutes = load_study(path)
+    path.write_text('scenario = "load_rejection"\n[random]\nsamples = 20\nseed = 3\n'
+                    '"governor.TR" = [60.0, 600.0]\n')
+    assert [c.values for c in in_minutes.cases] == [c.values for c in load_study(path).cases]
+
+
 def test_a_shipped_study_loads_by_name():
     study = load_study("rt_tr_rejection")
     assert len(study.cases) == 25 and study.parameters == ("governor.Rt", "governor.TR")
@@ -200,7 +220,16 @@ def test_a_shipped_study_loads_by_name():
     ('scenario = "load_rejection"\n[grid]\n"governor.Rt" = []\n',
      "expected a non-empty list of values"),
     ('scenario = "load_rejection"\n[grid]\n"governor.Rt" = ["a"]\n',
-     "[grid] governor.Rt = 'a': expected a number"),
+     "[grid] governor.Rt = 'a': expected a finite number (in pu)"),
+    ('scenario = "load_rejection"\n[grid]\n"governor.TR" = { values = [2.0], unit = "m" }\n',
+     "[grid] governor.TR = 2.0 m: 'm' is a length; expected a time in 's'"),
+    ('scenario = "load_rejection"\n[grid]\n"governor.Rt" = [{ value = 30, unit = "%" }]\n',
+     "[grid] governor.Rt: unknown unit '%'"),
+    ('scenario = "load_rejection"\n[grid]\n"governor.TR" = { value = [2.0], unit = "s" }\n',
+     "expected a list of values (in s) or { values = [...], unit = \"s\" }"),
+    ('scenario = "load_rejection"\n[random]\nsamples = 3\n'
+     '"governor.TR" = { values = [2.0, 3.0, 4.0], unit = "s" }\n', "expected [low, high]"),
+    ('scenario = "load_rejection"\ngrid = 3\n', "grid = 3: expected a table [grid]"),
     ('scenario = "load_rejection"\n[grid]\n"governor.Rt" = [0.3]\n[random]\nsamples = 2\n',
      "give exactly one of [grid] and [random]"),
     ('scenario = "load_rejection"\n[random]\nsamples = 0\n"governor.Rt" = [0.2, 0.3]\n',

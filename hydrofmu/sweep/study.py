@@ -25,6 +25,12 @@ A study is TOML::
 Studies ship in ``hydrofmu/studies/`` (give their name) or are files (give a path). A
 parameter is ``component.name``: a parameter of the component's model, or the initial value
 of one of its inputs. Each case's values replace the scenario's.
+
+Values are in the parameter's unit (``hydrofmu doc MODEL`` lists them), or carry theirs,
+converted when the study is read, as in a scenario: the whole list at once or a value each::
+
+    "governor.TR" = { values = [0.05, 0.1, 0.15], unit = "min" }     # 3, 6 and 9 s
+    "governor.Tg" = [0.5, { value = 200, unit = "ms" }]              # 0.5 and 0.2 s
 """
 from __future__ import annotations
 
@@ -38,6 +44,7 @@ from ..params import ParameterError
 from ..plant import find_shipped, read_toml, reject_unknown_keys
 from ..registry import REGISTRY
 from ..harness.scenario import Scenario, load_scenario
+from ..units import UnitError, value_in
 from .measures import MEASURES
 
 STUDY_DIR = Path(__file__).resolve().parent.parent / "studies"
@@ -111,40 +118,64 @@ def _check_ranges(path: Path, design: str, scenario: Scenario,
                 raise ParameterError(f"{path}: [{design}] {given}: {error}") from None
 
 
-def _number(path: Path, where: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
-        raise ParameterError(f"{path}: {where} = {value!r}: expected a number")
-    return float(value)
+def unit_of(scenario: Scenario, key: str) -> str:
+    """The unit of ``component.name``: the model's parameter metadata, or the input's port."""
+    component, _, name = key.partition(".")
+    model = REGISTRY[scenario.components[component]].model
+    units = {f.name: info.unit for f, info in model.Parameters.fields()}
+    units.update({port.name: port.unit for port in model.inputs if port.name not in units})
+    return units[name]
 
 
-def _grid(path: Path, table: dict) -> tuple[tuple[str, ...], list[dict[str, float]]]:
+def _values(path: Path, where: str, entry, unit: str) -> list[float] | None:
+    """A list of values in ``unit``: numbers (in ``unit``) or ``{ value, unit }`` tables, or
+    ``{ values = [...], unit = "..." }``; converted. None if ``entry`` is no list of either."""
+    if isinstance(entry, dict):
+        if set(entry) != {"values", "unit"} or not isinstance(entry["values"], list):
+            raise ParameterError(f"{path}: {where} = {entry!r}: expected a list of values (in "
+                                 f"{unit}) or {{ values = [...], unit = \"{unit}\" }}")
+        entry = [{"value": value, "unit": entry["unit"]} for value in entry["values"]]
+    if not isinstance(entry, list):
+        return None
+    try:
+        return [value_in(value, unit, where) for value in entry]
+    except UnitError as error:
+        raise ParameterError(f"{path}: {error}") from None
+
+
+def _grid(path: Path, table: dict, units: dict[str, str]
+          ) -> tuple[tuple[str, ...], list[dict[str, float]]]:
     keys, axes = [], []
-    for key, values in table.items():
-        if not isinstance(values, list) or not values:
-            raise ParameterError(f"{path}: [grid] {key} = {values!r}: expected a non-empty "
+    for key, entry in table.items():
+        values = _values(path, f"[grid] {key}", entry, units[key])
+        if not values:
+            raise ParameterError(f"{path}: [grid] {key} = {entry!r}: expected a non-empty "
                                  "list of values")
         keys.append(key)
-        axes.append([_number(path, f"[grid] {key}", v) for v in values])
+        axes.append(values)
     return tuple(keys), [dict(zip(keys, combination)) for combination in
                          itertools.product(*axes)]
 
 
-def _random(path: Path, table: dict) -> tuple[tuple[str, ...], list[dict[str, float]]]:
-    table = dict(table)
-    samples = table.pop("samples", None)
-    seed = table.pop("seed", 0)
+def _random(path: Path, table: dict, units: dict[str, str]
+            ) -> tuple[tuple[str, ...], list[dict[str, float]]]:
+    samples = table.get("samples")
+    seed = table.get("seed", 0)
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
         raise ParameterError(f"{path}: [random] samples = {samples!r}: expected a whole "
                              "number >= 1")
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise ParameterError(f"{path}: [random] seed = {seed!r}: expected a whole number")
     ranges = {}
-    for key, bounds in table.items():
-        if not (isinstance(bounds, list) and len(bounds) == 2):
-            raise ParameterError(f"{path}: [random] {key} = {bounds!r}: expected [low, high]")
-        low, high = (_number(path, f"[random] {key}", b) for b in bounds)
+    for key, entry in table.items():
+        if key in ("samples", "seed"):
+            continue
+        bounds = _values(path, f"[random] {key}", entry, units[key])
+        if bounds is None or len(bounds) != 2:
+            raise ParameterError(f"{path}: [random] {key} = {entry!r}: expected [low, high]")
+        low, high = bounds
         if not low < high:
-            raise ParameterError(f"{path}: [random] {key} = {bounds!r}: expected low < high")
+            raise ParameterError(f"{path}: [random] {key} = {entry!r}: expected low < high")
         ranges[key] = (low, high)
     generator = np.random.default_rng(seed)
     draws = {key: generator.uniform(low, high, samples) for key, (low, high) in ranges.items()}
@@ -166,11 +197,16 @@ def load_study(path: str | Path) -> Study:
     if ("grid" in table) == ("random" in table):
         raise ParameterError(f"{path}: give exactly one of [grid] and [random]")
     design = "grid" if "grid" in table else "random"
-    keys, value_sets = (_grid if design == "grid" else _random)(path, table[design])
+    if not isinstance(table[design], dict):
+        raise ParameterError(f"{path}: {design} = {table[design]!r}: expected a table "
+                             f"[{design}]")
+    swept = [key for key in table[design] if design == "grid" or key not in ("samples", "seed")]
+    for key in swept:
+        _check_parameter(path, scenario, key)
+    units = {key: unit_of(scenario, key) for key in swept}
+    keys, value_sets = (_grid if design == "grid" else _random)(path, table[design], units)
     if not keys:
         raise ParameterError(f"{path}: [{design}] sweeps no parameter")
-    for key in keys:
-        _check_parameter(path, scenario, key)
     _check_ranges(path, design, scenario, value_sets)
     figures = table.get("figures", list(MEASURES))
     if not isinstance(figures, list) or not figures:

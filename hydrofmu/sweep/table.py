@@ -8,9 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from ..harness.results import atomic_path, shortest
-from ..registry import REGISTRY
 from .measures import MEASURES
-from .study import Study
+from .study import Study, unit_of
 
 
 def columns(study: Study) -> list[str]:
@@ -85,13 +84,8 @@ def _worst(statuses) -> str:
 
 
 def axis_label(study: Study, key: str) -> str:
-    """``component.name [unit]``, the unit from the model's parameter metadata (or the
-    input's port, for a swept initial input value)."""
-    component, _, name = key.partition(".")
-    model = REGISTRY[study.scenario.components[component]].model
-    units = {f.name: info.unit for f, info in model.Parameters.fields()}
-    units.update({port.name: port.unit for port in model.inputs if port.name not in units})
-    return f"{key} [{units[name]}]"
+    """``component.name [unit]``, in the unit the study's values are in (:func:`unit_of`)."""
+    return f"{key} [{unit_of(study.scenario, key)}]"
 
 
 def plot_study(study: Study, rows: list[dict], path: str | Path) -> Path:
