@@ -29,7 +29,10 @@ setup(
     ext_modules=[Extension(
         "hydrofmu.harness._engine", [SOURCE], include_dirs=["hydrofmu/fmi/include"],
         define_macros=[("HF_ENGINE_SOURCE", f'"{SOURCE_HASH}"')],
-        extra_compile_args=["-std=c99"], export_symbols=["hf_engine_run", "hf_engine_source"],
+        # no fused multiply-add (as engine.py compiles it): the times t0 + n h, and so the
+        # results, are the fmpy engine's to the bit whatever CFLAGS (-march=native) add
+        extra_compile_args=["-std=c99", "-ffp-contract=off"],
+        export_symbols=["hf_engine_run", "hf_engine_source"],
         optional=True)],
     cmdclass={"build_ext": BuildLibrary},
 )

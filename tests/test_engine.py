@@ -63,6 +63,34 @@ def test_an_input_signal_is_the_same_on_both_engines(fmu_paths):
     assert np.ptp(fmpy["governor.gate"]) > 1e-5
 
 
+def test_a_signal_is_evaluated_before_the_run_on_both_engines(fmu_paths):
+    """A signal that reads the plant (which a signal cannot do: its function is called at every
+    communication point before the run) gives the same run on both engines, not a feedback
+    loop on one of them and a constant on the other."""
+    fmus = {"governor": fmu_paths["governor_mechanical"]}
+    results = []
+    for engine in ("fmpy", "native"):
+        with CoSimulation(fmus, engine=engine) as simulation:
+            def reading(t, simulation=simulation):
+                return 1.0 + 0.05 * simulation.output("governor.gate") * (t > 1.0)
+            results.append(simulation.run(10.0, 0.01, signals={"governor.speed": reading}))
+    assert identical(*results)
+
+
+def test_a_late_start_time_is_the_same_to_the_bit_on_both_engines(fmu_paths):
+    """Communication points t0 + n h that do not round as n h does (t0 = 3.7 s, h = 10 ms),
+    and an event at a time between them."""
+    from hydrofmu.harness.scenario import Event
+
+    fmus = {"governor": fmu_paths["governor_mechanical"], "turbine":
+            fmu_paths["turbine_inelastic"], "rotor": fmu_paths["rotor_isolated"]}
+    events = [Event(time=4.123, component="rotor", input="load_change", value=0.1)]
+    fmpy, native = (run(fmus, {}, engine, 13.7, 0.01, events, start_time=3.7)
+                    for engine in ("fmpy", "native"))
+    assert identical(fmpy, native) and fmpy.time[0] == 3.7 and len(fmpy.time) == 1001
+    assert np.ptp(fmpy["rotor.speed"]) > 1e-3
+
+
 def test_a_failing_fmu_is_reported_alike_with_the_same_partial_rows(fmu_paths):
     """The rotor stalls (its mechanical power set to 0 at full load): both engines stop at
     the same step with the same message (the FMU's own words) and keep the same rows."""
@@ -279,3 +307,37 @@ def test_a_ctrl_c_in_an_fmus_log_outside_the_stepping_loop_is_not_lost(fmu_paths
         with pytest.raises(KeyboardInterrupt):
             sim.run(1.0, 0.01)
     assert ignored == []
+
+
+@pytest.mark.parametrize("engine", ["fmpy", "native"])
+def test_a_ctrl_c_and_then_a_failure_end_the_run_as_a_ctrl_c(fmu_paths, engine):
+    """A Ctrl-C (in the governor's log, as its demand passes GMAX soon after 1 s) and then a
+    failure (a NaN speed at 10 s) before the loop looks for it, as the native engine looks
+    every 4096 steps: the user stopped the run, which a sweep must not count as a failed case
+    and go on. The fmpy engine stops at the Ctrl-C's step, the native at the failure's."""
+    from hydrofmu.harness import cosim
+    from hydrofmu.harness.scenario import Event
+
+    events = [Event(time=1.0, component="governor", input="speed", value=0.9),
+              Event(time=10.0, component="governor", input="speed", value=float("nan"))]
+    with CoSimulation({"governor": fmu_paths["governor_mechanical"]}, engine=engine) as sim:
+        sim.messages = cosim._LOG_SINKS[sim._log_key] = _InterruptingLog()
+        with pytest.raises(KeyboardInterrupt) as caught:
+            sim.run(15.0, 0.01, events)
+    rows = len(caught.value.partial.time)
+    assert 100 < rows < 1001 if engine == "fmpy" else rows == 1001
+
+
+def test_a_ctrl_c_while_the_engine_is_chosen_frees_the_loaded_fmus(fmu_paths, tmp_path,
+                                                                     monkeypatch):
+    """Choosing the native engine may compile it (a second or so): a Ctrl-C then leaves no
+    instance loaded and no extracted FMU behind."""
+    from hydrofmu.harness import cosim
+
+    def compiling(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cosim, "engine_library", compiling)
+    with pytest.raises(KeyboardInterrupt):
+        CoSimulation({"governor": fmu_paths["governor_mechanical"]}, unzip_root=tmp_path)
+    assert list(tmp_path.iterdir()) == []

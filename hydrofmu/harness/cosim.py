@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
+import fmpy
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
@@ -82,9 +83,10 @@ def _raise_ctrl_c_from_log() -> None:
 
 
 _LOGGER = fmi2CallbackLoggerTYPE(_log)
-_LIBC = ctypes.CDLL(None)
-_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(_LIBC.calloc)
-_FREE = fmi2CallbackFreeMemoryTYPE(_LIBC.free)
+# The C library's calloc and free themselves, by address (fmpy's, which are msvcrt's on
+# Windows): wrapping the ctypes functions would route every allocation through Python.
+_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(ctypes.cast(fmpy.calloc, ctypes.c_void_p).value)
+_FREE = fmi2CallbackFreeMemoryTYPE(ctypes.cast(fmpy.free, ctypes.c_void_p).value)
 
 
 def _callbacks(key: int) -> fmi2CallbackFunctions:
@@ -162,12 +164,12 @@ class CoSimulation:
                     raise SimulationError(f"connection {link.source}.{link.port} -> "
                                           f"{link.target}.{link.port}: no such output or input")
             self._check_start_values(self._parameters)
+            self.output_names = [f"{c.name}.{port}" for c in self._components.values()
+                                 for port in c.outputs]
+            self.engine, self.engine_reason = self._choose_engine(engine)  # may compile it
         except BaseException:
             self.close()
             raise
-        self.output_names = [f"{c.name}.{port}" for c in self._components.values()
-                             for port in c.outputs]
-        self.engine, self.engine_reason = self._choose_engine(engine)
 
     def _choose_engine(self, requested: str) -> tuple[str, str]:
         """The engine that runs, and why."""
@@ -184,7 +186,6 @@ class CoSimulation:
             except EngineUnavailable as error:
                 reason = str(error)
         if requested == "native":
-            self.close()
             raise SimulationError(f"the native engine cannot run this system: {reason}")
         return "fmpy", reason
 
@@ -349,7 +350,9 @@ class CoSimulation:
         """Co-simulate from ``start_time`` to ``stop_time`` with communication step ``step``.
 
         ``signals`` drive inputs by functions of time, ``{"component.input": f}``: the master
-        sets ``f(t)`` at each communication point ``t`` (a sinusoidal injection, a ramp).
+        sets ``f(t)`` at each communication point ``t`` (a sinusoidal injection, a ramp). Each
+        ``f`` is called at every communication point before the run starts, on both engines:
+        a function of ``t`` alone (to feed an output back, connect the FMUs).
 
         ``initial_connections``: ``"settled"`` (the default) propagates values along the
         connections during initialisation until they no longer change, so the first step
@@ -376,7 +379,10 @@ class CoSimulation:
             component, _, port = name.partition(".")
             if port not in self._component(component).inputs:
                 raise SimulationError(f"signal {name}: {component} has no input {port!r}")
-            driven.append((self._components[component], port, function))
+            driven.append((self._components[component], port))
+        signal_values = np.empty((n_steps, len(driven)))  # row n: at t = start_time + n step
+        for k, function in enumerate((signals or {}).values()):
+            signal_values[:, k] = [function(start_time + n * step) for n in range(n_steps)]
         plan = self._plan_transfers()
         self._initialize(start_time, stop_time, plan, settle=initial_connections == "settled")
         components = list(self._components.values())
@@ -397,9 +403,11 @@ class CoSimulation:
                     source.out_values[index] = 0.0  # what the first exchange carries
         try:
             if self.engine == "native":
-                self._step_natively(data, n_steps, start_time, step, events, driven, plan)
+                self._step_natively(data, n_steps, start_time, step, events, driven,
+                                    signal_values, plan)
             else:
-                self._step_all(record, n_steps, start_time, step, events, driven, plan)
+                self._step_all(record, n_steps, start_time, step, events, driven,
+                               signal_values, plan)
         except (SimulationError, KeyboardInterrupt) as error:  # a failure, or Ctrl-C
             done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() \
                 else data.shape[0]
@@ -410,7 +418,8 @@ class CoSimulation:
             self._call(c, "fmi2Terminate", c.fmu.terminate)
         return Result(["time", *self.output_names], data, self.engine)
 
-    def _step_all(self, record, n_steps, start_time, step, events, driven, plan):
+    def _step_all(self, record, n_steps, start_time, step, events, driven, signal_values,
+                  plan):
         """The stepping loop: events and signals, exchange, doStep, outputs, record."""
         components = list(self._components.values())
         pending = sorted(events, key=lambda e: e.time)
@@ -423,8 +432,8 @@ class CoSimulation:
                     event = pending[next_event]
                     next_event += 1
                     self._set(self._components[event.component], event.input, event.value, time=t)
-                for component, port, function in driven:
-                    self._set(component, port, function(t), time=t)
+                for (component, port), value in zip(driven, signal_values[n].tolist()):
+                    self._set(component, port, value, time=t)
                 self._transfer(plan, time=t)
                 for c in components:
                     self._call(c, "fmi2DoStep", c.fmu.fmi2DoStep, c.fmu.component, t, step, 1,
@@ -434,7 +443,8 @@ class CoSimulation:
                 record(n + 1, start_time + (n + 1) * step)
                 interrupts.check()
 
-    def _step_natively(self, data, n_steps, start_time, step, events, driven, plan):
+    def _step_natively(self, data, n_steps, start_time, step, events, driven, signal_values,
+                       plan):
         """The loop of :meth:`_step_all` in C (:mod:`hydrofmu.harness.engine`), with its
         failures reported in the same words."""
         components = list(self._components.values())
@@ -446,10 +456,10 @@ class CoSimulation:
 
         scheduled = [(e.time, index[e.component], vr(self._components[e.component], e.input),
                       e.value) for e in pending]
-        signals = [(index[c.name], vr(c, port), function) for c, port, function in driven]
+        signals = [(index[c.name], vr(c, port)) for c, port in driven]
         tolerance = 1e-9 * max(1.0, abs(start_time + n_steps * step))
-        loop = NativeLoop(components, plan, scheduled, signals, data, start_time, step, n_steps,
-                          tolerance)
+        loop = NativeLoop(components, plan, scheduled, signals, signal_values, data, start_time,
+                          step, tolerance)
 
         def failed(failure: Failure) -> None:
             t = start_time + failure.step * step
@@ -459,8 +469,8 @@ class CoSimulation:
                 event = pending[failure.item]
                 what, function = f"setting {event.input} = {event.value!r}", "fmi2SetReal"
             elif call == "signal":
-                _, port, f = driven[failure.item]
-                what, function = f"setting {port} = {f(t)!r}", "fmi2SetReal"
+                value = float(signal_values[failure.step, failure.item])
+                what, function = f"setting {driven[failure.item][1]} = {value!r}", "fmi2SetReal"
             elif call in ("fmi2GetReal", "fmi2GetInteger"):
                 what, function, t = "fmi2GetReal", call, t + step
             else:

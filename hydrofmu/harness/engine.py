@@ -143,7 +143,8 @@ def _compile(library: Path) -> None:
         with tempfile.TemporaryDirectory(dir=library.parent) as scratch:
             built = Path(scratch) / library.name
             result = subprocess.run(
-                [cc, "-std=c99", "-O2", "-shared", "-fPIC", "-Wall", "-Wextra", "-Werror",
+                [cc, "-std=c99", "-O2", "-ffp-contract=off", "-shared", "-fPIC", "-Wall",
+                 "-Wextra", "-Werror",  # no fused multiply-add: t0 + n h as Python rounds it
                  f"-I{fmi_headers()}", f'-DHF_ENGINE_SOURCE="{source_hash()}"', str(SOURCE),
                  "-o", str(built)], capture_output=True, text=True)
             if result.returncode != 0:
@@ -201,8 +202,8 @@ class NativeLoop:
     ``_plan_transfers()``): built after initialisation, stepped by :meth:`run`."""
 
     def __init__(self, components: Sequence, plan, events: Sequence[tuple[float, int, int, float]],
-                 signals: Sequence[tuple[int, int, Callable[[float], float]]], data: np.ndarray,
-                 start_time: float, step: float, n_steps: int, tolerance: float):
+                 signals: Sequence[tuple[int, int]], signal_values: np.ndarray, data: np.ndarray,
+                 start_time: float, step: float, tolerance: float):
         self._library = engine_library()
         self._keep: list = []  # every array the C structure points into
         index = {id(c): i for i, c in enumerate(components)}
@@ -234,10 +235,8 @@ class NativeLoop:
             record.index = output
             record.values = ctypes.cast(values, ctypes.POINTER(ctypes.c_double))
         event_records = _array(_Event, [_Event(*e) for e in events])
-        signal_values = np.empty((n_steps, len(signals)))
-        for k, (_, _, function) in enumerate(signals):  # at t as the fmpy engine computes it
-            signal_values[:, k] = [function(start_time + n * step) for n in range(n_steps)]
-        self._signal_values = signal_values
+        signal_values = np.ascontiguousarray(signal_values, dtype=np.float64)
+        self._signal_values = signal_values  # (steps x signals) for (component, input) each
         self._data = data
         signal_component = _array(ctypes.c_size_t, [s[0] for s in signals])
         signal_input = _array(ctypes.c_uint, [s[1] for s in signals])

@@ -85,7 +85,9 @@ class Result:
 
 class Interrupts:
     """Within the block, a Ctrl-C is recorded, not raised: :meth:`check` raises it at a point
-    where it is safe, and leaving the block raises one still pending. For the stepping loops,
+    where it is safe, and leaving the block raises one still pending, even as an error leaves
+    it (a Ctrl-C and then an FMU's failure before the next check: the user stopped the run, and
+    a sweep must not count it as a failed case and go on). For the stepping loops,
     whose FMUs may log through a Python callback, where a KeyboardInterrupt raised would be
     lost (ctypes prints it and goes on); and to finish writing a finished run's results. In the
     main thread only: elsewhere Python delivers no signal, and the block is plain."""
@@ -105,7 +107,7 @@ class Interrupts:
     def __exit__(self, kind, error, trace) -> None:
         if self._previous is not None:
             signal.signal(signal.SIGINT, self._previous)
-        if kind is None:
+        if kind is None or issubclass(kind, Exception):
             self.check()
 
 
