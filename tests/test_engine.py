@@ -341,3 +341,19 @@ def test_a_ctrl_c_while_the_engine_is_chosen_frees_the_loaded_fmus(fmu_paths, tm
     with pytest.raises(KeyboardInterrupt):
         CoSimulation({"governor": fmu_paths["governor_mechanical"]}, unzip_root=tmp_path)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_ctrl_c_block_leaves_a_handler_it_could_not_put_back(monkeypatch):
+    """Where the SIGINT handler was installed from C (a program embedding Python), Python sees
+    None and could not restore it: Interrupts leaves it alone rather than replace it for good
+    (every later Ctrl-C recorded in a block long gone)."""
+    import signal
+
+    from hydrofmu.harness.results import Interrupts
+
+    installed = []
+    monkeypatch.setattr(signal, "getsignal", lambda number: None)
+    monkeypatch.setattr(signal, "signal", lambda *args: installed.append(args))
+    with Interrupts():
+        pass
+    assert installed == []

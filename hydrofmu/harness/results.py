@@ -90,12 +90,15 @@ class Interrupts:
     a sweep must not count it as a failed case and go on). For the stepping loops,
     whose FMUs may log through a Python callback, where a KeyboardInterrupt raised would be
     lost (ctypes prints it and goes on); and to finish writing a finished run's results. In the
-    main thread only: elsewhere Python delivers no signal, and the block is plain."""
+    main thread only: elsewhere Python delivers no signal, and the block is plain. Plain too
+    where the Ctrl-C handler is not Python's (a program embedding Python installed its own):
+    Python could not put that one back."""
 
     def __enter__(self) -> "Interrupts":
         self._caught: list[bool] = []
         self._previous = None
-        if threading.current_thread() is threading.main_thread():
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGINT) is not None:
             self._previous = signal.signal(signal.SIGINT, lambda *_: self._caught.append(True))
         return self
 
