@@ -375,13 +375,12 @@ class CoSimulation:
                 raise SimulationError(f"event at {event.time} s: {event.component} has no input "
                                       f"{event.input!r}")
         driven = []
-        for name, function in (signals or {}).items():
+        signal_values = np.empty((n_steps, len(signals or {})))  # row n: t = start_time + n step
+        for k, (name, function) in enumerate((signals or {}).items()):
             component, _, port = name.partition(".")
             if port not in self._component(component).inputs:
                 raise SimulationError(f"signal {name}: {component} has no input {port!r}")
             driven.append((self._components[component], port))
-        signal_values = np.empty((n_steps, len(driven)))  # row n: at t = start_time + n step
-        for k, function in enumerate((signals or {}).values()):
             signal_values[:, k] = [function(start_time + n * step) for n in range(n_steps)]
         plan = self._plan_transfers()
         self._initialize(start_time, stop_time, plan, settle=initial_connections == "settled")

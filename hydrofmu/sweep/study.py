@@ -81,14 +81,29 @@ class Study:
         return values
 
 
+def _sweepable(scenario: Scenario, component: str) -> dict[str, str]:
+    """What a study may set on ``component``, with its unit: the model's parameters (their
+    metadata), then its inputs' initial values (their ports)."""
+    model = REGISTRY[scenario.components[component]].model
+    units = {f.name: info.unit for f, info in model.Parameters.fields()}
+    units.update({port.name: port.unit for port in model.inputs if port.name not in units})
+    return units
+
+
+def unit_of(scenario: Scenario, key: str) -> str:
+    """The unit of ``component.name``, in which a study's values of it are."""
+    component, _, name = key.partition(".")
+    return _sweepable(scenario, component)[name]
+
+
 def _check_parameter(path: Path, scenario: Scenario, key: str) -> None:
     component, _, name = key.partition(".")
     if component not in scenario.components:
         raise ParameterError(f"{path}: {key!r}: the scenario has no component {component!r}; "
                              f"components: {', '.join(scenario.components)}")
-    model = REGISTRY[scenario.components[component]].model
-    names = [f.name for f, _ in model.Parameters.fields()] + [p.name for p in model.inputs]
+    names = _sweepable(scenario, component)
     if name not in names:
+        model = REGISTRY[scenario.components[component]].model
         raise ParameterError(f"{path}: {key!r}: {name!r} is not a parameter or input of "
                              f"{model.__name__}; expected one of {', '.join(names)}")
 
@@ -118,15 +133,6 @@ def _check_ranges(path: Path, design: str, scenario: Scenario,
                 raise ParameterError(f"{path}: [{design}] {given}: {error}") from None
 
 
-def unit_of(scenario: Scenario, key: str) -> str:
-    """The unit of ``component.name``: the model's parameter metadata, or the input's port."""
-    component, _, name = key.partition(".")
-    model = REGISTRY[scenario.components[component]].model
-    units = {f.name: info.unit for f, info in model.Parameters.fields()}
-    units.update({port.name: port.unit for port in model.inputs if port.name not in units})
-    return units[name]
-
-
 def _values(path: Path, where: str, entry, unit: str) -> list[float] | None:
     """A list of values in ``unit``: numbers (in ``unit``) or ``{ value, unit }`` tables, or
     ``{ values = [...], unit = "..." }``; converted. None if ``entry`` is no list of either."""
@@ -145,9 +151,11 @@ def _values(path: Path, where: str, entry, unit: str) -> list[float] | None:
 
 def _grid(path: Path, table: dict, units: dict[str, str]
           ) -> tuple[tuple[str, ...], list[dict[str, float]]]:
+    """The full factorial of the values of the swept keys (``units``: key -> unit)."""
     keys, axes = [], []
-    for key, entry in table.items():
-        values = _values(path, f"[grid] {key}", entry, units[key])
+    for key, unit in units.items():
+        entry = table[key]
+        values = _values(path, f"[grid] {key}", entry, unit)
         if not values:
             raise ParameterError(f"{path}: [grid] {key} = {entry!r}: expected a non-empty "
                                  "list of values")
@@ -159,6 +167,8 @@ def _grid(path: Path, table: dict, units: dict[str, str]
 
 def _random(path: Path, table: dict, units: dict[str, str]
             ) -> tuple[tuple[str, ...], list[dict[str, float]]]:
+    """``samples`` uniform draws within the bounds of the swept keys (``units``: key ->
+    unit), from ``seed``."""
     samples = table.get("samples")
     seed = table.get("seed", 0)
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
@@ -167,10 +177,9 @@ def _random(path: Path, table: dict, units: dict[str, str]
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise ParameterError(f"{path}: [random] seed = {seed!r}: expected a whole number")
     ranges = {}
-    for key, entry in table.items():
-        if key in ("samples", "seed"):
-            continue
-        bounds = _values(path, f"[random] {key}", entry, units[key])
+    for key, unit in units.items():
+        entry = table[key]
+        bounds = _values(path, f"[random] {key}", entry, unit)
         if bounds is None or len(bounds) != 2:
             raise ParameterError(f"{path}: [random] {key} = {entry!r}: expected [low, high]")
         low, high = bounds
