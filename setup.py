@@ -1,6 +1,6 @@
-"""Compiles the native stepping engine of hydrofmu's master (hydrofmu/harness/c/engine.c) when
-hydrofmu is installed, as the shared library ``hydrofmu/harness/_engine``, which
-hydrofmu/harness/engine.py loads with ctypes. The rest of the project's build is in
+"""Compiles the native stepping engine of hydrofmu's master (hydrofmu/master/c/engine.c) when
+hydrofmu is installed, as the shared library ``hydrofmu/master/_engine``, which
+hydrofmu/master/engine.py loads with ctypes. The rest of the project's build is in
 pyproject.toml.
 
 The library is optional: without a C compiler the install goes on, and the engine is compiled
@@ -13,7 +13,7 @@ from pathlib import Path
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
-SOURCE = "hydrofmu/harness/c/engine.c"
+SOURCE = "hydrofmu/master/c/engine.c"
 SOURCE_HASH = hashlib.sha256(Path(SOURCE).read_bytes()).hexdigest()[:16]  # as engine.py
 
 
@@ -27,7 +27,7 @@ class BuildLibrary(build_ext):
 
 setup(
     ext_modules=[Extension(
-        "hydrofmu.harness._engine", [SOURCE], include_dirs=["hydrofmu/fmi/include"],
+        "hydrofmu.master._engine", [SOURCE], include_dirs=["hydrofmu/fmu/include"],
         define_macros=[("HF_ENGINE_SOURCE", f'"{SOURCE_HASH}"')],
         # no fused multiply-add (as engine.py compiles it): the times t0 + n h, and so the
         # results, are the fmpy engine's to the bit whatever CFLAGS (-march=native) add

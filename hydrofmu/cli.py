@@ -5,15 +5,16 @@ import argparse
 import os
 import sys
 
-from .harness.engine import ENGINE_VARIABLE, ENGINES
-from .harness.wiring import WiringError
+from .backends.build import BackendMissing
+from .master.engine import ENGINE_VARIABLE, ENGINES
+from .master.wiring import WiringError
 from .params import ParameterError, parameter_table
 from .registry import REGISTRY, entry
 
 
 def _build(args: argparse.Namespace) -> int:
-    from .fmi.build import build_fmu
-    from .fmi.contents import fmu_contents
+    from .backends.build import build_fmu, require_backends
+    from .fmu.contents import fmu_contents
 
     if args.dest is None:  # FMI 3.0 FMUs beside, not over, the FMI 2.0 ones the harness runs
         args.dest = "fmus/fmi3" if args.fmi == 3 else "fmus"
@@ -27,6 +28,7 @@ def _build(args: argparse.Namespace) -> int:
                 if not args.models or key in args.models]
     else:
         jobs = [(key, None, "") for key in args.models or REGISTRY]
+    require_backends([key for key, _, _ in jobs], args.backend)
     built = 0
     try:
         for key, values, source in jobs:
@@ -50,8 +52,8 @@ def _baked_folder(folder: str, parameter_file: str):
 
 def _say_if_windows_left_out(args: argparse.Namespace) -> None:
     """One line when native FMUs were built without their Windows binaries."""
-    from .fmi.build import backend_of
-    from .native.build import WINDOWS_MISSING, windows_compiler
+    from .backends.build import backend_of
+    from .fmu.toolchain import WINDOWS_MISSING, windows_compiler
 
     keys = args.models or list(REGISTRY)
     if windows_compiler() is None and any(backend_of(k, args.backend) == "native" for k in keys):
@@ -60,8 +62,8 @@ def _say_if_windows_left_out(args: argparse.Namespace) -> None:
 
 def _parameter_sets(path: str) -> dict:
     """Model key -> parameters, from a parameter set file or a plant file."""
-    from .files import find_plant, load_parameter_set, load_plant_file
-    from .plant import read_toml
+    from .exchange.parameter_files import find_plant, load_parameter_set, load_plant_file
+    from .exchange.toml import read_toml
 
     path = find_plant(path)  # a shipped plant by name (appendix), or a file
     if "data_sheet" in read_toml(path, "parameter file"):
@@ -97,7 +99,7 @@ def _models() -> list[list[str]]:
 
 
 def _scenarios() -> list[list[str]]:
-    from .harness.scenario import SCENARIO_DIR, load_scenario
+    from .master.scenario import SCENARIO_DIR, load_scenario
 
     rows = [["scenario", "stop time", "what it runs"]]
     for path in sorted(SCENARIO_DIR.glob("*.toml")):
@@ -129,7 +131,7 @@ def _grids() -> list[list[str]]:
 
 
 def _plants() -> list[list[str]]:
-    from .files import PLANT_DIR, load_plant_file
+    from .exchange.parameter_files import PLANT_DIR, load_plant_file
 
     rows = [["plant", "conduit", "governor", "rotor"]]
     for path in sorted(PLANT_DIR.glob("*.toml")):
@@ -139,7 +141,7 @@ def _plants() -> list[list[str]]:
 
 
 def _figures_list() -> list[list[str]]:
-    from .harness.figures import FIGURES
+    from .master.figures import FIGURES
 
     return [["figure", "what it shows"]] + [[name, figure.title]
                                              for name, figure in FIGURES.items()]
@@ -153,7 +155,7 @@ def _list_fmus(folder: str) -> int:
     """The FMUs in a folder: FMI version, interfaces, platforms, flavour."""
     from pathlib import Path
 
-    from .fmi.contents import fmu_contents
+    from .fmu.contents import fmu_contents
 
     if not Path(folder).is_dir():
         print(f"hydrofmu list: {folder}: no such folder", file=sys.stderr)
@@ -195,8 +197,8 @@ def _doc(args: argparse.Namespace) -> int:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from .harness.run import run_scenario
-    from .harness.scenario import load_scenario
+    from .master.run import run_scenario
+    from .master.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     if args.step is not None:
@@ -208,7 +210,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
 
 def _figures(args: argparse.Namespace) -> int:
-    from .harness.figures import FIGURES, run_figure
+    from .master.figures import FIGURES, run_figure
 
     for name in args.names or FIGURES:
         if name not in FIGURES:
@@ -227,7 +229,7 @@ def _figures(args: argparse.Namespace) -> int:
 
 
 def _rejections(args: argparse.Namespace) -> int:
-    from .harness.figures import run_rejections
+    from .master.figures import run_rejections
 
     print(f"wrote {run_rejections(args.fmu_dir, args.out)} (and fig25-28 CSV and PNG)")
     return 0
@@ -237,7 +239,7 @@ def _paper(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .analysis.paper import reproduce
-    from .fmi.build import build_missing
+    from .backends.build import build_missing
 
     fmu_dir = None
     if not args.no_fmus:
@@ -250,9 +252,9 @@ def _paper(args: argparse.Namespace) -> int:
 
 
 def _ssp(args: argparse.Namespace) -> int:
-    from .files import load_plant_file
-    from .fmi.build import build_fmu
-    from .harness.ssp import check_system_inputs, write_ssp
+    from .exchange.parameter_files import load_plant_file
+    from .backends.build import build_fmu
+    from .master.ssp import check_system_inputs, write_ssp
 
     components = {role: (s.model, s.parameters)
                   for role, s in load_plant_file(args.plant).components().items()}
@@ -292,7 +294,7 @@ def _grid(args: argparse.Namespace) -> int:
     study = load_grid_study(args.study)
     import_andes()  # before building anything: without ANDES, one line saying what to install
     if not args.andes_models:
-        from .fmi.build import build_missing
+        from .backends.build import build_missing
 
         build_missing([key for unit in study.units for key in unit.components.values()],
                       args.fmu_dir)
@@ -305,8 +307,9 @@ def _grid(args: argparse.Namespace) -> int:
 def _dyr(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .dyr import (build_records, fmu_names, read_dyr_file, read_records, skipped_text,
-                      write_dyr, write_records)
+    from .backends.build import build_named
+    from .exchange.dyr import (fmu_names, read_dyr_file, read_records, skipped_text, write_dyr,
+                               write_records)
 
     source = Path(args.file)
     if source.suffix.lower() == ".toml":  # records written by --write
@@ -332,7 +335,10 @@ def _dyr(args: argparse.Namespace) -> int:
         rows.append([model, ", ".join(str(line) for line, _, _ in where), "skipped",
                      f"{skipped_text(where)}: not a hydro model hydrofmu covers"])
     print("\n".join(_aligned(rows)), flush=True)
-    built = build_records(records, dest)
+    built = build_named([(name, parameter_set.model, parameter_set.parameters.as_dict())
+                         for record in records
+                         for parameter_set, name in zip(record.parameter_sets,
+                                                        fmu_names(record))], dest)
     print(f"built {len(built)} FMU{'s' * (len(built) != 1)} of {len(records)} hydro "
           f"record{'s' * (len(records) != 1)} in {dest}")
     return 0
@@ -342,7 +348,8 @@ EXIT_CODES = """exit codes:
   0    success
   1    a failure while running: an FMU failed during a co-simulation, a build failed
   2    an input or environment error: a file, key, value or path that is wrong or missing,
-       a folder that cannot be written (one line on standard error names it)
+       a folder that cannot be written, an optional dependency that is not installed (one
+       line on standard error names it)
   130  interrupted (Ctrl-C); what was finished is kept (a sweep's completed runs in
        <name>.partial.csv, a simulation's rows up to the interrupt in <name>.partial.csv)"""
 
@@ -523,7 +530,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"hydrofmu: interrupted{kept}", file=sys.stderr)
         _interrupt_handled()
         return 130
-    except (ParameterError, WiringError, KeyError) as error:
+    except (ParameterError, WiringError, KeyError, BackendMissing) as error:
         print(f"hydrofmu: error: {error.args[0] if error.args else error}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # the reader of our output went away (| head): nothing to say

@@ -118,47 +118,6 @@ _SECTIONS = {"generator": GeneratorData, "turbine": TurbineData, "reservoir": Re
 _OPTIONAL = {"tunnel", "surge_chamber", "governor"}
 
 
-def read_toml(path: str | Path, what: str) -> dict[str, Any]:
-    """A TOML file as a table; a missing or malformed file is an error naming it."""
-    path = Path(path)
-    try:
-        with path.open("rb") as stream:
-            return tomllib.load(stream)
-    except FileNotFoundError:
-        raise ParameterError(f"{path}: {what} not found") from None
-    except tomllib.TOMLDecodeError as error:
-        raise ParameterError(f"{path}: not valid TOML: {error}") from None
-    except UnicodeDecodeError as error:
-        raise ParameterError(f"{path}: not a TOML text file (not UTF-8 at byte "
-                             f"{error.start})") from None
-    except IsADirectoryError:
-        raise ParameterError(f"{path}: is a folder; expected a {what}") from None
-
-
-def find_shipped(name_or_path: str | Path, folder: Path, kind: str, plural: str) -> Path:
-    """A shipped input by name (a bare word: ``appendix``, ``load_increase``), looked up as
-    ``folder/NAME.toml``, or a file by path (a ``.toml`` name, a path with a folder, or an
-    existing file: whether it reads is for the reader to say). An unknown name is an error
-    listing the shipped ``plural``."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists() or len(path.parts) != 1:
-        return path
-    shipped = folder / f"{name_or_path}.toml"
-    if not shipped.exists():
-        known = ", ".join(sorted(p.stem for p in folder.glob("*.toml")))
-        raise ParameterError(f"{name_or_path}: no such file, nor a shipped {kind} of that name: "
-                             f"give a .toml file or one of the shipped {plural}: {known}")
-    return shipped
-
-
-def reject_unknown_keys(table: Mapping[str, Any], known, where: str) -> None:
-    """An error naming ``where`` and the keys of ``table`` that are not ``known``."""
-    unknown = set(table) - set(known)
-    if unknown:
-        raise ParameterError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}; expected "
-                             f"{', '.join(sorted(known))}")
-
-
 def data_sheet_from_table(table: Mapping[str, Any], source: str, name: str) -> PlantDataSheet:
     """A data sheet from its TOML sections (every value with its unit)."""
     unknown = set(table) - set(_SECTIONS) - {"name", "governor"}
@@ -184,11 +143,6 @@ def data_sheet_from_table(table: Mapping[str, Any], source: str, name: str) -> P
                                  else f"{prefix}: {message}") from None
     return PlantDataSheet(name=str(table.get("name", name)), source=source,
                           governor=dict(table.get("governor", {})), **sections)
-
-
-def load_plant(path: str | Path) -> PlantDataSheet:
-    """Read a plant data sheet (TOML, every value with its unit); errors name file and key."""
-    return data_sheet_from_table(read_toml(path, "plant data sheet"), str(path), Path(path).stem)
 
 
 def data_sheet_table(sheet: PlantDataSheet) -> dict[str, Any]:
@@ -281,8 +235,12 @@ def per_unit(sheet: PlantDataSheet) -> PerUnitPlant:
 
 @lru_cache(maxsize=1)
 def appendix_plant() -> PlantDataSheet:
-    """The paper's Appendix sample plant (the defaults of every model)."""
-    return load_plant(APPENDIX_PLANT_FILE)
+    """The paper's Appendix sample plant (the defaults of every model), shipped as a data
+    sheet (users' data sheets are read by :func:`hydrofmu.exchange.parameter_files.load_data_sheet`,
+    with errors naming file and key)."""
+    with APPENDIX_PLANT_FILE.open("rb") as stream:
+        table = tomllib.load(stream)
+    return data_sheet_from_table(table, str(APPENDIX_PLANT_FILE), APPENDIX_PLANT_FILE.stem)
 
 
 @lru_cache(maxsize=1)

@@ -4,26 +4,26 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .models.base import Model
-from .models.characteristics import Characteristics
-from .models.enhanced_governor import EnhancedGovernor
-from .models.governor import MechanicalHydraulicGovernor
-from .models.hygov import Hygov
-from .models.hygov4 import Hygov4
-from .models.ieeeg2 import Ieeeg2
-from .models.ieeeg3 import Ieeeg3
-from .models.ieeeg3_turbine import Ieeeg3Turbine
-from .models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
-from .models.penstocks import penstock_family
-from .models.pid_governor import PIDGovernor
-from .models.pidgov import Pidgov
-from .models.proportional_governor import ProportionalGovernor
-from .models.rotor import RotorIsolatedLoad
-from .models.surge_tank import SurgeTankTurbine
-from .models.surge_tank_elastic import SurgeTankElasticTurbine
-from .models.travelling_wave import TravellingWaveTurbine
-from .models.turbine import InelasticTurbine
-from .models.wehgov import Wehgov
-from .models.wpidhy import Wpidhy
+from .models.conduits.characteristics import Characteristics
+from .models.governors.enhanced import EnhancedGovernor
+from .models.governors.mechanical import MechanicalHydraulicGovernor
+from .models.utility.hygov import Hygov
+from .models.utility.hygov4 import Hygov4
+from .models.utility.ieeeg2 import Ieeeg2
+from .models.utility.ieeeg3 import Ieeeg3
+from .models.utility.ieeeg3_turbine import Ieeeg3Turbine
+from .models.conduits.linear_turbine import ClassicalLinearTurbine, LinearTurbine
+from .models.conduits.penstocks import penstock_family
+from .models.governors.pid import PIDGovernor
+from .models.utility.pidgov import Pidgov
+from .models.governors.proportional import ProportionalGovernor
+from .models.machines.rotor import RotorIsolatedLoad
+from .models.conduits.surge_tank import SurgeTankTurbine
+from .models.conduits.surge_tank_elastic import SurgeTankElasticTurbine
+from .models.conduits.travelling_wave import TravellingWaveTurbine
+from .models.conduits.turbine import InelasticTurbine
+from .models.utility.wehgov import Wehgov
+from .models.utility.wpidhy import Wpidhy
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from hydrofmu.fmi.build import build
+from hydrofmu.backends.build import build
 from hydrofmu.registry import REGISTRY
 
 HERE = Path(__file__).parent
@@ -53,7 +53,7 @@ def python_fmu_paths(tmp_path_factory) -> dict[str, Path]:
 @pytest.fixture(scope="session")
 def fmu3_dir(tmp_path_factory) -> Path:
     """A folder with every native model's FMI 3.0 FMU (``hydrofmu build --fmi 3``)."""
-    from hydrofmu.native.build import build_native_fmu, has_native
+    from hydrofmu.backends.native.build import build_native_fmu, has_native
 
     folder = tmp_path_factory.mktemp("fmus3")
     for key in REGISTRY:
@@ -73,7 +73,7 @@ def fmu3_paths(fmu3_dir) -> dict[str, Path]:
 def c_hosts(tmp_path_factory) -> dict[int, Path]:
     """The plain C master of the tests (tests/hosts/fmi_host.c) for each FMI version,
     compiled with the system compiler."""
-    from hydrofmu.fmi.build import fmi_headers
+    from hydrofmu.fmu.toolchain import fmi_headers
 
     folder = tmp_path_factory.mktemp("host")
     for version in (2, 3):

@@ -10,7 +10,7 @@ import sys
 
 def main(path: str, mode: str) -> None:
     if mode == "harness":
-        from hydrofmu.harness.cosim import CoSimulation
+        from hydrofmu.master.cosim import CoSimulation
 
         with CoSimulation({"component": path}) as simulation:
             simulation.run(0.1, 0.01)

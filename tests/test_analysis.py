@@ -12,7 +12,7 @@ from hydrofmu.analysis.frequency import margins
 from hydrofmu.analysis.linearize import state_space
 from hydrofmu.analysis.transfer import (classical_turbine, governor_speed_to_gate, loop, pid,
                                         rotor, travelling_wave_turbine, turbine_gate_to_power)
-from hydrofmu.harness.cosim import CoSimulation
+from hydrofmu.master.cosim import CoSimulation
 from hydrofmu.registry import REGISTRY
 
 TW, H, TE = 2.0, 4.0, 1.0  # the paper's examples (sec. 3.0, Table 1)
@@ -213,9 +213,9 @@ def test_closed_loop_eigenvalues_are_the_roots_of_one_plus_l():
     connected linearisation are roots of 1 + L(s), L the product of the blocks' transfer
     functions (turbine damping and load folded into the rotor), and all are stable."""
     from hydrofmu.analysis.linearize import loop_state_space
-    from hydrofmu.models.governor import MechanicalHydraulicGovernor
-    from hydrofmu.models.rotor import RotorIsolatedLoad
-    from hydrofmu.models.turbine import InelasticTurbine
+    from hydrofmu.models.governors.mechanical import MechanicalHydraulicGovernor
+    from hydrofmu.models.machines.rotor import RotorIsolatedLoad
+    from hydrofmu.models.conduits.turbine import InelasticTurbine
 
     governor, turbine, unit = MechanicalHydraulicGovernor(), InelasticTurbine(), \
         RotorIsolatedLoad()
@@ -254,7 +254,7 @@ def test_paper_command_writes_report_and_json(tmp_path):
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
 def test_several_inelastic_penstocks_impedance_form_agrees_with_linearisation(n):
     from hydrofmu.analysis.transfer import unit_gate_to_power
-    from hydrofmu.models.penstocks import penstock_family
+    from hydrofmu.models.conduits.penstocks import penstock_family
 
     numeric = state_space(penstock_family(n, False)()).transfer("gate_1", "mech_power_1")
     analytic = unit_gate_to_power(penstock_family(n, False)(), 1)
@@ -267,7 +267,7 @@ def test_several_elastic_penstocks_tend_to_the_inelastic_ones(n):
     """At low frequency the elastic model's exact response approaches the inelastic one,
     the difference of the order of eq. 24's (Te w)^2 / 3 for the long tunnel."""
     from hydrofmu.analysis.transfer import unit_gate_to_power
-    from hydrofmu.models.penstocks import penstock_family
+    from hydrofmu.models.conduits.penstocks import penstock_family
 
     elastic = unit_gate_to_power(penstock_family(n, True)(), 1)
     inelastic = unit_gate_to_power(penstock_family(n, False)(), 1)
@@ -351,7 +351,7 @@ def test_the_report_states_the_plant_and_governor_of_every_figure():
     with all its parameters, those the scenario sets in bold (Fig. 22's solved gate among
     them), and the frequency-domain examples' gains."""
     from hydrofmu.analysis.report import frequency_domain_settings, time_domain_settings
-    from hydrofmu.harness.figures import FIGURES, figure_scenarios
+    from hydrofmu.master.figures import FIGURES, figure_scenarios
     from hydrofmu.registry import REGISTRY
 
     text = "\n".join(time_domain_settings())

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from hydrofmu.native.build import has_native
+from hydrofmu.backends.native.build import has_native
 from hydrofmu.registry import REGISTRY
 
 HERE = Path(__file__).parent

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hydrofmu.harness.reference import travelling_wave_reference
-from hydrofmu.harness.scenario import Event, Scenario
-from hydrofmu.models.characteristics import Characteristics, CharacteristicsParameters
-from hydrofmu.models.surge_tank import SurgeTankTurbine
+from hydrofmu.master.reference import travelling_wave_reference
+from hydrofmu.master.scenario import Event, Scenario
+from hydrofmu.models.conduits.characteristics import Characteristics, CharacteristicsParameters
+from hydrofmu.models.conduits.surge_tank import SurgeTankTurbine
 from hydrofmu.params import ParameterError
 
 OPEN = (0.9, 1.0, 0.0, 1.0)  # gate, speed, relief valve, deflector

@@ -12,10 +12,10 @@ import pytest
 
 from hydrofmu import __version__
 from hydrofmu.cli import main
-from hydrofmu.files import PLANT_DIR
+from hydrofmu.exchange.parameter_files import PLANT_DIR
 from hydrofmu.grid.study import GRID_STUDY_DIR
-from hydrofmu.harness.figures import FIGURES
-from hydrofmu.harness.scenario import SCENARIO_DIR, load_scenario
+from hydrofmu.master.figures import FIGURES
+from hydrofmu.master.scenario import SCENARIO_DIR, load_scenario
 from hydrofmu.registry import REGISTRY
 from hydrofmu.sweep.study import STUDY_DIR, load_study
 

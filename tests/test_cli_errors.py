@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 from hydrofmu.cli import main
-from hydrofmu.dyr import read_dyr
-from hydrofmu.fmi.build import build_fmu
-from hydrofmu.harness.results import Result
-from hydrofmu.harness.run import co_simulate
-from hydrofmu.harness.scenario import load_scenario
+from hydrofmu.exchange.dyr import read_dyr
+from hydrofmu.backends.build import build_fmu
+from hydrofmu.master.results import Result
+from hydrofmu.master.run import co_simulate
+from hydrofmu.master.scenario import load_scenario
 from hydrofmu.params import ParameterError
 
 SCENARIO = """
@@ -284,7 +284,7 @@ def test_fmus_with_baked_in_values_go_to_a_folder_named_after_the_file(tmp_path,
     without a folder given they build into fmus/<file stem>/."""
     from fmpy import read_model_description
 
-    from hydrofmu.files import plant_from_sheet, save_plant
+    from hydrofmu.exchange.parameter_files import plant_from_sheet, save_plant
     from hydrofmu.plant import appendix_plant
 
     monkeypatch.chdir(tmp_path)
@@ -326,8 +326,8 @@ def test_ctrl_c_while_loading_fmus_is_no_model_failure_and_leaves_no_folder(
         tmp_path, plant_fmus, monkeypatch):
     from fmpy.fmi2 import FMU2Slave
 
-    from hydrofmu.harness.cosim import CoSimulation
-    from hydrofmu.harness.run import scenario_fmus
+    from hydrofmu.master.cosim import CoSimulation
+    from hydrofmu.master.run import scenario_fmus
 
     temporary = tmp_path / "tmp"
     temporary.mkdir()
@@ -349,7 +349,7 @@ def test_ctrl_c_while_loading_fmus_is_no_model_failure_and_leaves_no_folder(
 
 
 def test_ctrl_c_during_build_keeps_the_fmus_built_whole(tmp_path):
-    from hydrofmu.fmi.contents import fmu_contents
+    from hydrofmu.fmu.contents import fmu_contents
     from hydrofmu.registry import REGISTRY
 
     temporary = tmp_path / "tmp"
@@ -446,9 +446,9 @@ def test_ctrl_c_after_the_run_waits_for_its_csv(tmp_path, plant_fmus, monkeypatc
     the interruption says so (the plot, not drawn, is all that is lost)."""
     import signal
 
-    from hydrofmu.harness.results import Result
-    from hydrofmu.harness.run import run_scenario
-    from hydrofmu.harness.scenario import load_scenario
+    from hydrofmu.master.results import Result
+    from hydrofmu.master.run import run_scenario
+    from hydrofmu.master.scenario import load_scenario
 
     path = tmp_path / "scenario.toml"
     path.write_text(scenario_text(name="short"))

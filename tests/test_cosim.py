@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 from hydrofmu.cli import main
-from hydrofmu.harness.cosim import CoSimulation, SimulationError
-from hydrofmu.harness.reference import simulate_reference
-from hydrofmu.harness.results import Result
-from hydrofmu.harness.run import co_simulate, run_scenario, scenario_fmus
-from hydrofmu.harness.scenario import load_scenario
+from hydrofmu.master.cosim import CoSimulation, SimulationError
+from hydrofmu.master.reference import simulate_reference
+from hydrofmu.master.results import Result
+from hydrofmu.master.run import co_simulate, run_scenario, scenario_fmus
+from hydrofmu.master.scenario import load_scenario
 from hydrofmu.params import ParameterError
 
 SIGNALS = ("rotor.speed", "governor.gate", "turbine.mech_power", "turbine.head")

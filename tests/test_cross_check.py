@@ -8,9 +8,9 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.util import read_csv
 
-from hydrofmu.harness.cross_check import CASES as CASE_FOLDER
-from hydrofmu.harness.cross_check import cross_check_cases, input_signals
-from hydrofmu.harness.results import Result
+from hydrofmu.master.cross_check import CASES as CASE_FOLDER
+from hydrofmu.master.cross_check import cross_check_cases, input_signals
+from hydrofmu.master.results import Result
 from hydrofmu.registry import REGISTRY
 
 FOLDER = Path(__file__).resolve().parent.parent / "fmus" / "cross-check"

@@ -8,11 +8,11 @@ from xml.etree import ElementTree
 
 import pytest
 
-from hydrofmu.fmi.build import build_fmu
-from hydrofmu.fmi.diagram import DiagramError, layout
-from hydrofmu.fmi.documentation import documentation_html
-from hydrofmu.fmi.mathml import NotationError, defined_name, mathml, names, plain
-from hydrofmu.fmi.prose import prose_html
+from hydrofmu.backends.build import build_fmu
+from hydrofmu.fmu.diagram import DiagramError, layout
+from hydrofmu.fmu.documentation import documentation_html
+from hydrofmu.fmu.mathml import NotationError, defined_name, mathml, names, plain
+from hydrofmu.fmu.prose import prose_html
 from hydrofmu.models.schematic import Diagram, function, summing
 from hydrofmu.registry import REGISTRY
 
@@ -207,7 +207,7 @@ def test_a_feedback_returns_below_the_blocks():
 
 def test_the_description_is_paragraphs_without_the_literal_blocks():
     html = prose_html("Title (Fig. 2).\n\nThe model::\n\n    a = b\n\n* one ``x``\n* two\n  more"
-                      "\n\nSee :mod:`hydrofmu.models.waves` and **this**.")
+                      "\n\nSee :mod:`hydrofmu.models.conduits.waves` and **this**.")
     assert html == ("<p>Title (Fig. 2).</p>\n<p>The model: see the equations.</p>\n"
                     "<ul><li>one <code>x</code></li><li>two more</li></ul>\n"
                     "<p>See <code>waves</code> and <b>this</b>.</p>")

@@ -8,12 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hydrofmu.dyr import DyrWarning, read_dyr
-from hydrofmu.fmi.build import build_fmu
-from hydrofmu.harness.cosim import CoSimulation
-from hydrofmu.harness.scenario import Event
-from hydrofmu.models.hygov import Hygov
-from hydrofmu.models.wpidhy import WpidhyParameters
+from hydrofmu.exchange.dyr import DyrWarning, read_dyr
+from hydrofmu.backends.build import build_fmu
+from hydrofmu.master.cosim import CoSimulation
+from hydrofmu.master.scenario import Event
+from hydrofmu.models.utility.hygov import Hygov
+from hydrofmu.models.utility.wpidhy import WpidhyParameters
 from hydrofmu.params import ParameterError
 
 DYR = Path(__file__).parent / "data" / "plant.dyr"
@@ -145,7 +145,7 @@ HYGOV4_RECORD = ("4 'HYGOV4' 'H2' " + " ".join(map(repr, HYGOV4_CONS[:20])) + "\
 
 
 def test_hygov4_maps_con_for_con_in_pslfs_order(tmp_path):
-    from hydrofmu.dyr import HYGOV4_CONS as NAMES
+    from hydrofmu.exchange.dyr import HYGOV4_CONS as NAMES
 
     path = tmp_path / "hygov4.dyr"
     path.write_text(HYGOV4_RECORD)
@@ -220,7 +220,7 @@ WEHGOV_BLOCKED = WEHGOV_RECORD.split("\n")[0] + """
 
 
 def test_wehgov_maps_con_for_con_with_its_tables_interleaved(tmp_path):
-    from hydrofmu.models.wehgov import FLOWGS, FLOWPS, GATES, PMECHS, interpolate
+    from hydrofmu.models.utility.wehgov import FLOWGS, FLOWPS, GATES, PMECHS, interpolate
 
     path = tmp_path / "wehgov.dyr"
     path.write_text(WEHGOV_RECORD)
@@ -298,7 +298,7 @@ def _round_trip_records(tmp_path):
 
 
 def test_records_round_trip_through_toml_and_dyr_exactly(tmp_path):
-    from hydrofmu.dyr import RECORD_CONS, read_records, write_dyr, write_records
+    from hydrofmu.exchange.dyr import RECORD_CONS, read_records, write_dyr, write_records
 
     records = _round_trip_records(tmp_path)
     assert {r.model for r in records} == set(RECORD_CONS)  # every supported model

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hydrofmu.harness.cosim import CoSimulation, SimulationError
-from hydrofmu.harness.figures import FIGURES, figure_scenarios
-from hydrofmu.harness.run import scenario_fmus
-from hydrofmu.harness.scenario import SCENARIO_DIR, load_scenario
+from hydrofmu.master.cosim import CoSimulation, SimulationError
+from hydrofmu.master.figures import FIGURES, figure_scenarios
+from hydrofmu.master.run import scenario_fmus
+from hydrofmu.master.scenario import SCENARIO_DIR, load_scenario
 
 SCENARIOS = sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
 _SHIPPED = [load_scenario(name) for name in SCENARIOS]
@@ -80,7 +80,7 @@ def test_a_signal_is_evaluated_before_the_run_on_both_engines(fmu_paths):
 def test_a_late_start_time_is_the_same_to_the_bit_on_both_engines(fmu_paths):
     """Communication points t0 + n h that do not round as n h does (t0 = 3.7 s, h = 10 ms),
     and an event at a time between them."""
-    from hydrofmu.harness.scenario import Event
+    from hydrofmu.master.scenario import Event
 
     fmus = {"governor": fmu_paths["governor_mechanical"], "turbine":
             fmu_paths["turbine_inelastic"], "rotor": fmu_paths["rotor_isolated"]}
@@ -108,7 +108,7 @@ def test_a_failing_fmu_is_reported_alike_with_the_same_partial_rows(fmu_paths):
 def test_an_event_refused_by_the_fmu_is_reported_alike(fmu_paths):
     """An event that sets an input to a value the FMU refuses (a NaN speed) fails the
     fmi2SetReal of that event, named alike by both engines."""
-    from hydrofmu.harness.scenario import Event
+    from hydrofmu.master.scenario import Event
 
     fmus = {"governor": fmu_paths["governor_mechanical"]}
     events = [Event(time=0.5, component="governor", input="speed", value=float("nan"))]
@@ -138,7 +138,7 @@ def test_the_engine_is_chosen_and_the_choice_explained(fmu_paths, python_fmu_pat
 
 def test_without_a_compiler_the_fmpy_engine_runs_and_says_why(fmu_paths, tmp_path,
                                                               monkeypatch):
-    from hydrofmu.harness import engine
+    from hydrofmu.master import engine
 
     monkeypatch.setenv("HYDROFMU_CACHE", str(tmp_path / "cache"))
     monkeypatch.setenv("CC", "no-such-compiler")
@@ -157,7 +157,7 @@ def test_without_a_compiler_the_fmpy_engine_runs_and_says_why(fmu_paths, tmp_pat
 def test_the_install_compiled_the_engine():
     """``pip install`` compiles the engine (setup.py) from this engine.c, and the master
     loads that library, not one compiled on first use."""
-    from hydrofmu.harness import engine
+    from hydrofmu.master import engine
 
     installed = engine.installed_library()
     assert installed is not None, "the install did not compile the native engine"
@@ -173,8 +173,8 @@ def test_a_library_of_another_engine_source_is_not_loaded(tmp_path, monkeypatch)
     import importlib.machinery
     import subprocess
 
-    from hydrofmu.fmi.build import fmi_headers
-    from hydrofmu.harness import engine
+    from hydrofmu.fmu.toolchain import fmi_headers
+    from hydrofmu.master import engine
 
     stale = tmp_path / f"_engine{importlib.machinery.EXTENSION_SUFFIXES[0]}"
     subprocess.run(["cc", "-std=c99", "-shared", "-fPIC", f"-I{fmi_headers()}",
@@ -195,7 +195,7 @@ def test_the_commands_report_and_take_the_engine(fmu_dir, tmp_path, capsys, monk
     """``simulate`` says which engine ran; ``--engine fmpy`` runs the other one, and the two
     CSVs are the same file."""
     from hydrofmu.cli import main
-    from hydrofmu.harness.engine import ENGINE_VARIABLE
+    from hydrofmu.master.engine import ENGINE_VARIABLE
 
     monkeypatch.delenv(ENGINE_VARIABLE, raising=False)
     written = []
@@ -235,7 +235,7 @@ def test_ctrl_c_during_a_native_run_keeps_the_rows_computed(fmu_paths, monkeypat
     are kept whole."""
     import signal
 
-    from hydrofmu.harness.engine import NativeLoop
+    from hydrofmu.master.engine import NativeLoop
 
     stepping = NativeLoop.run
 
@@ -275,10 +275,10 @@ def test_a_ctrl_c_that_lands_in_an_fmus_log_callback_is_not_lost(fmu_paths, engi
     """The governor logs when its demand passes GMAX (a speed of 0.9 pu from t = 1 s); a Ctrl-C
     then, inside the log callback, used to be printed by ctypes and dropped, and the run went
     on. It stops the run at the next step (fmpy) or chunk (native), the rows kept."""
-    from hydrofmu.harness.scenario import Event
+    from hydrofmu.master.scenario import Event
 
     events = [Event(time=1.0, component="governor", input="speed", value=0.9)]
-    from hydrofmu.harness import cosim
+    from hydrofmu.master import cosim
 
     with CoSimulation({"governor": fmu_paths["governor_mechanical"]}, engine=engine) as sim:
         sim.messages = cosim._LOG_SINKS[sim._log_key] = _InterruptingLog()
@@ -297,7 +297,7 @@ def test_a_ctrl_c_in_an_fmus_log_outside_the_stepping_loop_is_not_lost(fmu_paths
     the user's, and is what the run ends with."""
     import sys
 
-    from hydrofmu.harness import cosim
+    from hydrofmu.master import cosim
 
     ignored = []
     monkeypatch.setattr(sys, "unraisablehook", ignored.append)  # where ctypes reports it
@@ -315,8 +315,8 @@ def test_a_ctrl_c_and_then_a_failure_end_the_run_as_a_ctrl_c(fmu_paths, engine):
     failure (a NaN speed at 10 s) before the loop looks for it, as the native engine looks
     every 4096 steps: the user stopped the run, which a sweep must not count as a failed case
     and go on. The fmpy engine stops at the Ctrl-C's step, the native at the failure's."""
-    from hydrofmu.harness import cosim
-    from hydrofmu.harness.scenario import Event
+    from hydrofmu.master import cosim
+    from hydrofmu.master.scenario import Event
 
     events = [Event(time=1.0, component="governor", input="speed", value=0.9),
               Event(time=10.0, component="governor", input="speed", value=float("nan"))]
@@ -332,7 +332,7 @@ def test_a_ctrl_c_while_the_engine_is_chosen_frees_the_loaded_fmus(fmu_paths, tm
                                                                      monkeypatch):
     """Choosing the native engine may compile it (a second or so): a Ctrl-C then leaves no
     instance loaded and no extracted FMU behind."""
-    from hydrofmu.harness import cosim
+    from hydrofmu.master import cosim
 
     def compiling(*args):
         raise KeyboardInterrupt
@@ -349,7 +349,7 @@ def test_the_ctrl_c_block_leaves_a_handler_it_could_not_put_back(monkeypatch):
     (every later Ctrl-C recorded in a block long gone)."""
     import signal
 
-    from hydrofmu.harness.results import Interrupts
+    from hydrofmu.master.results import Interrupts
 
     installed = []
     monkeypatch.setattr(signal, "getsignal", lambda number: None)

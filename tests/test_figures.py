@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from hydrofmu.cli import main
-from hydrofmu.harness.results import Result
+from hydrofmu.master.results import Result
 
 
 @pytest.fixture(scope="module")
@@ -66,8 +66,8 @@ def test_fig22_both_runs_start_at_the_same_mechanical_power(figures):
     checked here against the Fig. 5 steady state written out: q = 1/sqrt(1/G^2 + f_t + f_p),
     h = (q/G)^2, Pm = At h (q - q_nl) at G0 = 0.762 pu. Tolerance 1e-9 pu: the gate is
     solved to rounding and the FMUs initialise to the models' steady state to rounding."""
-    from hydrofmu.harness.figures import figure_scenarios
-    from hydrofmu.models.surge_tank import SurgeTankTurbineParameters
+    from hydrofmu.master.figures import figure_scenarios
+    from hydrofmu.models.conduits.surge_tank import SurgeTankTurbineParameters
 
     r = figures["fig22"]
     with_tank, without = r["surge tank: turbine.mech_power"], r["no surge tank: turbine.mech_power"]
@@ -83,7 +83,7 @@ def test_fig22_both_runs_start_at_the_same_mechanical_power(figures):
 
 @pytest.fixture(scope="module")
 def rejections(fmu_dir, tmp_path_factory):
-    from hydrofmu.harness.figures import simulate_rejections, write_rejection_table
+    from hydrofmu.master.figures import simulate_rejections, write_rejection_table
 
     out = tmp_path_factory.mktemp("rejections")
     found = simulate_rejections(fmu_dir, out)
@@ -92,7 +92,7 @@ def rejections(fmu_dir, tmp_path_factory):
 
 
 def test_a_peak_in_the_last_sample_is_not_reached():
-    from hydrofmu.harness.figures import rejection_figures
+    from hydrofmu.master.figures import rejection_figures
 
     t = np.arange(0.0, 20.005, 0.01)
     rising = Result(["time", "rotor.speed", "turbine.head"],

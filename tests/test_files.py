@@ -5,7 +5,7 @@ import pytest
 from fmpy import read_model_description
 
 from hydrofmu.cli import main
-from hydrofmu.files import (PLANT_DIR, ParameterSet, appendix_unit, find_plant,
+from hydrofmu.exchange.parameter_files import (PLANT_DIR, ParameterSet, appendix_unit, find_plant,
                             load_parameter_set, load_plant_file, plant_from_sheet,
                             save_parameter_set, save_plant, write_shipped_plants)
 from hydrofmu.params import ParameterError
@@ -181,8 +181,8 @@ def test_build_with_the_shipped_plant_builds_fmus_that_sit_in_steady_state(tmp_p
     plant's parameters, and wired together hold speed 1 to 1e-12 pu over 60 s with no
     disturbance (the initialisation solves the steady state: every derivative is zero to
     rounding; measured: exactly 0)."""
-    from hydrofmu.harness.run import co_simulate
-    from hydrofmu.harness.scenario import Scenario
+    from hydrofmu.master.run import co_simulate
+    from hydrofmu.master.scenario import Scenario
 
     plant = appendix_unit()
     assert main(["build", "--params", str(PLANT_DIR / "appendix.toml"),

@@ -14,7 +14,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
 
-from hydrofmu.native.build import has_native
+from hydrofmu.backends.native.build import has_native
 from hydrofmu.registry import REGISTRY
 from test_native_equivalence import moved_inputs
 
@@ -243,7 +243,7 @@ def test_model_exchange_states_derivatives_and_the_gate_limit_event(fmu3_paths):
     an integrator overshooting GMAX gives a positive event indicator (also readable as the
     variable event_indicator[4]), and the discrete-state update puts the gate back on the
     limit and says the states changed."""
-    from hydrofmu.models.governor import MechanicalHydraulicGovernor
+    from hydrofmu.models.governors.mechanical import MechanicalHydraulicGovernor
 
     log = Log()
     fmu, vrs = _open(fmu3_paths["governor_mechanical"], kind=FMU3Model)

@@ -19,10 +19,10 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from hydrofmu.harness.cosim import CoSimulation, SimulationError
-from hydrofmu.harness.run import co_simulate
-from hydrofmu.harness.scenario import Event, Scenario
-from hydrofmu.harness.wiring import Connection
+from hydrofmu.master.cosim import CoSimulation, SimulationError
+from hydrofmu.master.run import co_simulate
+from hydrofmu.master.scenario import Event, Scenario
+from hydrofmu.master.wiring import Connection
 from hydrofmu.registry import REGISTRY
 from hydrofmu.units import UNITS
 
@@ -128,8 +128,8 @@ def test_the_host_exits_with_its_heap_intact(fmu_paths, tmp_path, mode):
     defects did, and corrupted the heap at random (seen as "corrupted double-linked list" as a
     co-simulation process exited): pythonfmu's library destructor clears a C++ global that
     the exit handlers already destroyed (the shim now releases that state first:
-    hydrofmu/fmi/shim.c, release_inner); and the harness unloaded each FMU's binary twice
-    (fmpy's freeInstance already unloads it)."""
+    hydrofmu/backends/pythonfmu/shim.c, release_inner); and the harness unloaded each FMU's
+    binary twice (fmpy's freeInstance already unloads it)."""
     log = tmp_path / "valgrind.log"
     subprocess.run(["valgrind", f"--log-file={log}", "--num-callers=30", sys.executable,
                     str(HERE / "host_exit.py"), str(fmu_paths["rotor_isolated"]), mode],

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from hydrofmu.cli import main
-from hydrofmu.harness.results import Result
-from hydrofmu.harness.scenario import load_scenario
-from hydrofmu.models.enhanced_governor import EnhancedGovernor, EnhancedGovernorParameters
-from hydrofmu.models.governor import MechanicalHydraulicGovernor
+from hydrofmu.master.results import Result
+from hydrofmu.master.scenario import load_scenario
+from hydrofmu.models.governors.enhanced import EnhancedGovernor, EnhancedGovernorParameters
+from hydrofmu.models.governors.mechanical import MechanicalHydraulicGovernor
 
 
 def _trace(model, speeds, step=0.01):
@@ -147,8 +147,8 @@ def test_tuning_rule_refuses_bad_input():
 
 
 # ---------------------------------------------------------------- PI/PID and proportional
-from hydrofmu.models.pid_governor import PIDGovernor, PIDGovernorParameters  # noqa: E402
-from hydrofmu.models.proportional_governor import (ProportionalGovernor,  # noqa: E402
+from hydrofmu.models.governors.pid import PIDGovernor, PIDGovernorParameters  # noqa: E402
+from hydrofmu.models.governors.proportional import (ProportionalGovernor,  # noqa: E402
                                                    ProportionalGovernorParameters)
 
 
@@ -204,7 +204,7 @@ GOVERNORS = ["governor_mechanical", "governor_enhanced", "governor_pid",
 
 @pytest.mark.parametrize("key", GOVERNORS)
 def test_every_governor_in_the_default_loop_stays_in_steady_state(fmu_paths, key):
-    from hydrofmu.harness.cosim import CoSimulation
+    from hydrofmu.master.cosim import CoSimulation
 
     loop = {"governor": fmu_paths[key], "turbine": fmu_paths["turbine_inelastic"],
             "rotor": fmu_paths["rotor_isolated"]}
@@ -217,8 +217,8 @@ def test_every_governor_in_the_default_loop_stays_in_steady_state(fmu_paths, key
 def test_pid_droop_on_power_regulates_speed_by_rp_times_power(fmu_paths):
     """Droop from the electrical power: after a 0.1 pu load increase the speed settles
     Rp x 0.1 below rated."""
-    from hydrofmu.harness.cosim import CoSimulation
-    from hydrofmu.harness.scenario import Event
+    from hydrofmu.master.cosim import CoSimulation
+    from hydrofmu.master.scenario import Event
 
     loop = {"governor": fmu_paths["governor_pid"], "turbine": fmu_paths["turbine_inelastic"],
             "rotor": fmu_paths["rotor_isolated"]}
@@ -232,7 +232,7 @@ def test_pid_droop_on_power_regulates_speed_by_rp_times_power(fmu_paths):
 @pytest.mark.parametrize("key", GOVERNORS)
 @pytest.mark.parametrize("gate_0", [0.0, 0.45, 1.0])
 def test_every_governor_fmu_starts_steady_at_any_gate(fmu_paths, key, gate_0):
-    from hydrofmu.harness.cosim import CoSimulation
+    from hydrofmu.master.cosim import CoSimulation
 
     with CoSimulation({"g": fmu_paths[key]}, {"g": {"gate_0": gate_0}}) as simulation:
         result = simulation.run(30.0, 0.01)
@@ -240,7 +240,7 @@ def test_every_governor_fmu_starts_steady_at_any_gate(fmu_paths, key, gate_0):
 
 
 def _governed_scenarios():
-    from hydrofmu.harness.scenario import SCENARIO_DIR
+    from hydrofmu.master.scenario import SCENARIO_DIR
 
     for path in sorted(SCENARIO_DIR.glob("*.toml")):
         scenario = load_scenario(path)
@@ -250,7 +250,7 @@ def _governed_scenarios():
 
 @pytest.mark.parametrize("name", list(_governed_scenarios()))
 def test_governor_limits_hold_in_every_shipped_scenario(fmu_dir, name):
-    from hydrofmu.harness.run import co_simulate
+    from hydrofmu.master.run import co_simulate
     from hydrofmu.registry import REGISTRY
 
     scenario = load_scenario(name)

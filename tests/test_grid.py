@@ -18,7 +18,7 @@ from hydrofmu.cli import main  # noqa: E402
 from hydrofmu.grid.andes_hygov import pss_e_parameters  # noqa: E402
 from hydrofmu.grid.coupling import run_grid  # noqa: E402
 from hydrofmu.grid.study import GRID_STUDY_DIR, load_grid_study  # noqa: E402
-from hydrofmu.harness.results import Result  # noqa: E402
+from hydrofmu.master.results import Result  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -29,7 +29,7 @@ def speeds(result: Result) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def grid_fmus(tmp_path_factory) -> Path:
-    from hydrofmu.fmi.build import build_fmu
+    from hydrofmu.backends.build import build_fmu
 
     folder = tmp_path_factory.mktemp("grid_fmus")
     for key in ("hygov", "governor_mechanical", "turbine_inelastic", "turbine_surge_tank",

@@ -26,12 +26,12 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from hydrofmu.fmi.build import fmi_headers
-from hydrofmu.harness.cosim import CoSimulation
-from hydrofmu.harness.run import co_simulate, scenario_fmus
-from hydrofmu.harness.scenario import load_scenario
-from hydrofmu.harness.wiring import connect_by_name
-from hydrofmu.native.build import WINDOWS_COMPILER, has_native
+from hydrofmu.fmu.toolchain import fmi_headers
+from hydrofmu.master.cosim import CoSimulation
+from hydrofmu.master.run import co_simulate, scenario_fmus
+from hydrofmu.master.scenario import load_scenario
+from hydrofmu.master.wiring import connect_by_name
+from hydrofmu.backends.native.build import WINDOWS_COMPILER, has_native
 from hydrofmu.registry import REGISTRY
 
 HERE = Path(__file__).parent

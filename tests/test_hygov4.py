@@ -1,6 +1,6 @@
-"""PSLF's hygov4 (hydrofmu/models/hygov4.py) as a native FMU, against its block diagram written
-afresh here as a hybrid ODE with the water column in SI units (m3/s, m), integrated by scipy's
-solve_ivp at tight tolerance with an event at every switch of a limit's mode:
+"""PSLF's hygov4 (hydrofmu/models/utility/hygov4.py) as a native FMU, against its block diagram
+written afresh here as a hybrid ODE with the water column in SI units (m3/s, m), integrated by
+scipy's solve_ivp at tight tolerance with an event at every switch of a limit's mode:
 
 * a run that makes every part count (Francis/Pelton curve, Trate other than MBASE, Hdam1,
   both dead bands, Qnl, Dturb): the gate servo opens at its velocity limit Uo onto Pmax and is
@@ -25,9 +25,9 @@ import pytest
 from fmpy import simulate_fmu
 from scipy.integrate import solve_ivp
 
-from hydrofmu.fmi.build import build_fmu
-from hydrofmu.harness.cosim import CoSimulation, SimulationError
-from hydrofmu.models.hygov4 import Hygov4Parameters
+from hydrofmu.backends.build import build_fmu
+from hydrofmu.master.cosim import CoSimulation, SimulationError
+from hydrofmu.models.utility.hygov4 import Hygov4Parameters
 from hydrofmu.params import ParameterError
 from test_ieeeg3 import Driven
 

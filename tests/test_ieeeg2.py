@@ -1,5 +1,5 @@
-"""PSS/E's IEEEG2 (hydrofmu/models/ieeeg2.py) as a native FMU, against its block diagram written
-afresh here with scipy.signal:
+"""PSS/E's IEEEG2 (hydrofmu/models/utility/ieeeg2.py) as a native FMU, against its block diagram
+written afresh here with scipy.signal:
 
 * the transfer function from speed to mechanical power while no limit binds,
   -K (1 + s T2) / ((1 + s T1)(1 + s T3)) (1 - s T4) / (1 + s T4/2), on a speed step and on a
@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from hydrofmu.fmi.build import build_fmu
+from hydrofmu.backends.build import build_fmu
 from hydrofmu.params import ParameterError
-from hydrofmu.models.ieeeg2 import Ieeeg2Parameters
+from hydrofmu.models.utility.ieeeg2 import Ieeeg2Parameters
 from test_ieeeg3 import Driven
 
 CONS = {"K": 25.0, "T1": 8.0, "T2": 2.0, "T3": 0.5, "PMAX": 0.9, "PMIN": 0.1, "T4": 1.2,

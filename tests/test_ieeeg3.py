@@ -27,9 +27,9 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from scipy import signal
 
-from hydrofmu.dyr import DyrWarning, read_dyr
-from hydrofmu.fmi.build import build_fmu
-from hydrofmu.models.ieeeg3 import FIG13_NAMES, TURBINE_NAMES, Ieeeg3Parameters
+from hydrofmu.exchange.dyr import DyrWarning, read_dyr
+from hydrofmu.backends.build import build_fmu
+from hydrofmu.models.utility.ieeeg3 import FIG13_NAMES, TURBINE_NAMES, Ieeeg3Parameters
 from hydrofmu.params import ParameterError
 from independent.pss_e import Hygov, Ieeeg3Governor
 
@@ -494,7 +494,7 @@ def test_the_unit_is_the_former_governor_and_turbine_pair(pair_and_unit_fmus):
 
 def test_an_initial_power_outside_the_gate_limits_is_refused(unit_fmus):
     """In Python and in the FMU: the gate Pm_0/A23 must lie within [PMIN, PMAX]."""
-    from hydrofmu.harness.cosim import CoSimulation, SimulationError
+    from hydrofmu.master.cosim import CoSimulation, SimulationError
 
     cons = {**GOVERNOR, **IDEAL}
     message = (r"IEEEG3: the gate that Pm_0 = 0.99 pu needs, Pm_0/A23 = 0.99 pu, must lie "

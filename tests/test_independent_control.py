@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from hydrofmu.harness.cosim import CoSimulation
-from hydrofmu.harness.scenario import Event
-from hydrofmu.native.build import build_native_fmu
+from hydrofmu.master.cosim import CoSimulation
+from hydrofmu.master.scenario import Event
+from hydrofmu.backends.native.build import build_native_fmu
 from independent import control as ref
 
 STEP = 0.01

@@ -22,7 +22,7 @@ import pytest
 from fmpy import read_model_description
 from scipy import signal
 
-from hydrofmu.harness.cosim import CoSimulation
+from hydrofmu.master.cosim import CoSimulation
 from independent.hydraulics import (LumpedPlant, appendix, per_unit_constants, ramp,
                                     runner_share, step)
 from independent.moc import MocNetwork

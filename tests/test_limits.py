@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydrofmu.harness.cosim import CoSimulation
-from hydrofmu.harness.scenario import Event
+from hydrofmu.master.cosim import CoSimulation
+from hydrofmu.master.scenario import Event
 
 
 def test_surge_tank_that_empties_is_flagged_and_logged(fmu_paths):
@@ -64,7 +64,7 @@ def test_governor_demanding_beyond_its_gate_limit_is_flagged(fmu_paths):
 
 
 def test_several_penstocks_flag_any_unit():
-    from hydrofmu.models.penstocks import penstock_family
+    from hydrofmu.models.conduits.penstocks import penstock_family
 
     model = penstock_family(3, True)()
     u = model.default_inputs()

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from hydrofmu.harness.run import co_simulate
-from hydrofmu.harness.scenario import load_scenario
-from hydrofmu.models.linear_turbine import (ClassicalLinearTurbine, LinearTurbine,
+from hydrofmu.master.run import co_simulate
+from hydrofmu.master.scenario import load_scenario
+from hydrofmu.models.conduits.linear_turbine import (ClassicalLinearTurbine, LinearTurbine,
                                             LinearTurbineParameters)
 from hydrofmu.params import ParameterError
 
@@ -48,7 +48,7 @@ def test_eq8_classical_step_response():
 
 def test_eq7_slope_matches_the_nonlinear_model_at_the_operating_point():
     """Small-signal: the linear and nonlinear responses to a 1e-6 pu step agree to O(dG^2)."""
-    from hydrofmu.models.turbine import InelasticTurbine
+    from hydrofmu.models.conduits.turbine import InelasticTurbine
 
     times = np.linspace(0, 8, 17)
     linear = _step_response(LinearTurbine(), 0.8, 1e-6, times)

@@ -11,8 +11,8 @@ from fmpy.fmi1 import FMICallException
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hydrofmu.harness.cosim import CoSimulation, SimulationError
-from hydrofmu.models.rotor import STALL_SPEED, RotorIsolatedLoad
+from hydrofmu.master.cosim import CoSimulation, SimulationError
+from hydrofmu.models.machines.rotor import STALL_SPEED, RotorIsolatedLoad
 from hydrofmu.registry import REGISTRY
 from test_native_equivalence import INPUT_RANGES, _stem
 

@@ -17,7 +17,7 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from hydrofmu.harness.cosim import CoSimulation, SimulationError
+from hydrofmu.master.cosim import CoSimulation, SimulationError
 from hydrofmu.registry import REGISTRY
 from test_native_equivalence import INPUT_RANGES, _stem
 

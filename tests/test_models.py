@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from hydrofmu.models.governor import MechanicalHydraulicGovernor as Governor
-from hydrofmu.models.governor import MechanicalHydraulicGovernorParameters as GovernorParams
-from hydrofmu.models.rotor import RotorIsolatedLoad, RotorIsolatedLoadParameters
-from hydrofmu.models.turbine import InelasticTurbine
+from hydrofmu.models.governors.mechanical import MechanicalHydraulicGovernor as Governor
+from hydrofmu.models.governors.mechanical import (
+    MechanicalHydraulicGovernorParameters as GovernorParams)
+from hydrofmu.models.machines.rotor import RotorIsolatedLoad, RotorIsolatedLoadParameters
+from hydrofmu.models.conduits.turbine import InelasticTurbine
 from hydrofmu.registry import REGISTRY
 
 

@@ -17,7 +17,7 @@ from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackLoggerTYPE, fmi2EventInfo)
 from fmpy.logging import addLoggerProxy
 
-from hydrofmu.native.build import has_native
+from hydrofmu.backends.native.build import has_native
 from hydrofmu.registry import REGISTRY
 
 _LIBC = ctypes.CDLL(None)
@@ -142,7 +142,7 @@ def test_model_exchange_states_derivatives_and_the_gate_limit_event(fmu_paths):
     """The governor as model exchange: states and derivatives are the Python model's; with the
     speed far below reference the gate runs into GMAX: the indicator gate - GMAX changes sign,
     and at the event the FMU puts the gate back on the limit and says the states changed."""
-    from hydrofmu.models.governor import MechanicalHydraulicGovernor
+    from hydrofmu.models.governors.mechanical import MechanicalHydraulicGovernor
 
     log = Log()
     fmu, vrs, md = _open(fmu_paths["governor_mechanical"], model_exchange=True)

@@ -26,7 +26,7 @@ from fmpy.fmi2 import FMU2Slave
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hydrofmu.native.build import has_native
+from hydrofmu.backends.native.build import has_native
 from hydrofmu.params import ParameterError
 from hydrofmu.registry import REGISTRY
 
@@ -209,7 +209,7 @@ def test_switches_other_than_the_default_compute_what_the_python_model_computes(
     """The model switches (flags among the parameters) that the random test above leaves at
     their defaults: the FMU built with them against the Python model with them, through speed
     steps that drive the gate to its rate and position limits and back."""
-    from hydrofmu.fmi.build import build_fmu
+    from hydrofmu.backends.build import build_fmu
 
     model_class = REGISTRY[key].model
     params = model_class.Parameters(**values)

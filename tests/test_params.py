@@ -6,9 +6,10 @@ import math
 
 import pytest
 
-from hydrofmu.models.governor import MechanicalHydraulicGovernorParameters as GovernorParams
-from hydrofmu.models.rotor import RotorIsolatedLoadParameters
-from hydrofmu.models.turbine import InelasticTurbineParameters
+from hydrofmu.models.governors.mechanical import (
+    MechanicalHydraulicGovernorParameters as GovernorParams)
+from hydrofmu.models.machines.rotor import RotorIsolatedLoadParameters
+from hydrofmu.models.conduits.turbine import InelasticTurbineParameters
 from hydrofmu.params import ParameterError, parameter_table
 from hydrofmu.plant import appendix_plant
 from hydrofmu.registry import REGISTRY
@@ -85,12 +86,13 @@ def test_defaults_are_the_appendix_data_sheet_through_from_plant(key):
 
 def test_a_different_data_sheet_gives_different_parameters(tmp_path):
     """Doubling the penstock length doubles its water starting time and travel time."""
-    from hydrofmu.plant import APPENDIX_PLANT_FILE, load_plant
+    from hydrofmu.exchange.parameter_files import load_data_sheet
+    from hydrofmu.plant import APPENDIX_PLANT_FILE
 
     path = tmp_path / "long.toml"
     path.write_text(APPENDIX_PLANT_FILE.read_text().replace(
         'length = { value = 465.0', 'length = { value = 930.0'))
-    sheet = load_plant(path)
+    sheet = load_data_sheet(path)
     for key in ("turbine_inelastic", "turbine_travelling_wave"):
         cls = REGISTRY[key].model.Parameters
         assert cls.from_plant(sheet).Tw == pytest.approx(2 * cls().Tw, rel=1e-12)

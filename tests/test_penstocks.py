@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hydrofmu.models.penstocks import penstock_family
-from hydrofmu.models.turbine import InelasticTurbine, InelasticTurbineParameters
+from hydrofmu.models.conduits.penstocks import penstock_family
+from hydrofmu.models.conduits.turbine import InelasticTurbine, InelasticTurbineParameters
 
 
 def _run(model, u, seconds, step=0.01, x=None):

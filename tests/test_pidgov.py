@@ -1,4 +1,4 @@
-"""PSS/E's PIDGOV (hydrofmu/models/pidgov.py) as a native FMU, against its block diagram
+"""PSS/E's PIDGOV (hydrofmu/models/utility/pidgov.py) as a native FMU, against its block diagram
 transcribed afresh here and integrated with scipy's solve_ivp at tight tolerance:
 
 * both feedback flags (ICON M = 1, the gate; M = 0, the electrical power, driven here as an
@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from hydrofmu.fmi.build import build_fmu
-from hydrofmu.models.pidgov import PidgovParameters
+from hydrofmu.backends.build import build_fmu
+from hydrofmu.models.utility.pidgov import PidgovParameters
 from hydrofmu.params import ParameterError
 from test_ieeeg3 import Driven
 

@@ -12,7 +12,8 @@ import shutil
 import pytest
 
 from hydrofmu.params import ParameterError
-from hydrofmu.plant import APPENDIX_PLANT_FILE, appendix_per_unit, load_plant, per_unit
+from hydrofmu.exchange.parameter_files import load_data_sheet
+from hydrofmu.plant import APPENDIX_PLANT_FILE, appendix_per_unit, per_unit
 
 
 def test_per_unit_constants_follow_the_formulas_of_section_2_1():
@@ -54,19 +55,19 @@ def test_tail_level_above_lake_level_is_refused(tmp_path):
     path = _write_variant(tmp_path, 'tail_level = { value = 166.4', 'tail_level = { value = 310.0')
     with pytest.raises(ParameterError, match=r"plant.toml \[reservoir\].*tail_level = 310.0 m "
                                              r"must be below lake_level = 307.0 m"):
-        load_plant(path)
+        load_data_sheet(path)
 
 
 def test_negative_head_is_refused(tmp_path):
     path = _write_variant(tmp_path, 'rated_head = { value = 138.9', 'rated_head = { value = -5.0')
     with pytest.raises(ParameterError, match=r"\[turbine\].*rated_head = -5.0 m is out of range"):
-        load_plant(path)
+        load_data_sheet(path)
 
 
 def test_rated_head_above_static_head_is_refused(tmp_path):
     path = _write_variant(tmp_path, 'rated_head = { value = 138.9', 'rated_head = { value = 150.0')
     with pytest.raises(ParameterError, match=r"rated_head = 150.0 m exceeds the static head"):
-        load_plant(path)
+        load_data_sheet(path)
 
 
 def test_wrong_unit_missing_value_unknown_key_name_file_and_key(tmp_path):
@@ -74,14 +75,14 @@ def test_wrong_unit_missing_value_unknown_key_name_file_and_key(tmp_path):
                           'length = { value = 465.0, unit = "m2" }')
     with pytest.raises(ParameterError, match=r"plant.toml \[penstock\]: length = 465.0 m2: "
                                              r"'m2' is an area; expected a length in 'm'"):
-        load_plant(path)
+        load_data_sheet(path)
     path = _write_variant(tmp_path, 'area = { value = 15.2, unit = "m2" }\n', '')
     with pytest.raises(ParameterError, match=r"\[penstock\]: missing value\(s\) area"):
-        load_plant(path)
+        load_data_sheet(path)
     path = _write_variant(tmp_path, '[penstock]',
                           '[penstock]\ndiameter = { value = 4.4, unit = "m" }')
     with pytest.raises(ParameterError, match=r"\[penstock\]: unknown key 'diameter'"):
-        load_plant(path)
+        load_data_sheet(path)
 
 
 def test_plant_without_tunnel_and_surge_chamber(tmp_path):
@@ -89,16 +90,16 @@ def test_plant_without_tunnel_and_surge_chamber(tmp_path):
     start, end = text.index("[tunnel]"), text.index("# Governor settings")
     path = tmp_path / "simple.toml"
     path.write_text(text[:start] + text[end:])
-    pu = per_unit(load_plant(path))
+    pu = per_unit(load_data_sheet(path))
     assert pu.tunnel is None and pu.Cs is None
     assert pu.penstock == appendix_per_unit().penstock
 
 
 def test_missing_file_and_bad_toml(tmp_path):
     with pytest.raises(ParameterError, match="not found"):
-        load_plant(tmp_path / "none.toml")
+        load_data_sheet(tmp_path / "none.toml")
     bad = tmp_path / "bad.toml"
     shutil.copy(APPENDIX_PLANT_FILE, bad)
     bad.write_text(bad.read_text() + "\n[[[")
     with pytest.raises(ParameterError, match=r"bad.toml: not valid TOML"):
-        load_plant(bad)
+        load_data_sheet(bad)

@@ -9,8 +9,8 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from hydrofmu.dyr import DyrWarning, read_dyr
-from hydrofmu.files import load_parameter_set, load_plant_file
+from hydrofmu.exchange.dyr import DyrWarning, read_dyr
+from hydrofmu.exchange.parameter_files import load_parameter_set, load_plant_file
 from hydrofmu.params import ParameterError
 from hydrofmu.registry import REGISTRY
 
@@ -73,8 +73,8 @@ def test_random_valid_sets_start_steady_and_stay(data):
 @SETTINGS
 @given(data=st.data())
 def test_surge_tank_continuity_and_rotor_balance(data):
-    from hydrofmu.models.rotor import RotorIsolatedLoad, RotorIsolatedLoadParameters
-    from hydrofmu.models.surge_tank import SurgeTankTurbine
+    from hydrofmu.models.machines.rotor import RotorIsolatedLoad, RotorIsolatedLoadParameters
+    from hydrofmu.models.conduits.surge_tank import SurgeTankTurbine
 
     # Surge tank (Fig. 5, eq. 14): the water stored, Cs times the change of the tank level,
     # against the volume that came in, the integral of the tunnel's flow minus the turbine's

@@ -2,8 +2,8 @@
 Python processes that cannot run them.
 
 In a host without Python the FMU's binary starts the interpreter the FMU was built with
-(``hydrofmu/fmi/python_start.c``); the hosts here run with an empty environment, so nothing
-(LD_PRELOAD, PYTHONHOME, PYTHONPATH) helps them. The life-cycle host
+(``hydrofmu/backends/pythonfmu/python_start.c``); the hosts here run with an empty environment,
+so nothing (LD_PRELOAD, PYTHONHOME, PYTHONPATH) helps them. The life-cycle host
 (``tests/hosts/lifecycle_host.c``) frees and unloads FMUs in the orders real hosts use; each of
 its scenarios crashed before the shim counted its instances and before Python was started
 outside pythonfmu (which finalised it when the first FMU was unloaded).
@@ -23,9 +23,9 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from hydrofmu.fmi.build import fmi_headers
-from hydrofmu.fmi.python_runtime import minimum_python
-from hydrofmu.harness.run import co_simulate
+from hydrofmu.fmu.toolchain import fmi_headers
+from hydrofmu.backends.pythonfmu.python_runtime import minimum_python
+from hydrofmu.master.run import co_simulate
 from test_hosts import LOOP, _run_c_host
 
 HERE = Path(__file__).parent

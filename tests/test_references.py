@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hydrofmu.harness.references import compute_reference, reference_cases, thin
-from hydrofmu.harness.results import Result
-from hydrofmu.harness.run import co_simulate
-from hydrofmu.models.travelling_wave import TravellingWaveTurbineParameters
+from hydrofmu.master.references import compute_reference, reference_cases, thin
+from hydrofmu.master.results import Result
+from hydrofmu.master.run import co_simulate
+from hydrofmu.models.conduits.travelling_wave import TravellingWaveTurbineParameters
 from hydrofmu.registry import REGISTRY
 
 REFERENCE_DIR = Path(__file__).resolve().parent.parent / "fmus" / "reference"

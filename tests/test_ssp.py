@@ -8,9 +8,9 @@ from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd, read_ssv
 
 from hydrofmu.cli import main
-from hydrofmu.files import plant_from_sheet, save_plant
-from hydrofmu.harness.scenario import Scenario
-from hydrofmu.harness.ssp import run_ssp, write_ssp
+from hydrofmu.exchange.parameter_files import plant_from_sheet, save_plant
+from hydrofmu.master.scenario import Scenario
+from hydrofmu.master.ssp import run_ssp, write_ssp
 from hydrofmu.plant import appendix_plant
 
 
@@ -110,8 +110,8 @@ def test_the_harness_runs_the_package_as_it_runs_the_fmus(package, fmu_dir):
                                     "governor": "governor_mechanical",
                                     "rotor": "rotor_isolated"},
                         parameters={"governor": {"gate_0": 0.762}})
-    from hydrofmu.harness.cosim import CoSimulation
-    from hydrofmu.harness.run import scenario_fmus
+    from hydrofmu.master.cosim import CoSimulation
+    from hydrofmu.master.run import scenario_fmus
 
     with CoSimulation(scenario_fmus(scenario, fmu_dir), scenario.start_values()) as simulation:
         direct = simulation.run(30.0, 0.01, signals={"rotor.load_change": _load_step})

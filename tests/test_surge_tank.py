@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 from scipy.integrate import simpson
 
-from hydrofmu.harness.run import co_simulate
-from hydrofmu.harness.scenario import Event, Scenario
-from hydrofmu.models.surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
+from hydrofmu.master.run import co_simulate
+from hydrofmu.master.scenario import Event, Scenario
+from hydrofmu.models.conduits.surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
 
 
 def _gate_step(fmu_dir, stop_time=600.0, gate=0.85):

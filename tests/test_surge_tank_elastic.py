@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from scipy.integrate import simpson
 
-from hydrofmu.harness.run import co_simulate
-from hydrofmu.harness.scenario import Event, Scenario
-from hydrofmu.models.surge_tank import SurgeTankTurbine
-from hydrofmu.models.surge_tank_elastic import (SurgeTankElasticTurbine,
+from hydrofmu.master.run import co_simulate
+from hydrofmu.master.scenario import Event, Scenario
+from hydrofmu.models.conduits.surge_tank import SurgeTankTurbine
+from hydrofmu.models.conduits.surge_tank_elastic import (SurgeTankElasticTurbine,
                                                 SurgeTankElasticTurbineParameters)
 
 

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from hydrofmu.analysis.linearize import loop_state_space
-from hydrofmu.harness.cosim import CoSimulation, SimulationError
-from hydrofmu.harness.results import Result
-from hydrofmu.harness.run import scenario_fmus
-from hydrofmu.harness.scenario import Event, Scenario, load_scenario
-from hydrofmu.models.governor import MechanicalHydraulicGovernor
-from hydrofmu.models.rotor import RotorIsolatedLoad
-from hydrofmu.models.turbine import InelasticTurbine
+from hydrofmu.master.cosim import CoSimulation, SimulationError
+from hydrofmu.master.results import Result
+from hydrofmu.master.run import scenario_fmus
+from hydrofmu.master.scenario import Event, Scenario, load_scenario
+from hydrofmu.models.governors.mechanical import MechanicalHydraulicGovernor
+from hydrofmu.models.machines.rotor import RotorIsolatedLoad
+from hydrofmu.models.conduits.turbine import InelasticTurbine
 from hydrofmu.params import ParameterError
 from hydrofmu.sweep import runner, sweep
 from hydrofmu.sweep.measures import MEASURES, Run, phase_margin, settling_time

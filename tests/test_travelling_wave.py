@@ -4,10 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hydrofmu.harness.run import co_simulate
-from hydrofmu.harness.scenario import Event, Scenario
-from hydrofmu.models.travelling_wave import TravellingWaveTurbine, TravellingWaveTurbineParameters
-from hydrofmu.models.turbine import InelasticTurbine
+from hydrofmu.master.run import co_simulate
+from hydrofmu.master.scenario import Event, Scenario
+from hydrofmu.models.conduits.travelling_wave import (TravellingWaveTurbine,
+                                                     TravellingWaveTurbineParameters)
+from hydrofmu.models.conduits.turbine import InelasticTurbine
 
 
 def test_instantaneous_partial_closure_gives_the_joukowsky_head_rise(fmu_dir):

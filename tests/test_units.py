@@ -7,10 +7,11 @@ import dataclasses
 
 import pytest
 
-from hydrofmu.files import to_toml
-from hydrofmu.harness.scenario import SCENARIO_DIR, load_scenario
+from hydrofmu.exchange.toml import to_toml
+from hydrofmu.master.scenario import SCENARIO_DIR, load_scenario
 from hydrofmu.params import ParameterError
-from hydrofmu.plant import appendix_plant, data_sheet_table, load_plant, per_unit
+from hydrofmu.exchange.parameter_files import load_data_sheet
+from hydrofmu.plant import appendix_plant, data_sheet_table, per_unit
 from hydrofmu.registry import REGISTRY
 from hydrofmu.units import DEFINITIONS, UNITS, UnitError, convert, same_quantity
 from hydrofmu.sweep.study import load_study
@@ -115,14 +116,14 @@ def test_a_data_sheet_in_feet_gives_the_per_unit_constants_of_the_metric_one(tmp
     path = tmp_path / "imperial.toml"
     path.write_text(to_toml(table))
     assert 'unit = "ft3/s"' in path.read_text()
-    imperial, metric = per_unit(load_plant(path)), per_unit(appendix_plant())
+    imperial, metric = per_unit(load_data_sheet(path)), per_unit(appendix_plant())
     for name, value in dataclasses.asdict(metric).items():
         if isinstance(value, dict):  # a conduit
             for key, v in value.items():
                 assert dataclasses.asdict(imperial)[name][key] == pytest.approx(v, rel=1e-12)
         elif value is not None:
             assert getattr(imperial, name) == pytest.approx(value, rel=1e-12), name
-    sheet = load_plant(path)
+    sheet = load_data_sheet(path)
     for key in ("turbine_surge_tank", "governor_mechanical", "rotor_isolated"):
         cls = REGISTRY[key].model.Parameters
         ours, reference = cls.from_plant(sheet).as_dict(), cls.from_plant(appendix_plant())

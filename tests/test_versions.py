@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 import hydrofmu
-from hydrofmu.harness.cosim import CoSimulation
+from hydrofmu.master.cosim import CoSimulation
 
 
 def test_two_builds_side_by_side_each_run_their_own_code(tmp_path, python_fmu_paths):
@@ -20,7 +20,7 @@ def test_two_builds_side_by_side_each_run_their_own_code(tmp_path, python_fmu_pa
     source = Path(hydrofmu.__file__).parent
     copy = tmp_path / "src" / "hydrofmu"
     shutil.copytree(source, copy, ignore=shutil.ignore_patterns("__pycache__"))
-    turbine = copy / "models" / "turbine.py"
+    turbine = copy / "models" / "conduits" / "turbine.py"
     text = turbine.read_text()
     marker = "return (p.At * h * (runner - p.q_nl) - p.D * gate * (speed - 1.0), runner, h,"
     assert marker in text
@@ -28,7 +28,7 @@ def test_two_builds_side_by_side_each_run_their_own_code(tmp_path, python_fmu_pa
     (copy / "__init__.py").write_text((copy / "__init__.py").read_text().replace(
         '__version__ = "', '__version__ = "9.9.9+patched-'))
     env = {**os.environ, "PYTHONPATH": str(copy.parent)}
-    subprocess.run([sys.executable, "-c", "from hydrofmu.fmi.build import build_fmu; "
+    subprocess.run([sys.executable, "-c", "from hydrofmu.backends.build import build_fmu; "
                     f"build_fmu('turbine_inelastic', {str(tmp_path / 'other')!r}, "
                     "backend='python')"],
                    check=True, env=env, cwd=tmp_path, timeout=300)

@@ -1,4 +1,4 @@
-"""PSS/E's WEHGOV (hydrofmu/models/wehgov.py) as a native FMU, against its block diagram
+"""PSS/E's WEHGOV (hydrofmu/models/utility/wehgov.py) as a native FMU, against its block diagram
 transcribed afresh here (``diagram_rates``: PSS/E's Governor Model and Turbine Model drawings,
 integrated with scipy's solve_ivp at tight tolerance, sharing no code with the model):
 
@@ -20,8 +20,8 @@ from fmpy.fmi1 import FMICallException
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from hydrofmu.fmi.build import build_fmu
-from hydrofmu.models.wehgov import Wehgov, WehgovParameters
+from hydrofmu.backends.build import build_fmu
+from hydrofmu.models.utility.wehgov import Wehgov, WehgovParameters
 from hydrofmu.params import ParameterError
 from test_ieeeg3 import Driven
 
@@ -330,7 +330,7 @@ def test_tables_out_of_order_and_bad_records_are_refused(fmu_path, capfd):
 def test_the_defaults_are_the_appendix_plants_hygov_turbine():
     """The default tables are HYGOV's turbine for the Appendix plant: the same power, flow and
     head at any gate and flow (the identity flow-gate table, the straight power line)."""
-    from hydrofmu.models.hygov import Hygov
+    from hydrofmu.models.utility.hygov import Hygov
 
     wehgov, hygov = Wehgov(), Hygov()
     wehgov.initialize(Wehgov.default_inputs())

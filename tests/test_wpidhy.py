@@ -1,4 +1,4 @@
-"""PSS/E's WPIDHY (hydrofmu/models/wpidhy.py) as a native FMU, against its block diagram
+"""PSS/E's WPIDHY (hydrofmu/models/utility/wpidhy.py) as a native FMU, against its block diagram
 transcribed afresh (tests/independent/pss_e.py, integrated with scipy's solve_ivp at tight
 tolerance) and its transfer function written with scipy.signal:
 
@@ -18,8 +18,8 @@ import pytest
 from scipy import signal
 from scipy.integrate import solve_ivp
 
-from hydrofmu.fmi.build import build_fmu
-from hydrofmu.models.wpidhy import Wpidhy, WpidhyParameters
+from hydrofmu.backends.build import build_fmu
+from hydrofmu.models.utility.wpidhy import Wpidhy, WpidhyParameters
 from hydrofmu.params import ParameterError
 from independent.pss_e import Wpidhy as DiagramWpidhy
 from test_ieeeg3 import Driven

@@ -85,13 +85,15 @@ from pythonfmu import FmuBuilder
 
 import bench_engine as engines  # tools/, beside this file
 from hydrofmu import __version__
-from hydrofmu.fmi.build import build, fmi_headers, fmu_path
-from hydrofmu.harness.cosim import CoSimulation
-from hydrofmu.harness.results import atomic_path
-from hydrofmu.harness.scenario import Event
+from hydrofmu.backends.build import build
+from hydrofmu.fmu.toolchain import fmi_headers
+from hydrofmu.fmu.packing import fmu_path
+from hydrofmu.master.cosim import CoSimulation
+from hydrofmu.exchange.atomic import atomic_path
+from hydrofmu.master.scenario import Event
 from hydrofmu.models.base import Model
-from hydrofmu.models.characteristics import Characteristics, CharacteristicsParameters
-from hydrofmu.native.build import write_native_fmu
+from hydrofmu.models.conduits.characteristics import Characteristics, CharacteristicsParameters
+from hydrofmu.backends.native.build import write_native_fmu
 from hydrofmu.params import Parameters
 from hydrofmu.registry import REGISTRY, Entry
 
@@ -299,7 +301,7 @@ def default_resolution() -> tuple[int, str]:
     segments = int(CharacteristicsParameters().segments)
     return segments, (f"{segments} segments, the default: {info.description}; one time step "
                       "serves all conduits, the others get the nearest whole number of "
-                      "segments (hydrofmu/models/characteristics.py)")
+                      "segments (hydrofmu/models/conduits/characteristics.py)")
 
 
 def long_lattice(hydro: dict[str, Path], floor: Floor, repeats: int) -> dict:

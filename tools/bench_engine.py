@@ -35,10 +35,12 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from hydrofmu import __version__
-from hydrofmu.fmi.build import build, fmi_headers, fmu_path
-from hydrofmu.harness.cosim import CoSimulation
-from hydrofmu.harness.results import atomic_path
-from hydrofmu.harness.scenario import Event
+from hydrofmu.backends.build import build
+from hydrofmu.fmu.toolchain import fmi_headers
+from hydrofmu.fmu.packing import fmu_path
+from hydrofmu.master.cosim import CoSimulation
+from hydrofmu.exchange.atomic import atomic_path
+from hydrofmu.master.scenario import Event
 
 STEP = 0.01
 WARM_UP_STEPS = 10

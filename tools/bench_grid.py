@@ -26,11 +26,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from hydrofmu.fmi.build import build_fmu
+from hydrofmu.backends.build import build_fmu
 from hydrofmu.grid import coupling
 from hydrofmu.grid.andes_case import GridCase
 from hydrofmu.grid.study import load_grid_study
-from hydrofmu.harness.results import atomic_path
+from hydrofmu.exchange.atomic import atomic_path
 
 
 def andes_alone(study, hygov: bool = True) -> float:

@@ -24,9 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from hydrofmu.fmi.build import build
-from hydrofmu.harness.engine import ENGINE_VARIABLE
-from hydrofmu.harness.results import atomic_path
+from hydrofmu.backends.build import build
+from hydrofmu.master.engine import ENGINE_VARIABLE
+from hydrofmu.exchange.atomic import atomic_path
 from hydrofmu.sweep import runner
 from hydrofmu.sweep.study import load_study
 

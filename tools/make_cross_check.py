@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hydrofmu.harness.cross_check import write_cross_check
+from hydrofmu.master.cross_check import write_cross_check
 
 ROOT = Path(__file__).resolve().parent.parent
 

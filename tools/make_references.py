@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hydrofmu.harness.references import reference_cases, write_reference
+from hydrofmu.master.references import reference_cases, write_reference
 
 REFERENCE_DIR = Path(__file__).resolve().parent.parent / "fmus" / "reference"
 

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hydrofmu.fmi.build import build
-from hydrofmu.harness.cosim import CoSimulation
+from hydrofmu.backends.build import build
+from hydrofmu.master.cosim import CoSimulation
 
 STEP = 0.01
 

@@ -1,7 +1,7 @@
 """The paper's example systems of secs. 3.0 and 4.1 and the numbers it prints for them."""
 from __future__ import annotations
 
-from ..models.governor import MechanicalHydraulicGovernorParameters
+from ..models.governors.mechanical import MechanicalHydraulicGovernorParameters
 
 TW, H, TE = 2.0, 4.0, 1.0
 """The paper's example system (sec. 3.0, sec. 4.1)."""

@@ -74,7 +74,7 @@ def state_space(model, u0: Sequence[float] | None = None) -> StateSpace:
 def loop_state_space(models) -> tuple[np.ndarray, np.ndarray]:
     """State matrix and steady state of models wired by port name (the closed loop), by the
     numerical Jacobian of the connected equations; its eigenvalues are the loop's modes."""
-    from ..harness.reference import ConnectedModels
+    from ..master.reference import ConnectedModels
 
     system = ConnectedModels(models)
     x0 = system.initialize()

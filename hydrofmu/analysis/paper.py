@@ -16,9 +16,9 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..harness.figures import FIGURES, run_figure, simulate_rejections, write_rejection_table
-from ..harness.results import atomic_path
-from ..models.governor import MechanicalHydraulicGovernorParameters
+from ..master.figures import FIGURES, run_figure, simulate_rejections, write_rejection_table
+from ..exchange.atomic import atomic_path
+from ..models.governors.mechanical import MechanicalHydraulicGovernorParameters
 from .examples import CONTROLLERS, FIG16_RP, H, PAPER_FIG11, PAPER_TABLE1, TE, TW
 from .frequency import TransferFunction, magnitude_phase, margins
 from .report import report

@@ -10,11 +10,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..harness.figures import (FIGURES, REJECTION_COLUMNS, Rejection, figure_scenarios,
+from ..master.figures import (FIGURES, REJECTION_COLUMNS, Rejection, figure_scenarios,
                                rejection_cells)
-from ..harness.scenario import Scenario
-from ..models.governor import MechanicalHydraulicGovernorParameters
-from ..models.pid_governor import PIDGovernorParameters
+from ..master.scenario import Scenario
+from ..models.governors.mechanical import MechanicalHydraulicGovernorParameters
+from ..models.governors.pid import PIDGovernorParameters
 from ..params import Parameters
 from ..registry import REGISTRY
 from .examples import CONTROLLERS, FIG16_RP, H, PAPER_FIG11, TE, TW

@@ -31,17 +31,17 @@ from typing import Callable
 
 import numpy as np
 
-from ..models.characteristics import Characteristics
-from ..models.enhanced_governor import EnhancedGovernor
-from ..models.governor import MechanicalHydraulicGovernor
-from ..models.linear_turbine import ClassicalLinearTurbine, LinearTurbine
-from ..models.penstocks import ElasticPenstocks, InelasticPenstocks
-from ..models.pid_governor import PIDGovernor
-from ..models.proportional_governor import ProportionalGovernor
-from ..models.surge_tank import SurgeTankTurbine
-from ..models.surge_tank_elastic import SurgeTankElasticTurbine
-from ..models.travelling_wave import TravellingWaveTurbine
-from ..models.turbine import InelasticTurbine
+from ..models.conduits.characteristics import Characteristics
+from ..models.governors.enhanced import EnhancedGovernor
+from ..models.governors.mechanical import MechanicalHydraulicGovernor
+from ..models.conduits.linear_turbine import ClassicalLinearTurbine, LinearTurbine
+from ..models.conduits.penstocks import ElasticPenstocks, InelasticPenstocks
+from ..models.governors.pid import PIDGovernor
+from ..models.governors.proportional import ProportionalGovernor
+from ..models.conduits.surge_tank import SurgeTankTurbine
+from ..models.conduits.surge_tank_elastic import SurgeTankElasticTurbine
+from ..models.conduits.travelling_wave import TravellingWaveTurbine
+from ..models.conduits.turbine import InelasticTurbine
 
 TransferFunction = Callable[[complex], complex]
 

@@ -24,9 +24,9 @@ from typing import Callable
 
 import numpy as np
 
-from ..fmi.build import fmu_path
-from ..harness.cosim import CoSimulation, SimulationError
-from ..harness.results import Result
+from ..fmu.packing import fmu_path
+from ..master.cosim import CoSimulation, SimulationError
+from ..master.results import Result
 from ..params import ParameterError
 from ..registry import REGISTRY
 from .andes_case import GridCase, GridError

@@ -2,12 +2,12 @@
 
 HYGOV takes the power itself (``Pm_0``). A governor and a turbine start at the gate at which
 the turbine, in steady state at rated speed, gives that power: the turbine model's own steady
-state solved for the gate (:func:`hydrofmu.harness.operating_point.gate_for_power`), so every
+state solved for the gate (:func:`hydrofmu.master.operating_point.gate_for_power`), so every
 conduit model (friction, surge tank, lattice) starts where its FMU will.
 """
 from __future__ import annotations
 
-from ..harness.operating_point import gate_for_power
+from ..master.operating_point import gate_for_power
 from ..params import ParameterError
 from ..registry import REGISTRY
 from .study import HydroUnit

@@ -9,7 +9,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..harness.results import Result, atomic_path, partial_results_kept
+from ..exchange.atomic import atomic_path
+from ..master.results import Result, partial_results_kept
 from .coupling import run_grid
 from .study import GridStudy
 

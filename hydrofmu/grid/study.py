@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..params import ParameterError
-from ..plant import find_shipped, read_toml, reject_unknown_keys
+from ..exchange.toml import find_shipped, read_toml, reject_unknown_keys
 from ..registry import REGISTRY
 
 GRID_STUDY_DIR = Path(__file__).resolve().parent / "studies"
@@ -106,7 +106,7 @@ def _components(where: str, entry: Mapping[str, Any], source: Path
     components: dict[str, str] = {}
     parameters: dict[str, dict[str, float]] = {}
     if "plant" in entry:
-        from ..files import load_plant_file
+        from ..exchange.parameter_files import load_plant_file
 
         beside = source.parent / str(entry["plant"])  # a file beside the study, or shipped
         plant = load_plant_file(beside if beside.exists() else str(entry["plant"]))

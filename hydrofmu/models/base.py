@@ -18,8 +18,8 @@ A model is a class with
 * ``switches`` and ``event_indicators(x, u)``: where ``derivatives`` switches (a rate limit, a
   gate on its limit): each switching surface is an event indicator of the Model Exchange FMU,
   which projects the state with ``limit`` at every event;
-* ``native``: the model's C file in ``hydrofmu/native/c/models`` (its C mirror, for the native
-  FMU), or "" where there is none;
+* ``native``: the model's C file in ``hydrofmu/backends/native/models`` (its C mirror, for the
+  native FMU), or "" where there is none;
 * ``equations``, ``symbols``, ``terms`` and ``diagram``: what its documentation page shows, its
   equations as formulas and its block diagram (:mod:`hydrofmu.models.schematic`).
 
@@ -100,7 +100,8 @@ class Model(ABC):
     switches: ClassVar[tuple[str, ...]] = ()
     """The switching surfaces of ``derivatives``, one per event indicator (Model Exchange)."""
     native: ClassVar[str] = ""
-    """Stem of the model's C file in ``hydrofmu/native/c/models`` ("" where there is none)."""
+    """Stem of the model's C file in ``hydrofmu/backends/native/models`` ("" where there is
+    none)."""
     equations: ClassVar[tuple[Equation, ...]] = ()
     """The equations the model computes, each citing the paper."""
     symbols: ClassVar[dict[str, tuple[str, ...]]] = {}

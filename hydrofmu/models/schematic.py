@@ -18,7 +18,7 @@ Each model declares, next to the code that computes them:
 A name ending in ``_i`` (``Tw_i``; ``_j``, ``_k`` for a second and third unit) stands for every
 unit's ``Tw_1``, ``Tw_2``, ...; ``i == j`` compares unit numbers.
 
-This module is data only: :mod:`hydrofmu.fmi.mathml` and :mod:`hydrofmu.fmi.diagram` render it.
+This module is data only: :mod:`hydrofmu.fmu.mathml` and :mod:`hydrofmu.fmu.diagram` render it.
 """
 from __future__ import annotations
 

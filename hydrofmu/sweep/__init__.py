@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..fmi.build import build_missing
+from ..backends.build import build_missing
 from .runner import Interrupted, Progress, package, run_dask, run_serial
 from .study import load_study
 from .table import plot_study, write_table

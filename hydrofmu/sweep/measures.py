@@ -13,9 +13,9 @@ import numpy as np
 
 from ..analysis.frequency import margins
 from ..analysis.transfer import governor_speed_to_gate, loop, rotor, turbine_gate_to_power
-from ..harness.results import Result
-from ..harness.scenario import Scenario
-from ..models.rotor import RotorIsolatedLoad
+from ..master.results import Result
+from ..master.scenario import Scenario
+from ..models.machines.rotor import RotorIsolatedLoad
 from ..registry import REGISTRY
 
 SETTLING_BAND = 0.02

@@ -3,7 +3,7 @@
 Every case is a separate co-simulation. A process (this one, or each dask worker) extracts and
 loads the study's FMUs once and keeps them; between cases it resets the instances (fmi2Reset)
 and sets the case's start values, so no run sees another's state. The master steps native FMUs
-with its native engine (:mod:`hydrofmu.harness.engine`); a case of small models then takes
+with its native engine (:mod:`hydrofmu.master.engine`); a case of small models then takes
 milliseconds, so a dask task runs a batch of cases (:func:`run_cases`), some eight per worker
 in a study, not one: the task's own cost stays small beside its runs. The FMU files travel to the
 workers as bytes (sent once per worker), so a remote cluster needs no shared file system, only
@@ -27,8 +27,8 @@ from functools import cached_property
 from pathlib import Path
 from typing import Callable, Iterator
 
-from ..harness.cosim import CoSimulation, SimulationError
-from ..harness.run import scenario_fmus
+from ..master.cosim import CoSimulation, SimulationError
+from ..master.run import scenario_fmus
 from .measures import MEASURES, Run
 from .study import Case, Study
 

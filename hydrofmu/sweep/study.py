@@ -41,9 +41,9 @@ from pathlib import Path
 import numpy as np
 
 from ..params import ParameterError
-from ..plant import find_shipped, read_toml, reject_unknown_keys
+from ..exchange.toml import find_shipped, read_toml, reject_unknown_keys
 from ..registry import REGISTRY
-from ..harness.scenario import Scenario, load_scenario
+from ..master.scenario import Scenario, load_scenario
 from ..units import UnitError, value_in
 from .measures import MEASURES
 

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..harness.results import atomic_path, shortest
+from ..exchange.atomic import atomic_path
+from ..master.results import shortest
 from .measures import MEASURES
 from .study import Study, unit_of
 

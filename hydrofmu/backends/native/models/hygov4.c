@@ -1,0 +1,318 @@
+/*
+ * HYGOV4, PSLF's hygov4 hydro governor-turbine (CGMES GovHydro4) in its simple and
+ * Francis/Pelton form, with PSLF's parameters (Trate, Tg, Tp, Uo, Uc, Pmax, Pmin, Rperm, Rtemp,
+ * Tr, Tw, At, Dturb, Hdam, Qnl, db1, Eps, db2, Gv0..Pgv5, Hdam1, Bgv0..Bgv5, Bmax, Tblade) and
+ * Pm_0, MBASE, fnom; the C mirror of hydrofmu/models/utility/hygov4.py (Hygov4):
+ *
+ *   dead band  dw_d = dw -+ db1/fnom outside +-db1/fnom, else 0       (dw = speed - 1)
+ *   error      e = Pref + dL - dw_d - Rperm Gv - Rtemp (Gv - x_d),  Tr dx_d/dt = Gv - x_d
+ *   pilot      Tp dx_p/dt = e - x_p
+ *   gate servo dG/dt = clip(x_p/Tg, Uc, Uo), G within [Pmin, Pmax] without wind-up
+ *   backlash   Gv follows G with a play of +-db2/Trate
+ *   turbine    Tw dq/dt = H - h,  h = (q / NGV(Gv))^2
+ *              Pm = (Trate/MBASE) (At h (q - Qnl) - Dturb dw Gv)
+ *
+ * Co-simulation (Hygov4.advance): pilot, servo and dashpot by RK4, the servo projected onto
+ * [Pmin, Pmax] after each sub-step and the gate taken along its path through the backlash, the
+ * flow by the exact Riccati solution with the curve's gate held at each sub-step's midpoint.
+ * Model Exchange: the derivatives, event indicators at every switch in them, and the
+ * projection at each event (the servo onto [Pmin, Pmax], the gate within the play of it).
+ * 1e-6 is the Python module's CLOSED guard.
+ */
+#include <math.h>
+#include <stdio.h>
+
+#include "base.h"
+#include "config.h"
+#include "limits.h"
+
+#define CLOSED 1e-6
+#define MAX_POINTS 7
+#define TAKEN_UP (1.0 - 1e-6) /* the Python module's TAKEN_UP: the play counts as taken up */
+
+struct ModelData {
+    double Tg, Tp, Uo, Uc, Pmax, Pmin, Rperm, Rtemp, Tr, Tw, At, Dturb, Qnl;
+    double band, play, taken_up, power_base, head, root_head, max_step;
+    double gates[MAX_POINTS], powers[MAX_POINTS];
+    int points;
+    double gate_0, q_0;
+    double Pref; /* setpoint */
+};
+
+size_t model_data_size(void) { return sizeof(ModelData); }
+
+/* interpolate: the piecewise linear function through (xs, ys) at x, its end segments extended. */
+static double interpolate(const double *xs, const double *ys, int n, double x) {
+    int k = 1;
+    while (k < n - 1 && x > xs[k]) k++;
+    return ys[k - 1] + (ys[k] - ys[k - 1]) * (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
+}
+
+/* Hygov4Parameters.curve: the simple curve (0, 0), (1, 1) when all twelve values are 0, else
+ * the six points and (1, 1) when Gv5 < 1. */
+static void set_curve(ModelData *m, const double *p) {
+    static const int gate_index[6] = {P_Gv0, P_Gv1, P_Gv2, P_Gv3, P_Gv4, P_Gv5};
+    static const int power_index[6] = {P_Pgv0, P_Pgv1, P_Pgv2, P_Pgv3, P_Pgv4, P_Pgv5};
+    int k, any = 0;
+    for (k = 0; k < 6; k++) any = any || p[gate_index[k]] != 0.0 || p[power_index[k]] != 0.0;
+    if (!any) {
+        m->gates[0] = m->powers[0] = 0.0;
+        m->gates[1] = m->powers[1] = 1.0;
+        m->points = 2;
+        return;
+    }
+    for (k = 0; k < 6; k++) {
+        m->gates[k] = p[gate_index[k]];
+        m->powers[k] = p[power_index[k]];
+    }
+    m->points = 6;
+    if (m->gates[5] < 1.0) {
+        m->gates[6] = m->powers[6] = 1.0;
+        m->points = 7;
+    }
+}
+
+int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+    static const int blade_index[8] = {P_Bgv0, P_Bgv1, P_Bgv2, P_Bgv3, P_Bgv4, P_Bgv5, P_Bmax,
+                                       P_Tblade};
+    static const char *blade_name[8] = {"Bgv0", "Bgv1", "Bgv2", "Bgv3", "Bgv4", "Bgv5", "Bmax",
+                                        "Tblade"};
+    char a[HF_REPR_SIZE], b[HF_REPR_SIZE], c[HF_REPR_SIZE], d[HF_REPR_SIZE];
+    double turbine_base, loop;
+    int k;
+    m->Tg = p[P_Tg];
+    m->Tp = p[P_Tp];
+    m->Uo = p[P_Uo];
+    m->Uc = p[P_Uc];
+    m->Pmax = p[P_Pmax];
+    m->Pmin = p[P_Pmin];
+    m->Rperm = p[P_Rperm];
+    m->Rtemp = p[P_Rtemp];
+    m->Tr = p[P_Tr];
+    m->Tw = p[P_Tw];
+    m->At = p[P_At];
+    m->Dturb = p[P_Dturb];
+    m->Qnl = p[P_Qnl];
+    for (k = 0; k < 8; k++) {
+        if (p[blade_index[k]] != 0.0) {
+            hf_repr(p[blade_index[k]], a);
+            return hf_error(instance, "%s: %s = %s: the Kaplan blade (Bgv0..Bgv5, Bmax, Tblade) "
+                            "is defined publicly nowhere and not modelled; this is the simple "
+                            "and Francis/Pelton model, which needs them all 0", HF_LABEL,
+                            blade_name[k], a);
+        }
+    }
+    if (p[P_Eps] != 0.0) {
+        hf_repr(p[P_Eps], a);
+        return hf_error(instance, "%s: Eps = %s Hz: the intentional dead band's hysteresis is "
+                        "not modelled (PSLF's convention is public nowhere); expected 0",
+                        HF_LABEL, a);
+    }
+    if (!(m->Pmin < m->Pmax)) {
+        hf_repr(m->Pmin, a);
+        hf_repr(m->Pmax, b);
+        return hf_error(instance, "%s: Pmin = %s pu must be below Pmax = %s pu", HF_LABEL, a, b);
+    }
+    set_curve(m, p);
+    for (k = 1; k < m->points; k++) {
+        if (!(m->gates[k] > m->gates[k - 1] && m->powers[k] > m->powers[k - 1])) {
+            hf_repr(m->gates[k - 1], a);
+            hf_repr(m->powers[k - 1], b);
+            hf_repr(m->gates[k], c);
+            hf_repr(m->powers[k], d);
+            return hf_error(instance, "%s: the gate-power curve must rise in gate and power "
+                            "from point %d to point %d: (%s, %s) to (%s, %s) pu ((1, 1) closes "
+                            "it when Gv5 < 1)", HF_LABEL, k - 1, k, a, b, c, d);
+        }
+    }
+    turbine_base = p[P_Trate] > 0.0 ? p[P_Trate] : p[P_MBASE];
+    m->head = p[P_Hdam1] > 0.0 ? p[P_Hdam1] : p[P_Hdam];
+    m->root_head = sqrt(m->head);
+    m->band = p[P_db1] / p[P_fnom];
+    m->play = p[P_db2] / turbine_base;
+    m->taken_up = TAKEN_UP * m->play;
+    m->power_base = turbine_base / p[P_MBASE];
+    loop = m->Rperm + m->Rtemp > 0.0 ? m->Tg / (m->Rperm + m->Rtemp) : INFINITY;
+    m->max_step = 0.5 * hf_min(hf_min(m->Tp, m->Tr), loop);
+    /* Hygov4Parameters.initial */
+    m->q_0 = p[P_Pm_0] * p[P_MBASE] / turbine_base / (m->At * m->head) + m->Qnl;
+    m->gate_0 = interpolate(m->powers, m->gates, m->points, m->q_0 / m->root_head);
+    hf_repr(p[P_Pm_0], a);
+    if (!(m->q_0 / m->root_head > CLOSED))
+        return hf_error(instance, "%s: Pm_0 = %s pu needs the flow %.6g pu: expected above 0",
+                        HF_LABEL, a, m->q_0);
+    if (!(m->Pmin <= m->gate_0 && m->gate_0 <= m->Pmax)) {
+        hf_repr(m->Pmin, b);
+        hf_repr(m->Pmax, c);
+        return hf_error(instance, "%s: the gate that Pm_0 = %s pu needs, %.6g pu, must lie "
+                        "within [Pmin, Pmax] = [%s, %s] pu", HF_LABEL, a, m->gate_0, b, c);
+    }
+    return 0;
+}
+
+void model_release(ModelData *m) { (void)m; }
+
+/* Hygov4._dead_band: the speed deviation through the intentional dead band. */
+static double dead_band(const ModelData *m, double speed) {
+    double dw = speed - 1.0, band = m->band;
+    return dw > band ? dw - band : dw < -band ? dw + band : 0.0;
+}
+
+/* Hygov4._curve_gate: the curve's gate of a gate, before the closed-gate guard. */
+static double curve_gate(const ModelData *m, double gate) {
+    return interpolate(m->gates, m->powers, m->points, gate);
+}
+
+int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
+    (void)instance;
+    m->Pref = (m->Rperm * m->gate_0 + dead_band(m, u[U_speed])) - u[U_load_ref_change];
+    x[X_pilot] = 0.0;
+    x[X_gate_servo] = m->gate_0;
+    x[X_gate_position] = m->gate_0;
+    x[X_dashpot] = m->gate_0;
+    x[X_q_penstock] = m->q_0;
+    return 0;
+}
+
+void model_setpoints(const ModelData *m, double *s) { s[S_Pref] = m->Pref; }
+
+void model_restore_setpoints(ModelData *m, const double *s) { m->Pref = s[S_Pref]; }
+
+HF_NO_MEMORY
+
+/* Hygov4._governor_rates: rates of pilot, gate servo, gate and dashpot from y = (x_p, G, Gv,
+ * x_d). */
+static void governor_rates(const ModelData *m, const double *y, const double *u, double *dy) {
+    double pilot = y[0], servo = y[1], gate = y[2], dashpot = y[3];
+    double error = m->Pref + u[U_load_ref_change] - dead_band(m, u[U_speed]) - m->Rperm * gate
+                   - m->Rtemp * (gate - dashpot);
+    double rate = pilot / m->Tg;
+    double play = m->play, taken_up = m->taken_up;
+    int follows;
+    rate = rate > m->Uo ? m->Uo : rate < m->Uc ? m->Uc : rate;
+    if ((servo >= m->Pmax && rate > 0.0) || (servo <= m->Pmin && rate < 0.0)) rate = 0.0;
+    follows = play == 0.0 || (servo - gate >= taken_up && rate > 0.0)
+              || (servo - gate <= -taken_up && rate < 0.0);
+    dy[0] = (error - pilot) / m->Tp;
+    dy[1] = rate;
+    dy[2] = follows ? rate : 0.0;
+    dy[3] = (gate - dashpot) / m->Tr;
+}
+
+/* Hygov4.limit: the servo within [Pmin, Pmax], the gate within the play of it. */
+static void project(const ModelData *m, double *y) {
+    double servo = hf_min(hf_max(y[1], m->Pmin), m->Pmax);
+    y[1] = servo;
+    y[2] = hf_min(hf_max(y[2], servo - m->play), servo + m->play);
+}
+
+void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
+    double g = hf_max(curve_gate(m, x[X_gate_position]), CLOSED);
+    double y[4], dy[4];
+    y[0] = x[X_pilot];
+    y[1] = x[X_gate_servo];
+    y[2] = x[X_gate_position];
+    y[3] = x[X_dashpot];
+    governor_rates(m, y, u, dy);
+    dx[X_pilot] = dy[0];
+    dx[X_gate_servo] = dy[1];
+    dx[X_gate_position] = dy[2];
+    dx[X_dashpot] = dy[3];
+    dx[X_q_penstock] = (m->head - pow(x[X_q_penstock] / g, 2.0)) / m->Tw;
+}
+
+int model_limit(const ModelData *m, double *x, const double *u) {
+    double y[4];
+    int changed;
+    (void)u;
+    y[0] = x[X_pilot];
+    y[1] = x[X_gate_servo];
+    y[2] = x[X_gate_position];
+    y[3] = x[X_dashpot];
+    project(m, y);
+    changed = y[1] != x[X_gate_servo] || y[2] != x[X_gate_position];
+    x[X_gate_servo] = y[1];
+    x[X_gate_position] = y[2];
+    return changed;
+}
+
+void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
+    double pilot = x[X_pilot], servo = x[X_gate_servo], gate = x[X_gate_position];
+    double rate = pilot / m->Tg, dw = u[U_speed] - 1.0;
+    z[0] = rate - m->Uo;
+    z[1] = rate - m->Uc;
+    z[2] = pilot;
+    z[3] = servo - m->Pmax;
+    z[4] = servo - m->Pmin;
+    z[5] = m->play > 0.0 ? servo - gate - m->taken_up : 1.0;
+    z[6] = m->play > 0.0 ? servo - gate + m->taken_up : 1.0;
+    z[7] = m->band > 0.0 ? dw - m->band : 1.0;
+    z[8] = m->band > 0.0 ? dw + m->band : 1.0;
+    z[9] = curve_gate(m, gate) - CLOSED;
+}
+
+/* Hygov4.advance: RK4 sub-steps for pilot, servo and dashpot, the gate after the backlash taken
+ * along the servo's path, clip(Gv, G - b, G + b) from the sub-step's start (the servo projected
+ * onto [Pmin, Pmax] first); the flow by the exact Riccati solution of Tw dq/dt = H - (q/Pgv)^2
+ * with the curve's gate held at each sub-step's midpoint value. */
+static void lashed_rates(const ModelData *m, const double *y, double gate, const double *u,
+                         double *dy) {
+    double full[4], rates[4];
+    full[0] = y[0];
+    full[1] = y[1];
+    full[2] = hf_min(hf_max(gate, y[1] - m->play), y[1] + m->play);
+    full[3] = y[2];
+    governor_rates(m, full, u, rates);
+    dy[0] = rates[0];
+    dy[1] = rates[1];
+    dy[2] = rates[3];
+}
+
+int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
+    double steps = ceil(h / m->max_step - 1e-9);
+    long n = steps > 1.0 ? (long)steps : 1;
+    double dt = h / (double)n;
+    double y[3], k1[3], k2[3], k3[3], k4[3], stage[3];
+    double gate = x[X_gate_position], q = x[X_q_penstock];
+    long step;
+    int i;
+    (void)instance;
+    y[0] = x[X_pilot];
+    y[1] = x[X_gate_servo];
+    y[2] = x[X_dashpot];
+    for (step = 0; step < n; step++) {
+        double g, t, z, new_gate;
+        lashed_rates(m, y, gate, u, k1);
+        for (i = 0; i < 3; i++) stage[i] = y[i] + 0.5 * dt * k1[i];
+        lashed_rates(m, stage, gate, u, k2);
+        for (i = 0; i < 3; i++) stage[i] = y[i] + 0.5 * dt * k2[i];
+        lashed_rates(m, stage, gate, u, k3);
+        for (i = 0; i < 3; i++) stage[i] = y[i] + dt * k3[i];
+        lashed_rates(m, stage, gate, u, k4);
+        for (i = 0; i < 3; i++) y[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        y[1] = hf_min(hf_max(y[1], m->Pmin), m->Pmax);
+        new_gate = hf_min(hf_max(gate, y[1] - m->play), y[1] + m->play);
+        g = hf_max(curve_gate(m, 0.5 * (gate + new_gate)), CLOSED) * m->root_head;
+        t = tanh(m->head * dt / (g * m->Tw));
+        z = q / g; /* z = q/(Pgv sqrt(H)): dz/dt = sqrt(H) (1 - z^2) / (Pgv Tw) */
+        q = (z + t) / (1.0 + z * t) * g;
+        gate = new_gate;
+    }
+    x[X_pilot] = y[0];
+    x[X_gate_servo] = y[1];
+    x[X_gate_position] = gate;
+    x[X_dashpot] = y[2];
+    x[X_q_penstock] = q;
+    return 0;
+}
+
+void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    double servo = x[X_gate_servo], gate = x[X_gate_position], q = x[X_q_penstock];
+    double head = pow(q / hf_max(curve_gate(m, gate), CLOSED), 2.0);
+    y[Y_mech_power] = m->power_base * (m->At * head * (q - m->Qnl)
+                                       - m->Dturb * (u[U_speed] - 1.0) * gate);
+    y[Y_flow] = q;
+    y[Y_head] = head;
+    y[Y_gate] = gate;
+    y[Y_limit_flag] = hf_demand_flag(servo, x[X_pilot], m->Pmin, m->Pmax);
+}

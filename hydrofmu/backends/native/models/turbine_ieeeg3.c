@@ -1,0 +1,58 @@
+/*
+ * The turbine of PSS/E's IEEEG3; the C mirror of hydrofmu/models/utility/ieeeg3_turbine.py
+ * (Ieeeg3Turbine), whose docstring derives it. A linearised turbine with fixed coefficients,
+ * dq = A11 dh + A13 dG, dPm = A21 dh + A23 dG, dh = -TW s dq, which is IEEEG3's block
+ *
+ *   Pm / G = (A23 + (A11 A23 - A13 A21) TW s) / (1 + A11 TW s)
+ *
+ * at every gate (the equations in ieeeg3_turbine.h, shared with the unit ieeeg3).
+ * At rest q0 = A13 G0, h0 = 1, Pm0 = A23 G0; no damping, no friction. advance() is the exact
+ * solution of the flow lag with the gate held.
+ */
+#include <math.h>
+
+#include "base.h"
+#include "config.h"
+#include "ieeeg3_turbine.h"
+
+struct ModelData {
+    HfIeeeg3Turbine turbine;
+};
+
+size_t model_data_size(void) { return sizeof(ModelData); }
+
+int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+    (void)instance;
+    hf_ieeeg3_turbine_setup(&m->turbine, p);
+    return 0;
+}
+
+void model_release(ModelData *m) { (void)m; }
+
+int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
+    (void)instance;
+    x[X_q_penstock] = m->turbine.A13 * u[U_gate];
+    return 0;
+}
+
+HF_NO_SETPOINTS
+HF_NO_MEMORY
+HF_NO_SWITCHES
+
+void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
+    dx[X_q_penstock] = hf_ieeeg3_flow_rate(&m->turbine, u[U_gate], x[X_q_penstock]);
+}
+
+int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
+    double target = m->turbine.A13 * u[U_gate];
+    (void)instance;
+    x[X_q_penstock] = target + (x[X_q_penstock] - target) * exp(-h / m->turbine.lag);
+    return 0;
+}
+
+void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    double head;
+    y[Y_mech_power] = hf_ieeeg3_power_and_head(&m->turbine, u[U_gate], x[X_q_penstock], &head);
+    y[Y_flow] = x[X_q_penstock];
+    y[Y_head] = head;
+}

@@ -1,0 +1,346 @@
+/*
+ * WEHGOV, PSS/E's "Woodward electric hydro governor" (CGMES GovHydroWEH; PSS/E's ICON M and
+ * CONs R_PERM_GATE, R_PERM_PE, TPE, KP, KI, KD, TD, TP, TDV, TG, GTMXOP, GTMXCL, GMAX, GMIN,
+ * DTURB, TW, DB, DPV, DICN and the tables GATE1..5/FLOWG1..5, FLOWP1..10/PMECH1..10); the C
+ * mirror of hydrofmu/models/utility/wehgov.py (Wehgov):
+ *
+ *   feedback   M = 0: F = R_PERM_PE x_pe + R_PERM_GATE G;  M = 1: F = R_PERM_GATE y_pid
+ *   error      e = Pref + dL - dw - F, e_d = e through the dead band DB  (dw = speed - 1)
+ *   PID        y_pid = KP e_d + KD (e_d - x_d)/TD + I,  dI/dt = KI e_d
+ *   valves     TP dx_p/dt = y_pid - x_p,  TDV dx_dv/dt = x_p - G - x_dv,  dG/dt = x_dv/TG
+ *   turbine    h = (q / FLOWG(G))^2,  TW dq/dt = 1 - h,  Pm = PMECH(q) h - DTURB dw G
+ *
+ * I, x_p, x_dv and G are held without wind-up in [GMIN - DICN, GMAX + DICN], [GMIN - DPV,
+ * GMAX + DPV], [GTMXCL TG, GTMXOP TG] and [GMIN, GMAX]. With M = 1 the algebraic loop through
+ * the PID is solved exactly. The tables interpolate linearly and extend their end segments.
+ *
+ * Co-simulation (Wehgov.advance): the governor states by RK4 with the projection onto their
+ * limits after each sub-step, the flow by the exact Riccati solution with the steady-state
+ * flow held at each sub-step's midpoint gate. Model Exchange: the derivatives, event
+ * indicators at every switch (Wehgov.switches) and the projection at each event. 1e-6 is
+ * the Python module's FLOW_GUARD.
+ */
+#include <math.h>
+#include <stdio.h>
+
+#include "base.h"
+#include "config.h"
+#include "governor.h"
+#include "limits.h"
+
+#define GATE_POINTS 5
+#define POWER_POINTS 10
+#define FLOW_GUARD 1e-6
+
+struct ModelData {
+    double M, R_PERM_GATE, R_PERM_PE, TPE, KP, KI, KD, TD, TP, TDV, TG, GTMXOP, GTMXCL, GMAX,
+        GMIN, DTURB, TW, DB, DPV, DICN, Pm_0;
+    double gates[GATE_POINTS], gate_flows[GATE_POINTS];
+    double flows[POWER_POINTS], powers[POWER_POINTS];
+    double gain;     /* KP + KD/TD: y_pid per unit of e_d at the same instant */
+    double max_step;
+    double Pref; /* setpoint */
+};
+
+size_t model_data_size(void) { return sizeof(ModelData); }
+
+/* interpolate: the table (xs rising) at x, linear between its points, the end segments
+ * extended. */
+static double interpolate(double x, const double *xs, const double *ys, int n) {
+    int i = 0;
+    while (i < n - 2 && x >= xs[i + 1]) i++;
+    return ys[i] + (ys[i + 1] - ys[i]) * (x - xs[i]) / (xs[i + 1] - xs[i]);
+}
+
+/* inverse: the x at which the table (ys not falling) reaches y on its first rising segment;
+ * 0 if found (into *x), -1 outside [ys[0], ys[n-1]]. */
+static int inverse(double y, const double *xs, const double *ys, int n, double *x) {
+    int i;
+    for (i = 0; i < n - 1; i++) {
+        if (ys[i + 1] > ys[i] && ys[i] <= y && y <= ys[i + 1]) {
+            *x = xs[i] + (xs[i + 1] - xs[i]) * (y - ys[i]) / (ys[i + 1] - ys[i]);
+            return 0;
+        }
+    }
+    return -1;
+}
+
+/* WehgovParameters._check_order: each point of `values` above (strict) or at least the one
+ * before; names are "<prefix><n>". */
+static int check_order(HfInstance *instance, const double *values, int n, const char *prefix,
+                       int strict, const char *what) {
+    int i;
+    char a[HF_REPR_SIZE], b[HF_REPR_SIZE];
+    for (i = 1; i < n; i++) {
+        if (strict ? !(values[i] > values[i - 1]) : !(values[i] >= values[i - 1])) {
+            hf_repr(values[i - 1], a);
+            hf_repr(values[i], b);
+            return hf_error(instance, "%s: %s%d = %s pu must be %s %s%d = %s pu (%s)", HF_LABEL,
+                            prefix, i + 1, b, strict ? "above" : "at least", prefix, i, a,
+                            what);
+        }
+    }
+    return 0;
+}
+
+/* WehgovParameters.initial_flow and initial_gate; 0 if both exist. */
+static int initial_flow(const ModelData *m, double *flow) {
+    return inverse(m->Pm_0, m->flows, m->powers, POWER_POINTS, flow);
+}
+
+static int initial_gate(const ModelData *m, double flow, double *gate) {
+    return inverse(flow, m->gates, m->gate_flows, GATE_POINTS, gate);
+}
+
+int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+    static const int gate_index[GATE_POINTS] = {P_GATE1, P_GATE2, P_GATE3, P_GATE4, P_GATE5};
+    static const int flowg_index[GATE_POINTS] = {P_FLOWG1, P_FLOWG2, P_FLOWG3, P_FLOWG4,
+                                                 P_FLOWG5};
+    static const int flowp_index[POWER_POINTS] = {P_FLOWP1, P_FLOWP2, P_FLOWP3, P_FLOWP4,
+                                                  P_FLOWP5, P_FLOWP6, P_FLOWP7, P_FLOWP8,
+                                                  P_FLOWP9, P_FLOWP10};
+    static const int pmech_index[POWER_POINTS] = {P_PMECH1, P_PMECH2, P_PMECH3, P_PMECH4,
+                                                  P_PMECH5, P_PMECH6, P_PMECH7, P_PMECH8,
+                                                  P_PMECH9, P_PMECH10};
+    char a[HF_REPR_SIZE], b[HF_REPR_SIZE], c[HF_REPR_SIZE], what[HF_REPR_SIZE + 64];
+    double flow, gate;
+    int i;
+    m->M = p[P_M];
+    m->R_PERM_GATE = p[P_R_PERM_GATE];
+    m->R_PERM_PE = p[P_R_PERM_PE];
+    m->TPE = p[P_TPE];
+    m->KP = p[P_KP];
+    m->KI = p[P_KI];
+    m->KD = p[P_KD];
+    m->TD = p[P_TD];
+    m->TP = p[P_TP];
+    m->TDV = p[P_TDV];
+    m->TG = p[P_TG];
+    m->GTMXOP = p[P_GTMXOP];
+    m->GTMXCL = p[P_GTMXCL];
+    m->GMAX = p[P_GMAX];
+    m->GMIN = p[P_GMIN];
+    m->DTURB = p[P_DTURB];
+    m->TW = p[P_TW];
+    m->DB = p[P_DB];
+    m->DPV = p[P_DPV];
+    m->DICN = p[P_DICN];
+    m->Pm_0 = p[P_Pm_0];
+    for (i = 0; i < GATE_POINTS; i++) {
+        m->gates[i] = p[gate_index[i]];
+        m->gate_flows[i] = p[flowg_index[i]];
+    }
+    for (i = 0; i < POWER_POINTS; i++) {
+        m->flows[i] = p[flowp_index[i]];
+        m->powers[i] = p[pmech_index[i]];
+    }
+    m->gain = m->KP + m->KD / m->TD;
+    m->max_step = 0.5 * hf_min(hf_min(hf_min(m->TPE, m->TD), hf_min(m->TP, m->TDV)),
+                               m->TG / (1.0 + m->gain * m->R_PERM_GATE));
+    if (m->M != 0.0 && m->M != 1.0) {
+        hf_repr(m->M, a);
+        return hf_error(instance, "%s: M = %s must be 0 (gate and power feedback) or 1 (PID "
+                        "output feedback)", HF_LABEL, a);
+    }
+    if (check_order(instance, m->gates, GATE_POINTS, "GATE", 1,
+                    "the gate points of the flow-gate table rise") ||
+        check_order(instance, m->gate_flows, GATE_POINTS, "FLOWG", 0,
+                    "the flows of the flow-gate table do not fall") ||
+        check_order(instance, m->flows, POWER_POINTS, "FLOWP", 1,
+                    "the flow points of the power table rise") ||
+        check_order(instance, m->powers, POWER_POINTS, "PMECH", 0,
+                    "the powers of the power table do not fall"))
+        return -1;
+    hf_repr(m->Pm_0, a);
+    if (initial_flow(m, &flow) != 0) {
+        hf_repr(m->powers[0], b);
+        hf_repr(m->powers[POWER_POINTS - 1], c);
+        return hf_error(instance, "%s: Pm_0 = %s pu must lie within [PMECH1, PMECH10] = [%s, "
+                        "%s] pu", HF_LABEL, a, b, c);
+    }
+    if (initial_gate(m, flow, &gate) != 0 || flow <= 0.0) {
+        hf_repr(m->gate_flows[0], b);
+        hf_repr(m->gate_flows[GATE_POINTS - 1], c);
+        return hf_error(instance, "%s: the flow that Pm_0 = %s pu needs, %.6g pu, must be "
+                        "positive and lie within [FLOWG1, FLOWG5] = [%s, %s] pu", HF_LABEL, a,
+                        flow, b, c);
+    }
+    snprintf(what, sizeof what, "the gate that Pm_0 = %s pu needs", a);
+    return hf_check_gate_limits(instance, m->GMIN, m->GMAX, gate, what);
+}
+
+void model_release(ModelData *m) { (void)m; }
+
+int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
+    double speed = u[U_speed], load_ref_change = u[U_load_ref_change];
+    double elec_power = u[U_elec_power];
+    double flow = 0.0, gate = 0.0, power_droop;
+    (void)instance;
+    initial_flow(m, &flow); /* both exist: model_setup checked them */
+    initial_gate(m, flow, &gate);
+    power_droop = m->M == 0.0 ? m->R_PERM_PE * elec_power : 0.0;
+    m->Pref = m->R_PERM_GATE * gate + power_droop + (speed - 1.0) - load_ref_change;
+    x[X_power_transducer] = elec_power;
+    x[X_derivative_filter] = 0.0;
+    x[X_integral] = gate;
+    x[X_pilot_valve] = gate;
+    x[X_distribution_valve] = 0.0;
+    x[X_gate_position] = gate;
+    x[X_q_penstock] = flow;
+    return 0;
+}
+
+void model_setpoints(const ModelData *m, double *s) { s[S_Pref] = m->Pref; }
+
+void model_restore_setpoints(ModelData *m, const double *s) { m->Pref = s[S_Pref]; }
+
+HF_NO_MEMORY
+
+/* _dead_band: 0 within +-band, the excess beyond. */
+static double dead_band(double e, double band) {
+    return e > band ? e - band : e < -band ? e + band : 0.0;
+}
+
+/* _held: a non-windup limit's rate, 0 on a limit while the rate pushes further out. */
+static double held(double x, double rate, double low, double high) {
+    return ((x >= high && rate > 0.0) || (x <= low && rate < 0.0)) ? 0.0 : rate;
+}
+
+/* Wehgov._error: the governor error e (returned), after the dead band (*e_d), the PID output
+ * (*pid); x holds the governor states in the order of X_ (the first six). */
+static double governor_error(const ModelData *m, const double *x, const double *u, double *e_d,
+                    double *pid) {
+    double reference = m->Pref + u[U_load_ref_change] - (u[U_speed] - 1.0);
+    double derivative = m->KD / m->TD;
+    double filtered = x[X_derivative_filter], integral = x[X_integral];
+    double e;
+    if (m->M == 0.0) {
+        e = reference - m->R_PERM_PE * x[X_power_transducer] -
+            m->R_PERM_GATE * x[X_gate_position];
+        *e_d = dead_band(e, m->DB);
+    } else {
+        double e_0 = reference - m->R_PERM_GATE * (integral - derivative * filtered);
+        *e_d = dead_band(e_0, m->DB) / (1.0 + m->R_PERM_GATE * m->gain);
+        e = e_0 - m->R_PERM_GATE * m->gain * *e_d;
+    }
+    *pid = m->KP * *e_d + derivative * (*e_d - filtered) + integral;
+    return e;
+}
+
+/* Wehgov._governor_rates: the rates of the first six states. */
+static void governor_rates(const ModelData *m, const double *x, const double *u, double *dx) {
+    double e_d, pid;
+    double pilot = x[X_pilot_valve], valve = x[X_distribution_valve], gate = x[X_gate_position];
+    (void)governor_error(m, x, u, &e_d, &pid);
+    dx[X_power_transducer] = (u[U_elec_power] - x[X_power_transducer]) / m->TPE;
+    dx[X_derivative_filter] = (e_d - x[X_derivative_filter]) / m->TD;
+    dx[X_integral] = held(x[X_integral], m->KI * e_d, m->GMIN - m->DICN, m->GMAX + m->DICN);
+    dx[X_pilot_valve] = held(pilot, (pid - pilot) / m->TP, m->GMIN - m->DPV, m->GMAX + m->DPV);
+    dx[X_distribution_valve] = held(valve, (pilot - gate - valve) / m->TDV, m->GTMXCL * m->TG,
+                                    m->GTMXOP * m->TG);
+    dx[X_gate_position] = held(gate, valve / m->TG, m->GMIN, m->GMAX);
+}
+
+static double steady_flow(const ModelData *m, double gate) {
+    return interpolate(gate, m->gates, m->gate_flows, GATE_POINTS);
+}
+
+void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
+    double q_ss = hf_max(steady_flow(m, x[X_gate_position]), FLOW_GUARD);
+    governor_rates(m, x, u, dx);
+    dx[X_q_penstock] = (1.0 - pow(x[X_q_penstock] / q_ss, 2.0)) / m->TW;
+}
+
+/* Wehgov._project: the limited states onto their limits; returns whether x changed. */
+static int project(const ModelData *m, double *x) {
+    double before[4];
+    before[0] = x[X_integral];
+    before[1] = x[X_pilot_valve];
+    before[2] = x[X_distribution_valve];
+    before[3] = x[X_gate_position];
+    x[X_integral] = hf_min(hf_max(before[0], m->GMIN - m->DICN), m->GMAX + m->DICN);
+    x[X_pilot_valve] = hf_min(hf_max(before[1], m->GMIN - m->DPV), m->GMAX + m->DPV);
+    x[X_distribution_valve] = hf_min(hf_max(before[2], m->GTMXCL * m->TG), m->GTMXOP * m->TG);
+    x[X_gate_position] = hf_min(hf_max(before[3], m->GMIN), m->GMAX);
+    return x[X_integral] != before[0] || x[X_pilot_valve] != before[1] ||
+           x[X_distribution_valve] != before[2] || x[X_gate_position] != before[3];
+}
+
+int model_limit(const ModelData *m, double *x, const double *u) {
+    (void)u;
+    return project(m, x);
+}
+
+void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
+    double e_d, pid;
+    double e = governor_error(m, x, u, &e_d, &pid);
+    double integral = x[X_integral], pilot = x[X_pilot_valve];
+    double valve = x[X_distribution_valve], gate = x[X_gate_position];
+    z[0] = e - m->DB;
+    z[1] = e + m->DB;
+    z[2] = integral - (m->GMAX + m->DICN);
+    z[3] = integral - (m->GMIN - m->DICN);
+    z[4] = pid - pilot;
+    z[5] = pilot - (m->GMAX + m->DPV);
+    z[6] = pilot - (m->GMIN - m->DPV);
+    z[7] = pilot - gate - valve;
+    z[8] = valve - m->GTMXOP * m->TG;
+    z[9] = valve - m->GTMXCL * m->TG;
+    z[10] = valve;
+    z[11] = gate - m->GMAX;
+    z[12] = gate - m->GMIN;
+    z[13] = steady_flow(m, gate) - FLOW_GUARD;
+}
+
+/* Wehgov.advance: the governor states by RK4 (they do not depend on the flow), projected onto
+ * their limits after each sub-step; the flow by the exact Riccati solution of the water column
+ * with the steady-state flow held at the sub-step's midpoint gate. */
+int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
+    double steps = ceil(h / m->max_step - 1e-9);
+    long n = steps > 1.0 ? (long)steps : 1;
+    double dt = h / (double)n;
+    double y[HF_N_STATES], k1[HF_N_STATES], k2[HF_N_STATES], k3[HF_N_STATES], k4[HF_N_STATES];
+    double stage[HF_N_STATES], next[HF_N_STATES];
+    double q = x[X_q_penstock];
+    long step;
+    int i;
+    const int governed = X_q_penstock; /* the six governor states come first */
+    (void)instance;
+    for (i = 0; i < HF_N_STATES; i++) y[i] = x[i];
+    for (step = 0; step < n; step++) {
+        double s, t, u0;
+        governor_rates(m, y, u, k1);
+        for (i = 0; i < governed; i++) stage[i] = y[i] + 0.5 * dt * k1[i];
+        governor_rates(m, stage, u, k2);
+        for (i = 0; i < governed; i++) stage[i] = y[i] + 0.5 * dt * k2[i];
+        governor_rates(m, stage, u, k3);
+        for (i = 0; i < governed; i++) stage[i] = y[i] + dt * k3[i];
+        governor_rates(m, stage, u, k4);
+        for (i = 0; i < governed; i++)
+            next[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        project(m, next);
+        s = 1.0 / hf_max(steady_flow(m, 0.5 * (y[X_gate_position] + next[X_gate_position])),
+                         FLOW_GUARD);
+        t = tanh(s * dt / m->TW); /* TW dq/dt = 1 - (s q)^2 with s held */
+        u0 = s * q;
+        q = (u0 + t) / (1.0 + u0 * t) / s;
+        for (i = 0; i < governed; i++) y[i] = next[i];
+    }
+    for (i = 0; i < governed; i++) x[i] = y[i];
+    x[X_q_penstock] = q;
+    return 0;
+}
+
+void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    double gate = x[X_gate_position], q = x[X_q_penstock];
+    double e_d, pid;
+    double head = pow(q / hf_max(steady_flow(m, gate), FLOW_GUARD), 2.0);
+    double power = interpolate(q, m->flows, m->powers, POWER_POINTS) * head -
+                   m->DTURB * (u[U_speed] - 1.0) * gate;
+    y[Y_mech_power] = power;
+    y[Y_flow] = q;
+    y[Y_head] = head;
+    y[Y_gate] = gate;
+    (void)governor_error(m, x, u, &e_d, &pid); /* pid: the gate the governor demands */
+    y[Y_limit_flag] = (pid > m->GMAX || pid < m->GMIN) ? HF_DEMAND_BEYOND : 0.0;
+}

@@ -1,1 +1,0 @@
-"""The thin, generic FMI layer: any registered model becomes a pythonfmu co-simulation slave."""

@@ -1,1 +1,0 @@
-"""Co-simulation of FMUs with fmpy, and the monolithic reference of the same closed loop."""

@@ -1,0 +1,260 @@
+"""The native stepping engine of the co-simulation master: the loop of
+:meth:`CoSimulation.run <hydrofmu.master.cosim.CoSimulation.run>` in C (``c/engine.c``).
+
+The fmpy engine makes, per communication step and FMU, some five ctypes calls and their Python
+around them; for the small models of hydrofmu that is some 200 times the models' own arithmetic.
+This engine is handed, once per run, the function pointers of the FMI functions of the
+binaries fmpy has loaded, the instances, the connections, the events and the input signals'
+values, and it steps the FMUs in C, calling the same FMI functions in the same order with the
+same arguments as the fmpy engine: the results are the same to the last bit (a test runs every
+shipped scenario on both). Python regains control every :data:`CHUNK` steps (a Ctrl-C keeps
+the rows computed) and at a failure, which it reports as the fmpy engine does.
+
+It drives hydrofmu's native FMUs (no Python inside: the loop never waits on the interpreter).
+pythonfmu FMUs and FMUs of other tools stay with the fmpy engine, the reference.
+
+The C is compiled when hydrofmu is installed (``setup.py``: the library ``_engine`` beside this
+module). Where that was not done (no compiler at install, or the source has changed since, as in
+an editable install being worked on), it is compiled on first use with the system's C compiler
+(``CC``, else ``cc``) into hydrofmu's cache folder (``HYDROFMU_CACHE``, else
+``$XDG_CACHE_HOME/hydrofmu``, else ``~/.cache/hydrofmu``). Either library carries the hash of
+the source it was compiled from, and only one compiled from this source is loaded. Without
+either, the master uses the fmpy engine and says why (:func:`engine_library` raises
+:class:`EngineUnavailable`).
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import importlib.machinery
+import importlib.metadata
+import os
+import subprocess
+import tempfile
+from functools import lru_cache
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .results import Interrupts
+
+ENGINES = ("auto", "native", "fmpy")
+ENGINE_VARIABLE = "HYDROFMU_ENGINE"
+"""the environment variable that sets the default engine (the commands' ``--engine`` sets it, so
+the processes of a local dask cluster follow it too)"""
+SOURCE = Path(__file__).resolve().parent / "c" / "engine.c"
+INSTALLED = "_engine"
+"""the name of the engine compiled at install, beside this module, without its platform's suffix
+(setup.py)"""
+CHUNK = 4096
+"""steps per call into C: some milliseconds of a small plant's run, so a Ctrl-C is prompt"""
+
+CALLS = {1: "event", 2: "signal", 3: "fmi2SetReal", 4: "fmi2DoStep", 5: "fmi2GetReal",
+         6: "fmi2GetInteger"}
+"""the failing call, as engine.c numbers them (HF_CALL_...)"""
+
+
+class EngineUnavailable(RuntimeError):
+    """The native engine cannot be used here; the message says why."""
+
+
+class _Component(ctypes.Structure):
+    _fields_ = [("component", ctypes.c_void_p), ("do_step", ctypes.c_void_p),
+                ("get_real", ctypes.c_void_p), ("get_integer", ctypes.c_void_p),
+                ("set_real", ctypes.c_void_p), ("real_outputs", ctypes.POINTER(ctypes.c_uint)),
+                ("n_real", ctypes.c_size_t), ("integer_outputs", ctypes.POINTER(ctypes.c_uint)),
+                ("n_integer", ctypes.c_size_t), ("integer_values", ctypes.POINTER(ctypes.c_int)),
+                ("outputs", ctypes.POINTER(ctypes.c_double))]
+
+
+class _Transfer(ctypes.Structure):
+    _fields_ = [("target", ctypes.c_size_t), ("inputs", ctypes.POINTER(ctypes.c_uint)),
+                ("n", ctypes.c_size_t), ("source", ctypes.POINTER(ctypes.c_size_t)),
+                ("index", ctypes.POINTER(ctypes.c_size_t)),
+                ("values", ctypes.POINTER(ctypes.c_double))]
+
+
+class _Event(ctypes.Structure):
+    _fields_ = [("time", ctypes.c_double), ("component", ctypes.c_size_t),
+                ("input", ctypes.c_uint), ("value", ctypes.c_double)]
+
+
+class _System(ctypes.Structure):
+    _fields_ = [("components", ctypes.POINTER(_Component)), ("n_components", ctypes.c_size_t),
+                ("transfers", ctypes.POINTER(_Transfer)), ("n_transfers", ctypes.c_size_t),
+                ("events", ctypes.POINTER(_Event)), ("n_events", ctypes.c_size_t),
+                ("next_event", ctypes.c_size_t), ("n_signals", ctypes.c_size_t),
+                ("signal_component", ctypes.POINTER(ctypes.c_size_t)),
+                ("signal_input", ctypes.POINTER(ctypes.c_uint)),
+                ("signal_values", ctypes.POINTER(ctypes.c_double)),
+                ("start_time", ctypes.c_double), ("step", ctypes.c_double),
+                ("tolerance", ctypes.c_double), ("data", ctypes.POINTER(ctypes.c_double)),
+                ("n_columns", ctypes.c_size_t)]
+
+
+class Failure(ctypes.Structure):
+    """Where the loop stopped: step ``step``, component index ``component``, the call
+    (:data:`CALLS`), the event's or signal's index ``item`` and the FMI status."""
+
+    _fields_ = [("step", ctypes.c_long), ("component", ctypes.c_size_t), ("call", ctypes.c_int),
+                ("item", ctypes.c_size_t), ("status", ctypes.c_int)]
+
+
+def cache_folder() -> Path:
+    """Where the compiled engine is kept."""
+    if os.environ.get("HYDROFMU_CACHE"):
+        return Path(os.environ["HYDROFMU_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "hydrofmu"
+
+
+def source_hash() -> str:
+    """The hash of ``c/engine.c`` that a library compiled from it carries (setup.py computes
+    it the same way)."""
+    return hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:16]
+
+
+def installed_library() -> Path | None:
+    """The engine compiled at install, if the install compiled it: beside this module, else
+    in an installed distribution of hydrofmu (this module run from a source tree, as the tests
+    are)."""
+    folders = [Path(__file__).resolve().parent]
+    for distribution in importlib.metadata.distributions(name="hydrofmu"):
+        folders.append(Path(distribution.locate_file("hydrofmu/master")).resolve())
+    for folder in dict.fromkeys(folders):
+        for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+            if (path := folder / f"{INSTALLED}{suffix}").exists():
+                return path
+    return None
+
+
+def _compile(library: Path) -> None:
+    """Compile the engine into ``library`` (whole or not at all, for parallel workers too)."""
+    from ..fmu.toolchain import BuildError, compiler, fmi_headers
+
+    try:
+        cc = compiler()
+    except BuildError:
+        raise EngineUnavailable("no C compiler to compile the native engine (set CC, or "
+                                "install gcc)") from None
+    try:
+        library.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=library.parent) as scratch:
+            built = Path(scratch) / library.name
+            result = subprocess.run(
+                [cc, "-std=c99", "-O2", "-ffp-contract=off", "-shared", "-fPIC", "-Wall",
+                 "-Wextra", "-Werror",  # no fused multiply-add: t0 + n h as Python rounds it
+                 f"-I{fmi_headers()}", f'-DHF_ENGINE_SOURCE="{source_hash()}"', str(SOURCE),
+                 "-o", str(built)], capture_output=True, text=True)
+            if result.returncode != 0:
+                raise EngineUnavailable(f"compiling the native engine failed: "
+                                        f"{result.stderr.strip()[:500]}")
+            os.replace(built, library)
+    except OSError as error:
+        raise EngineUnavailable(f"cannot compile the native engine into "
+                                f"{library.parent}: {error}") from None
+
+
+def _load(path: Path) -> ctypes.CDLL | None:
+    """The library at ``path`` if it was compiled from this engine.c, else None."""
+    try:
+        library = ctypes.CDLL(str(path))
+        library.hf_engine_source.restype = ctypes.c_char_p
+        if library.hf_engine_source() != source_hash().encode():
+            return None
+    except (OSError, AttributeError):  # not a library of this platform, or an older engine
+        return None
+    library.hf_engine_run.argtypes = [ctypes.POINTER(_System), ctypes.c_long, ctypes.c_long,
+                                      ctypes.POINTER(Failure)]
+    library.hf_engine_run.restype = ctypes.c_int
+    return library
+
+
+@lru_cache(maxsize=None)
+def engine_library() -> ctypes.CDLL:
+    """The compiled engine: the one compiled at install if it is of this source, else the
+    cache's, compiled on first use (:class:`EngineUnavailable` if it cannot be)."""
+    installed = installed_library()
+    if installed is not None and (library := _load(installed)) is not None:
+        return library
+    cached = cache_folder() / f"hydrofmu_engine_{source_hash()}.so"
+    if not cached.exists():
+        _compile(cached)
+    library = _load(cached)
+    if library is None:
+        raise EngineUnavailable(f"{cached}: not a native engine of this hydrofmu (remove it)")
+    return library
+
+
+def _address(fmu, name: str) -> int:
+    return ctypes.cast(getattr(fmu.dll, name), ctypes.c_void_p).value
+
+
+def _array(kind, values):
+    values = list(values)
+    return (kind * max(1, len(values)))(*values)
+
+
+class NativeLoop:
+    """One run's stepping loop in C, over the components and transfer plan of a
+    :class:`~hydrofmu.master.cosim.CoSimulation` (its private ``_Component`` records and
+    ``_plan_transfers()``): built after initialisation, stepped by :meth:`run`."""
+
+    def __init__(self, components: Sequence, plan, events: Sequence[tuple[float, int, int, float]],
+                 signals: Sequence[tuple[int, int]], signal_values: np.ndarray, data: np.ndarray,
+                 start_time: float, step: float, tolerance: float):
+        self._library = engine_library()
+        self._keep: list = []  # every array the C structure points into
+        index = {id(c): i for i, c in enumerate(components)}
+        records = (_Component * len(components))()
+        for record, c in zip(records, components):
+            fmu = c.fmu
+            integers = _array(ctypes.c_int, [0] * len(c.int_vrs))
+            self._keep.append(integers)
+            record.component = fmu.component
+            record.do_step = _address(fmu, "fmi2DoStep")
+            record.get_real = _address(fmu, "fmi2GetReal")
+            record.get_integer = _address(fmu, "fmi2GetInteger")
+            record.set_real = _address(fmu, "fmi2SetReal")
+            record.real_outputs = ctypes.cast(c.out_vrs, ctypes.POINTER(ctypes.c_uint))
+            record.n_real = len(c.out_vrs)
+            record.integer_outputs = ctypes.cast(c.int_vrs, ctypes.POINTER(ctypes.c_uint))
+            record.n_integer = len(c.int_vrs)
+            record.integer_values = integers
+            record.outputs = ctypes.cast(c.out_values, ctypes.POINTER(ctypes.c_double))
+        transfers = (_Transfer * max(1, len(plan)))()
+        for record, (target, vrs, sources, values) in zip(transfers, plan):
+            source = _array(ctypes.c_size_t, [index[id(s)] for s, _ in sources])
+            output = _array(ctypes.c_size_t, [i for _, i in sources])
+            self._keep += [source, output]
+            record.target = index[id(target)]
+            record.inputs = ctypes.cast(vrs, ctypes.POINTER(ctypes.c_uint))
+            record.n = len(vrs)
+            record.source = source
+            record.index = output
+            record.values = ctypes.cast(values, ctypes.POINTER(ctypes.c_double))
+        event_records = _array(_Event, [_Event(*e) for e in events])
+        signal_values = np.ascontiguousarray(signal_values, dtype=np.float64)
+        self._signal_values = signal_values  # (steps x signals) for (component, input) each
+        self._data = data
+        signal_component = _array(ctypes.c_size_t, [s[0] for s in signals])
+        signal_input = _array(ctypes.c_uint, [s[1] for s in signals])
+        self._keep += [records, transfers, event_records, signal_component, signal_input]
+        self._system = _System(
+            records, len(components), transfers, len(plan), event_records, len(events), 0,
+            len(signals), signal_component, signal_input,
+            signal_values.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), start_time, step,
+            tolerance, data.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), data.shape[1])
+
+    def run(self, n_steps: int, on_failure: Callable[[Failure], None]) -> None:
+        """Steps 0 .. n_steps - 1, :data:`CHUNK` at a time; ``on_failure`` raises the error of
+        a failed call."""
+        failure = Failure()
+        with Interrupts() as interrupts:  # the loop's only Python is an FMU's log callback
+            for first in range(0, n_steps, CHUNK):
+                last = min(n_steps, first + CHUNK)
+                if self._library.hf_engine_run(ctypes.byref(self._system), first, last,
+                                               ctypes.byref(failure)):
+                    on_failure(failure)
+                interrupts.check()
