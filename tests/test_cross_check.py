@@ -13,7 +13,8 @@ from hydrofmu.master.cross_check import cross_check_cases, input_signals
 from hydrofmu.master.results import Result
 from hydrofmu.registry import REGISTRY
 
-FOLDER = Path(__file__).resolve().parent.parent / "fmus" / "cross-check"
+FOLDER = Path(__file__).resolve().parent / "references" / "cross-check"
+REFERENCES = FOLDER.parent / "regression"
 CASES = sorted(p.name for p in FOLDER.iterdir() if p.is_dir() and p.name != CASE_FOLDER)
 
 
@@ -24,9 +25,9 @@ def _options(path: Path) -> dict[str, float]:
 
 def test_every_fmu_has_a_case_and_cross_check_files():
     identifiers = {e.identifier for e in REGISTRY.values()}
-    assert set(cross_check_cases(FOLDER)) == identifiers
+    assert set(cross_check_cases(FOLDER, REFERENCES)) == identifiers
     assert set(CASES) == identifiers
-    for name, scenario in cross_check_cases(FOLDER).items():  # each case runs its own FMU
+    for name, scenario in cross_check_cases(FOLDER, REFERENCES).items():  # each case runs its own FMU
         (key,) = scenario.components.values()
         assert REGISTRY[key].identifier == name
 
@@ -47,6 +48,6 @@ def test_fmpy_reproduces_the_cross_check_reference(fmu_dir, identifier):
 
 @pytest.mark.parametrize("identifier", CASES)
 def test_input_files_are_the_reference_cases(identifier):
-    scenario = cross_check_cases(FOLDER)[identifier]
+    scenario = cross_check_cases(FOLDER, REFERENCES)[identifier]
     written = Result.from_csv(FOLDER / identifier / f"{identifier}_in.csv")
     assert written.data == pytest.approx(input_signals(scenario).data, rel=1e-11)

@@ -1,6 +1,6 @@
 """Every FMU and shipped scenario, re-simulated against the committed reference CSVs.
 
-The references (fmus/reference, see its README) are monolithic solutions of the pure models'
+The references (tests/references/regression, see its README) are monolithic solutions of the pure models'
 equations with solve_ivp at rtol 1e-10, atol 1e-12, written with 10 significant digits.
 """
 from __future__ import annotations
@@ -16,7 +16,7 @@ from hydrofmu.master.run import co_simulate
 from hydrofmu.models.conduits.travelling_wave import TravellingWaveTurbineParameters
 from hydrofmu.registry import REGISTRY
 
-REFERENCE_DIR = Path(__file__).resolve().parent.parent / "fmus" / "reference"
+REFERENCE_DIR = Path(__file__).resolve().parent / "references" / "regression"
 CASES = reference_cases(REFERENCE_DIR)
 
 # One FMU alone, inputs stepped at communication points: no coupling error, so only the FMU's

@@ -1,4 +1,4 @@
-"""Regenerate the FMI cross-check files in fmus/cross-check from the built FMUs.
+"""Regenerate the FMI cross-check files in tests/references/cross-check from the built FMUs.
 
     hydrofmu build && python tools/make_cross_check.py
 """
@@ -11,5 +11,7 @@ from hydrofmu.master.cross_check import write_cross_check
 ROOT = Path(__file__).resolve().parent.parent
 
 if __name__ == "__main__":
-    for folder in write_cross_check(ROOT / "fmus" / "cross-check", ROOT / "fmus"):
+    references = ROOT / "tests" / "references"
+    for folder in write_cross_check(references / "cross-check", references / "regression",
+                                    ROOT / "fmus"):
         print("wrote", folder)

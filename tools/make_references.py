@@ -1,4 +1,4 @@
-"""Regenerate the reference CSVs in fmus/reference from the monolithic solutions.
+"""Regenerate the reference CSVs in tests/references/regression from the monolithic solutions.
 
     python tools/make_references.py
 
@@ -10,7 +10,7 @@ from pathlib import Path
 
 from hydrofmu.master.references import reference_cases, write_reference
 
-REFERENCE_DIR = Path(__file__).resolve().parent.parent / "fmus" / "reference"
+REFERENCE_DIR = Path(__file__).resolve().parent.parent / "tests" / "references" / "regression"
 
 if __name__ == "__main__":
     for name, scenario in reference_cases(REFERENCE_DIR).items():

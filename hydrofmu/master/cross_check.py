@@ -1,12 +1,13 @@
-"""FMI cross-check files for every FMU with a reference case: ``fmus/cross-check/<FMU>/``.
+"""FMI cross-check files for every FMU with a reference case: ``<folder>/<FMU>/`` (hydrofmu's
+own are committed in ``tests/references/cross-check``).
 
 The layout of the FMI cross-check repository, so that any tool can check our FMUs the way it
 checks others: ``<FMU>_in.csv`` (time and the input signals; a step is two rows at the same
 time), ``<FMU>_ref.csv`` (time and the outputs, as hydrofmu's master computes them) and
 ``<FMU>_ref.opt`` (start and stop time, communication step, relative tolerance). Their inputs
-are those of the FMU's reference case in ``fmus/reference``, or, for the FMUs that have no
-reference solution (elastic conduits with a surge tank or several penstocks, the method of
-characteristics), of its case in ``fmus/cross-check/cases``; the FMUs run with their default
+are those of the FMU's regression reference case (``tests/references/regression``), or, for the
+FMUs that have no reference solution (elastic conduits with a surge tank or several penstocks,
+the method of characteristics), of its case in the cross-check folder's ``cases/``; the FMUs run with their default
 parameters (the format passes none) at a 50 ms step (small files).
 """
 from __future__ import annotations
@@ -50,22 +51,23 @@ CASES = "cases"
 """The subfolder of the cross-check folder with the cases of FMUs without a reference case."""
 
 
-def cross_check_cases(folder: str | Path) -> dict[str, Scenario]:
-    """FMU identifier -> its one-FMU case: the reference cases (``../reference``) and the
-    cases of FMUs that have none (``cases/``)."""
+def cross_check_cases(folder: str | Path, references: str | Path) -> dict[str, Scenario]:
+    """FMU identifier -> its one-FMU case: the regression reference cases (in the folder
+    ``references``) and the cases of FMUs that have none (``folder/cases/``)."""
     folder = Path(folder)
-    cases = {name: scenario for name, scenario in reference_cases(folder.parent / "reference")
-             .items() if len(scenario.components) == 1}
+    cases = {name: scenario for name, scenario in reference_cases(references).items()
+             if len(scenario.components) == 1}
     for path in sorted((folder / CASES).glob("*.toml")):
         cases[path.stem] = load_scenario(path)
     return cases
 
 
-def write_cross_check(folder: str | Path, fmu_dir: str | Path) -> list[Path]:
-    """Regenerate the cross-check files of every one-FMU case."""
+def write_cross_check(folder: str | Path, references: str | Path,
+                      fmu_dir: str | Path) -> list[Path]:
+    """Regenerate the cross-check files of every one-FMU case (:func:`cross_check_cases`)."""
     folder = Path(folder)
     written = []
-    for name, scenario in cross_check_cases(folder).items():
+    for name, scenario in cross_check_cases(folder, references).items():
         # The cross-check format passes inputs, not parameters: the FMU as built (defaults).
         scenario = Scenario(**{**scenario.with_step(STEP).__dict__, "parameters": {}})
         key = next(iter(scenario.components.values()))
