@@ -9,6 +9,8 @@ from xml.etree import ElementTree
 import pytest
 
 from hydrofmu.backends.build import build_fmu
+from hydrofmu.backends.native.build import RUNNING as NATIVE_RUNNING
+from hydrofmu.backends.pythonfmu.python_runtime import running_text
 from hydrofmu.fmu.diagram import DiagramError, layout
 from hydrofmu.fmu.documentation import documentation_html
 from hydrofmu.fmu.mathml import NotationError, defined_name, mathml, names, plain
@@ -22,8 +24,14 @@ KEYS = list(REGISTRY)
 
 
 def _page(key: str, native: bool = False) -> str:
+    """The page as the flavour's build writes it (what the FMU needs where it runs; the native
+    flavour's section on co-simulation and model exchange)."""
     entry = REGISTRY[key]
-    return documentation_html(entry, entry.model.Parameters(), native=native)
+    if native:
+        return documentation_html(entry, entry.model.Parameters(), running=NATIVE_RUNNING,
+                                  interfaces=True)
+    return documentation_html(entry, entry.model.Parameters(),
+                              running=f"{running_text()} (a pythonfmu FMU).")
 
 
 def _svg(page: str) -> ElementTree.Element:
