@@ -5,7 +5,7 @@ from __future__ import annotations
 import shutil
 
 from hydrofmu.cli import main
-from hydrofmu.backends.native.build import WINDOWS_COMPILER
+from hydrofmu.fmu.toolchain import WINDOWS_COMPILER
 
 PLATFORMS = "linux64 win64" if shutil.which(WINDOWS_COMPILER) else "linux64"
 

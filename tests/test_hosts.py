@@ -31,7 +31,8 @@ from hydrofmu.master.cosim import CoSimulation
 from hydrofmu.master.run import co_simulate, scenario_fmus
 from hydrofmu.master.scenario import load_scenario
 from hydrofmu.master.wiring import connect_by_name
-from hydrofmu.backends.native.build import WINDOWS_COMPILER, has_native
+from hydrofmu.backends.native.build import has_native
+from hydrofmu.fmu.toolchain import WINDOWS_COMPILER
 from hydrofmu.registry import REGISTRY
 
 HERE = Path(__file__).parent
