@@ -154,20 +154,16 @@ def test_the_declarations_name_only_what_the_model_has(key):
     assert not unknown
 
 
-UNUSED = {key: {"G_quasi_steady"} for key in KEYS
-          if key == "turbine_surge_tank_elastic" or key.startswith("penstocks_elastic_")}
-"""Parameters a model has but does not use: Fig. 6 inherits Fig. 5's parameters, Fig. 9 shares
-Fig. 8's, and an elastic penstock has no quasi-steady solution (nor does its C model)."""
-
-
 @pytest.mark.parametrize("key", KEYS)
 def test_every_parameter_appears_in_the_equations(key):
-    """The equations are the model's whole: each of its parameters takes part in them."""
+    """The equations are the model's whole: each of its parameters takes part in them, in
+    every model (Figs. 6 and 9 had Fig. 5's and Fig. 8's G_quasi_steady, which an elastic
+    penstock has no use for: gone)."""
     model = REGISTRY[key].model
     used = {_unit_index(n) for eq in model.equations
             for n in names(eq.text) | (names(eq.when) if eq.when else set())}
     missing = {p for p in _parameters(model) if _unit_index(p) not in used}
-    assert missing == UNUSED.get(key, set())
+    assert not missing
 
 
 @pytest.mark.parametrize("key", KEYS)

@@ -193,7 +193,8 @@ def test_pidgov_maps_icon_and_cons_as_pss_e_writes_them(name, icon):
 
 @pytest.mark.parametrize("icon, message", [
     ("1.0", r"bad.dyr:1: PIDGOV ICON M = '1.0' is not a whole number"),
-    ("2", r"bad.dyr:1: PIDGOV parameter M = 2.0 1 is out of range: expected >= 0 and <= 1"),
+    ("2", r"bad.dyr:1: PIDGOV: M = 2.0 must be 0 \(feedback of the electrical power\) or 1 "
+          r"\(feedback of the gate\)"),
 ])
 def test_pidgov_icon_must_be_0_or_1_written_whole(tmp_path, icon, message):
     path = tmp_path / "bad.dyr"

@@ -18,6 +18,7 @@ from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
 from fmpy.logging import addLoggerProxy
 
 from hydrofmu.backends.native.build import has_native
+from hydrofmu.params import ParameterError
 from hydrofmu.registry import REGISTRY
 
 _LIBC = ctypes.CDLL(None)
@@ -178,3 +179,49 @@ def test_model_exchange_states_derivatives_and_the_gate_limit_event(fmu_paths):
     assert do_step(fmu.component, 0.0, 0.01, 1) == 3
     assert "model-exchange instance" in log.text()
     fmu.freeInstance()
+
+
+SWITCHES = [(key, f.name, info) for key, e in REGISTRY.items() if has_native(key)
+            for f, info in e.model.Parameters().fields() if info.choices]
+"""Every parameter of a native model that switches between forms of its equations, declared
+once with its choices (the flags and PSS/E ICONs)."""
+
+
+def test_the_flags_and_icons_are_declared_as_switches():
+    """What the test below covers is only as good as the declarations: the five models with a
+    flag or an ICON declare it as a switch (a range of [0, 1] would let 0.5 through)."""
+    assert {(key, name) for key, name, _ in SWITCHES} == {
+        ("governor_mechanical", "pilot_limited"), ("governor_enhanced", "JDEF"),
+        ("governor_pid", "droop_on_power"), ("pidgov", "M"), ("wehgov", "M")}
+
+
+@pytest.mark.parametrize("key, name, info", SWITCHES, ids=[f"{k}-{n}" for k, n, _ in SWITCHES])
+def test_a_value_between_a_switchs_choices_is_refused_in_the_words_python_uses(fmu_paths, key,
+                                                                             name, info):
+    """A value between a switch's choices is no form of the equations: Python refuses it, and
+    the native FMU (whose check is generated from the same declaration) in the same words; each
+    choice is accepted."""
+    between = 0.5 * (info.values[0] + info.values[1])
+    with pytest.raises(ParameterError) as refused:
+        REGISTRY[key].model.Parameters(**{name: between})
+    words = str(refused.value)
+    assert words.startswith(f"{REGISTRY[key].model.Parameters.label}: {name} = {between!r} "
+                            f"must be {info.values[0]:g} (")
+    log = Log()
+    fmu, vrs, _ = _open(fmu_paths[key])
+    fmu.instantiate(callbacks=log.callbacks)
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setReal([vrs[name]], [between])
+        fmu.enterInitializationMode()
+        with pytest.raises(FMICallException, match=r"fmi2ExitInitializationMode .*status 3"):
+            fmu.exitInitializationMode()
+        assert words in log.text()
+        for value in info.values:
+            fmu.reset()
+            fmu.setupExperiment(startTime=0.0)
+            fmu.setReal([vrs[name]], [value])
+            fmu.enterInitializationMode()
+            fmu.exitInitializationMode()
+    finally:
+        fmu.freeInstance()

@@ -23,7 +23,9 @@ from test_native_equivalence import INPUT_RANGES, _stem
 
 def _value(info, default):
     """Values a range accepts: its ends, just inside them, the default, anywhere (log-uniform
-    over a wide range, uniform over a narrow one)."""
+    over a wide range, uniform over a narrow one); a switch's choices."""
+    if info.choices:
+        return st.sampled_from(info.values)
     low = info.ge if info.ge is not None else info.gt
     high = info.le if info.le is not None else info.lt
     ends = [v for v in (info.ge, info.le) if v is not None]

@@ -68,8 +68,9 @@ def documentation_html(entry: Entry, params: Parameters, *, running: str,
     model = entry.model
     fmi = f"fmi{fmi_version}"
     description = prose_html(inspect.getdoc(inspect.getmodule(model)) or "")
-    diagram = svg(model.diagram, [p.name for p in model.inputs],
-                  [p.name for p in model.outputs], f"block diagram of {entry.identifier}")
+    diagram = "<p>none: the model declares no blocks.</p>" if model.diagram is None else \
+        svg(model.diagram, [p.name for p in model.inputs], [p.name for p in model.outputs],
+            f"block diagram of {entry.identifier}")
     parameters = [[row["name"], row["unit"], f"{getattr(params, row['name']):.10g}",
                    row["default"], row["range"], row["description"]]
                   for row in parameter_table(type(params))]

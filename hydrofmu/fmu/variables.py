@@ -45,6 +45,9 @@ class Variable:
     """an input's plausible values at initialisation"""
     below: str = ""
     """a state with a ``minimum``: what a value under it means"""
+    choices: tuple[float, ...] = ()
+    """a parameter that switches between forms of the equations: the values it takes (its
+    ``minimum`` and ``maximum`` are the least and the greatest of them)"""
 
     @property
     def causality(self) -> str:
@@ -102,8 +105,11 @@ def variable_table(model: type[Model], params: Parameters, model_exchange: bool 
         table.append(Variable(name, len(table), kind, unit, description, **extra))
 
     for f, info in params.fields():
-        add(f.name, "parameter", info.unit, info.description, start=getattr(params, f.name),
-            minimum=info.minimum, maximum=info.maximum)
+        # A switch's description says what its values mean (FMI has no choices for a Real).
+        description = f"{info.description}; {info.range_text()}" if info.choices \
+            else info.description
+        add(f.name, "parameter", info.unit, description, start=getattr(params, f.name),
+            minimum=info.minimum, maximum=info.maximum, choices=info.values)
     input_vr = {}
     for port in model.inputs:
         input_vr[port.name] = len(table)

@@ -2,7 +2,8 @@
  * The benchmark's floor (tools/bench.py): a native FMU with a model's ports that computes
  * nothing. Every output is 1 (limit_flag 0), there is no state; the generic FMI layer around it
  * is the one every native hydrofmu FMU has, so stepping it costs what the FMI calls and the
- * master cost, and nothing of the model.
+ * master cost, and nothing of the model. It has no parameters (no HfParameters), no setpoints
+ * and no states; model_defaults.h writes the rest.
  */
 #include "config.h"
 #include "hydrofmu_model.h"
@@ -11,22 +12,10 @@ struct ModelData {
     int unused;
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    (void)m; (void)p; (void)instance;
-    return 0;
-}
-
-void model_release(ModelData *m) { (void)m; }
-
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     (void)m; (void)u; (void)x; (void)instance;
     return 0;
 }
-
-HF_NO_SETPOINTS
-HF_NO_MEMORY
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     int i;
@@ -41,3 +30,5 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
     (void)m; (void)x; (void)u; (void)h; (void)instance;
     return 0;
 }
+
+#include "model_defaults.h"

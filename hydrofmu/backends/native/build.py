@@ -7,15 +7,15 @@ Each FMU is a zip with
 * ``binaries/linux64/<identifier>.so``: the generic FMI layer (``src/fmi2Functions.c``) over
   the instance (``src/instance.c``), the model's C file (``models/<native>.c``) and the shared
   helpers (``src/base.c``), compiled with the generated ``config.h`` and ``variables.h``
-  (:mod:`hydrofmu.backends.native.headers`). It depends on the C library and libm only;
+  and ``model_defaults.h`` (:mod:`hydrofmu.backends.native.headers`). It depends on the C library and libm only;
 * ``binaries/win64/<identifier>.dll``: the same sources cross-compiled for Windows x86-64 with
   the mingw-w64 cross compiler (Debian: ``apt-get install gcc-mingw-w64-x86-64``; or
   ``HYDROFMU_MINGW``), when it is there; the DLL needs the Windows C runtime (msvcrt) and
   kernel32 only. Without the cross compiler the FMU carries Linux binaries alone;
 * ``documentation/index.html``;
 * ``sources/``: everything the binary is compiled from, in one flat folder (the C files
-  ``<SourceFiles>`` lists, the headers they include, the generated ``config.h`` and
-  ``variables.h``, and the FMI headers), so a team on another platform compiles the FMU
+  ``<SourceFiles>`` lists, the headers they include, the generated ``config.h``,
+  ``variables.h`` and ``model_defaults.h``, and the FMI headers), so a team on another platform compiles the FMU
   itself: ``cc -shared -fPIC -Isources sources/*.c -lm``.
 
 An FMI 3.0 FMU (``fmi_version=3``) is the same model file and instance under the FMI 3.0 layer
@@ -44,7 +44,7 @@ from ...fmu.packing import DEFAULT_STEP, DEFAULT_STOP, fmu_path, write_fmu
 from ...fmu.toolchain import BuildError, compiler, fmi_headers, run_compiler, windows_compiler
 from ...fmu.variables import own, variable_table
 from ...registry import Entry, entry
-from .headers import config_header, parameter_infos, variables_header
+from .headers import config_header, model_defaults_header, parameter_infos, variables_header
 
 NATIVE_DIR = Path(__file__).resolve().parent
 INCLUDE_DIR = NATIVE_DIR / "include"
@@ -125,19 +125,27 @@ def source_files(model_file: Path, generated: Mapping[str, str],
     return files
 
 
-def generated_headers(spec: Entry, params, guid: uuid.UUID,
+def generated_headers(spec: Entry, params, guid: uuid.UUID, model_file: Path,
                       fmi_version: int = 2) -> tuple[dict[str, str], list]:
-    """(``config.h`` and ``variables.h`` texts, the variable table) for one FMU."""
+    """(``config.h``, ``variables.h`` and ``model_defaults.h`` texts, the variable table) for
+    one FMU whose C file is ``model_file``."""
     model = spec.model
     table = variable_table(model, params, model_exchange=model.has_ode,
                            fmi_version=fmi_version)
     token = "{" + str(guid) + "}"
+    try:
+        defaults = model_defaults_header(identifier=spec.identifier, model_file=model_file.name,
+                                         model_text=model_file.read_text(), table=table,
+                                         model_exchange=model.has_ode)
+    except ValueError as error:
+        raise BuildError(f"{spec.key}: {error}") from None
     headers = {
         "config.h": config_header(identifier=spec.identifier, token=token, model=model,
                                   label=model.Parameters.label, table=table,
                                   model_exchange=model.has_ode),
         "variables.h": variables_header(identifier=spec.identifier, model=model, table=table,
                                         infos=parameter_infos(params)),
+        "model_defaults.h": defaults,
     }
     return headers, table
 
@@ -191,7 +199,7 @@ def write_native_fmu(spec: Entry, params, model_file: Path, target: Path,
     as the benchmark's do-nothing floor) whose C file is ``model_file``."""
     model = spec.model
     guid = _guid(spec, params, model_file, fmi_version)
-    headers, table = generated_headers(spec, params, guid, fmi_version)
+    headers, table = generated_headers(spec, params, guid, model_file, fmi_version)
     carried = source_files(model_file, headers, fmi_version)
     c_files = [name for name in carried if name.endswith(".c")]
     kinds = "co-simulation and model exchange" if model.has_ode else "co-simulation only"

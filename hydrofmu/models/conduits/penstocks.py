@@ -24,8 +24,8 @@ turbines follow from the penstocks' histories alone, and the manifold from conti
 quadratic, solved in closed form rather than by the iteration the paper suggests.
 
 Turbines: upstream conduits only (impulse turbines, or reaction turbines with short draft
-tubes). Below ``G_quasi_steady`` a unit's penstock flow is solved as steady state at the
-current manifold head (sec. 4.4), as in Fig. 5.
+tubes). In Fig. 8, below ``G_quasi_steady`` a unit's penstock flow is solved as steady state at
+the current manifold head (sec. 4.4), as in Fig. 5.
 """
 from __future__ import annotations
 
@@ -100,9 +100,10 @@ def _parameters_class(n: int, elastic: bool) -> type[Parameters]:
         unit, bounds, text = _DESCRIPTIONS[key]
         fields.append((name, float, parameter(default, unit=unit, **bounds,
                                               description=text.format(i=unit_index))))
-    fields.append(("G_quasi_steady", float, parameter(
-        0.02, unit="pu", ge=MIN_QUASI_STEADY_GATE, lt=1,
-        description="gate below which a penstock flow is solved as steady state")))
+    if not elastic:  # an elastic penstock has no quasi-steady form
+        fields.append(("G_quasi_steady", float, parameter(
+            0.02, unit="pu", ge=MIN_QUASI_STEADY_GATE, lt=1,
+            description="gate below which a penstock flow is solved as steady state")))
     kind = "Elastic" if elastic else "Inelastic"
     cls = make_dataclass(f"{kind}Penstocks{n}Parameters", fields, bases=(Parameters,),
                          frozen=True)

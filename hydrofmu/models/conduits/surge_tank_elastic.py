@@ -26,7 +26,7 @@ from ...plant import PlantDataSheet, appendix_per_unit, per_unit
 from ..base import Model, State
 from ..ranges import WAVE_TRAVEL_TIME
 from ..limits import CONDUIT_FLAGS, limit_flag
-from .surge_tank import SurgeTankTurbine, SurgeTankTurbineParameters
+from .surge_tank import SurgeChamberPlantParameters, SurgeTankTurbine, surge_chamber_values
 from .travelling_wave import turbine_flow
 from ..schematic import Diagram, Equation, function, summing, transfer
 from .turbine import GATE_CLOSED, POWER, TANK_LIMIT_FLAG, TURBINE_INPUTS
@@ -35,8 +35,9 @@ from .waves import WaveLine, orifice_flow
 
 
 @dataclass(frozen=True)
-class SurgeTankElasticTurbineParameters(SurgeTankTurbineParameters):
-    """Fig. 6: Fig. 5's parameters and the penstock's wave travel time."""
+class SurgeTankElasticTurbineParameters(SurgeChamberPlantParameters):
+    """Fig. 6: Fig. 5's plant (tunnel, surge chamber, penstock, turbine) and the penstock's wave
+    travel time; not Fig. 5's G_quasi_steady: an elastic penstock has no quasi-steady form."""
 
     label = "surge tank turbine with elastic penstock"
     Te_p: float = parameter(appendix_per_unit().penstock.Te, unit="s", **WAVE_TRAVEL_TIME,
@@ -44,9 +45,10 @@ class SurgeTankElasticTurbineParameters(SurgeTankTurbineParameters):
 
     @classmethod
     def from_plant(cls, sheet: PlantDataSheet) -> "SurgeTankElasticTurbineParameters":
-        """Fig. 5's parameters of a plant and its penstock's travel time."""
-        base = SurgeTankTurbineParameters.from_plant(sheet).as_dict()
-        return cls(**base, Te_p=per_unit(sheet).penstock.Te)
+        """Fig. 5's plant parameters of a plant and its penstock's travel time (it needs a
+        tunnel and a surge chamber)."""
+        pu = per_unit(sheet)
+        return cls(**surge_chamber_values(pu), Te_p=pu.penstock.Te)
 
 
 class SurgeTankElasticTurbine(Model):

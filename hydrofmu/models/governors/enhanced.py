@@ -77,8 +77,8 @@ class EnhancedGovernorParameters(Parameters):
                               description="maximum jet deflector opening rate")
     MXJDCR: float = parameter(-0.5, unit="pu/s", **CLOSING_RATE,
                               description="maximum jet deflector closing rate (negative)")
-    JDEF: float = parameter(0.0, unit="1", ge=0, le=1,
-                            description="1 with a jet deflector, 0 without")
+    JDEF: float = parameter(0.0, unit="1", description="whether the unit has a jet deflector",
+                            choices={0: "no jet deflector", 1: "a jet deflector"})
     gate_0: float = parameter(_FIG13.gate_0, unit="pu", **GATE_LIMIT,
                               description="gate opening held at initialisation")
 
@@ -92,8 +92,6 @@ class EnhancedGovernorParameters(Parameters):
 
     def check_consistency(self) -> None:
         check_gate_limits(self)
-        if self.JDEF not in (0.0, 1.0):
-            self.fail(f"JDEF = {self.JDEF} must be 0 (no jet deflector) or 1")
 
 
 class EnhancedGovernor(Model):

@@ -126,10 +126,11 @@ class MechanicalHydraulicGovernorParameters(Parameters):
                             description="minimum gate limit")
     gate_0: float = parameter(_SHEET.turbine.rated_gate, unit="pu", **GATE_LIMIT,
                               description="gate opening held at initialisation")
-    pilot_limited: float = parameter(0.0, unit="1", ge=0, le=1,
-                                     description="1: the pilot lag itself is held at the rate "
-                                                 "limits (PSS/E IEEEG3); 0: the limits act on "
-                                                 "the gate's velocity after it")
+    pilot_limited: float = parameter(0.0, unit="1",
+                                     description="where the rate limits act (1: the pilot lag "
+                                                 "itself is held at them, as in PSS/E's IEEEG3)",
+                                     choices={0: "rate limits on the gate's velocity",
+                                              1: "on the pilot lag"})
 
     @classmethod
     def from_plant(cls, sheet: PlantDataSheet) -> "MechanicalHydraulicGovernorParameters":
@@ -140,9 +141,6 @@ class MechanicalHydraulicGovernorParameters(Parameters):
 
     def check_consistency(self) -> None:
         check_gate_limits(self)
-        if self.pilot_limited not in (0.0, 1.0):
-            self.fail(f"pilot_limited = {self.pilot_limited} must be 0 (rate limits on the "
-                      f"gate's velocity) or 1 (on the pilot lag)")
 
 
 class MechanicalHydraulicGovernor(Model):

@@ -49,9 +49,11 @@ class PIDGovernorParameters(Parameters):
 
     label = "PID governor"
     Rp: float = parameter(_FIG13.Rp, unit="pu", **DROOP, description="permanent droop")
-    droop_on_power: float = parameter(0.0, unit="1", ge=0, le=1,
-                                      description="0: droop from the gate position; 1: from "
-                                                  "the electrical power (input elec_power)")
+    droop_on_power: float = parameter(0.0, unit="1",
+                                      description="what the droop feeds back: the gate position "
+                                                  "or the electrical power (input elec_power)",
+                                      choices={0: "droop from the gate position",
+                                               1: "from the electrical power"})
     KP: float = parameter(_GAINS["KP"], unit="pu", **GAIN, description="proportional gain")
     KI: float = parameter(_GAINS["KI"], unit="1/s", **GAIN, description="integral gain")
     KD: float = parameter(0.0, unit="s", **GAIN, description="derivative gain")
@@ -82,8 +84,6 @@ class PIDGovernorParameters(Parameters):
 
     def check_consistency(self) -> None:
         check_gate_limits(self)
-        if self.droop_on_power not in (0.0, 1.0):
-            self.fail(f"droop_on_power = {self.droop_on_power} must be 0 or 1")
 
 
 class PIDGovernor(Model):

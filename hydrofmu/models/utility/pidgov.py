@@ -108,9 +108,11 @@ class PidgovParameters(Parameters):
     """PSS/E PIDGOV ICON and CONs (and the initial power); defaults: the Appendix plant."""
 
     label = "PIDGOV"
-    M: float = parameter(_APPENDIX["M"], unit="1", ge=0, le=1,
-                         description="ICON M, the droop's feedback: 0 electrical power (input "
-                                     "elec_power), 1 gate position")
+    M: float = parameter(_APPENDIX["M"], unit="1",
+                         description="ICON M, the droop's feedback: the electrical power (input "
+                                     "elec_power) or the gate position",
+                         choices={0: "feedback of the electrical power",
+                                  1: "feedback of the gate"})
     RPERM: float = parameter(_APPENDIX["RPERM"], unit="pu", **DROOP,
                              description="permanent droop")
     TREG: float = parameter(_APPENDIX["TREG"], unit="s", **SERVO_TIME,
@@ -157,9 +159,6 @@ class PidgovParameters(Parameters):
         return cls(**_plant_values(sheet))
 
     def check_consistency(self) -> None:
-        if self.M not in (0.0, 1.0):
-            self.fail(f"M = {self.M} must be 0 (feedback of the electrical power) or 1 "
-                      "(feedback of the gate)")
         if not 0.0 <= self.G0 < self.G1 < self.G2 < 1.0:
             self.fail(f"the curve's gates must rise, 0 <= G0 < G1 < G2 < 1; got G0 = {self.G0}, "
                       f"G1 = {self.G1}, G2 = {self.G2} pu")

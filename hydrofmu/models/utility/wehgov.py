@@ -167,10 +167,11 @@ class WehgovParameters(Parameters):
     declares them), and the initial power; defaults: the Appendix plant."""
 
     label = "WEHGOV"
-    M: float = parameter(0.0, unit="1", ge=0, le=1,
-                         description="ICON M, the feedback: 0 the gate (R_PERM_GATE) and the "
-                                     "electrical power (R_PERM_PE); 1 the PID output "
-                                     "(R_PERM_GATE)")
+    M: float = parameter(0.0, unit="1",
+                         description="ICON M, the feedback: R_PERM_GATE on the gate and R_PERM_PE "
+                                     "on the electrical power (0), R_PERM_GATE on the PID output "
+                                     "(1)",
+                         choices={0: "gate and power feedback", 1: "PID output feedback"})
     R_PERM_GATE: float = _con("R_PERM_GATE", "pu", DROOP,
                               "permanent droop on the gate (M = 0) or the PID output (M = 1)")
     R_PERM_PE: float = _con("R_PERM_PE", "pu", DROOP,
@@ -276,9 +277,6 @@ class WehgovParameters(Parameters):
         return None if flow is None else inverse(flow, self.gates(), self.gate_flows())
 
     def check_consistency(self) -> None:
-        if self.M not in (0.0, 1.0):
-            self.fail(f"M = {self.M} must be 0 (gate and power feedback) or 1 (PID output "
-                      "feedback)")
         self._check_order(GATES, True, "the gate points of the flow-gate table rise")
         self._check_order(FLOWGS, False, "the flows of the flow-gate table do not fall")
         self._check_order(FLOWPS, True, "the flow points of the power table rise")

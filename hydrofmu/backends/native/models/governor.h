@@ -1,8 +1,8 @@
 /*
- * What every governor shares (hydrofmu/models/governors/mechanical.py): the gate limits' constraint and
- * the load reference that holds the initial gate; and Fig. 13's pilot, gate servo and
- * dashpot, which the Fig. 13 governor and PSS/E's IEEEG3 share (servo_rates, servo_limit,
- * servo_event_indicators).
+ * What every governor shares (hydrofmu/models/governors/mechanical.py): the gate limits'
+ * constraint and the load reference that holds the initial gate; and Fig. 13's pilot, gate
+ * servo and dashpot, which the Fig. 13 governor and PSS/E's IEEEG3 share (servo_rates,
+ * servo_limit, servo_event_indicators).
  */
 #ifndef HYDROFMU_GOVERNOR_H
 #define HYDROFMU_GOVERNOR_H

@@ -18,61 +18,44 @@
 #include "limits.h"
 
 struct ModelData {
-    double Rp, Rt, gate_0;
+    HfParameters p;
+    HfSetpoints s;
     HfServo servo; /* Tp, Tg, TR, MXGTOR, MXGTCR, GMAX, GMIN, pilot_limited */
     double max_step;
-    double gate_ref; /* setpoint */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
     HfServo *s = &m->servo;
-    m->Rp = p[P_Rp];
-    m->Rt = p[P_Rt];
-    m->gate_0 = p[P_gate_0];
-    s->Tp = p[P_Tp];
-    s->Tg = p[P_Tg];
-    s->TR = p[P_TR];
-    s->rate_open = p[P_MXGTOR];
-    s->rate_close = p[P_MXGTCR];
-    s->gate_max = p[P_GMAX];
-    s->gate_min = p[P_GMIN];
-    if (p[P_pilot_limited] != 0.0 && p[P_pilot_limited] != 1.0) {
-        char value[HF_REPR_SIZE];
-        hf_repr(p[P_pilot_limited], value);
-        return hf_error(instance, "%s: pilot_limited = %s must be 0 (rate limits on the "
-                        "gate's velocity) or 1 (on the pilot lag)", HF_LABEL, value);
-    }
-    s->pilot_limited = p[P_pilot_limited] == 1.0;
+    s->Tp = p->Tp;
+    s->Tg = p->Tg;
+    s->TR = p->TR;
+    s->rate_open = p->MXGTOR;
+    s->rate_close = p->MXGTCR;
+    s->gate_max = p->GMAX;
+    s->gate_min = p->GMIN;
+    s->pilot_limited = p->pilot_limited == 1.0;
     /* RK4 resolves the pilot mode (-1/Tp) and the servo loop (-(Rp + Rt)/Tg) at half their
      * time constants. */
-    m->max_step = 0.5 * hf_min(hf_min(s->Tp, s->TR), s->Tg / hf_max(m->Rp + m->Rt, 1e-12));
-    return hf_check_gate_limits(instance, s->gate_min, s->gate_max, m->gate_0, "gate_0");
+    m->max_step = 0.5 * hf_min(hf_min(s->Tp, s->TR), s->Tg / hf_max(p->Rp + p->Rt, 1e-12));
+    return hf_check_gate_limits(instance, s->gate_min, s->gate_max, p->gate_0, "gate_0");
 }
-
-void model_release(ModelData *m) { (void)m; }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
+    const HfParameters *p = &m->p;
     (void)instance;
-    m->gate_ref = hf_gate_reference(m->gate_0, m->Rp, u[U_speed], u[U_speed_ref],
+    m->s.gate_ref = hf_gate_reference(p->gate_0, p->Rp, u[U_speed], u[U_speed_ref],
                                     u[U_load_ref_change]);
     x[X_pilot_velocity] = 0.0;
-    x[X_gate_position] = m->gate_0;
-    x[X_dashpot_gate] = m->gate_0;
+    x[X_gate_position] = p->gate_0;
+    x[X_dashpot_gate] = p->gate_0;
     return 0;
 }
-
-void model_setpoints(const ModelData *m, double *s) { s[S_gate_ref] = m->gate_ref; }
-
-void model_restore_setpoints(ModelData *m, const double *s) { m->gate_ref = s[S_gate_ref]; }
-
-HF_NO_MEMORY
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
     double gate = x[X_gate_position], z = x[X_dashpot_gate];
     double error = (u[U_speed_ref] - u[U_speed])
-                   - m->Rp * (gate - m->gate_ref - u[U_load_ref_change]) - m->Rt * (gate - z);
+                   - m->p.Rp * (gate - m->s.gate_ref - u[U_load_ref_change]) - m->p.Rt * (gate - z);
     /* the pilot velocity, the gate and the dashpot state, in that order */
     hf_servo_rates(&m->servo, error, x[X_pilot_velocity], gate, z, dx + X_pilot_velocity);
 }
@@ -94,7 +77,10 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
                                      m->servo.gate_min, m->servo.gate_max);
 }
 
-int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                          m->max_step, instance);
+double model_step_bound(const ModelData *m, const double *x, const double *u) {
+    (void)x;
+    (void)u;
+    return m->max_step;
 }
+
+#include "model_defaults.h"

@@ -20,50 +20,28 @@
 #include "limits.h"
 
 struct ModelData {
-    double Rp, droop_on_power, KP, KI, KD, Td, Tp, Ta, Tg, MXGTOR, MXGTCR, GMAX, GMIN, gate_0;
+    HfParameters p;
+    HfSetpoints s;
     double max_step;
-    double droop_ref; /* setpoint */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    char text[HF_REPR_SIZE];
-    m->Rp = p[P_Rp];
-    m->droop_on_power = p[P_droop_on_power];
-    m->KP = p[P_KP];
-    m->KI = p[P_KI];
-    m->KD = p[P_KD];
-    m->Td = p[P_Td];
-    m->Tp = p[P_Tp];
-    m->Ta = p[P_Ta];
-    m->Tg = p[P_Tg];
-    m->MXGTOR = p[P_MXGTOR];
-    m->MXGTCR = p[P_MXGTCR];
-    m->GMAX = p[P_GMAX];
-    m->GMIN = p[P_GMIN];
-    m->gate_0 = p[P_gate_0];
-    m->max_step = 0.5 * hf_min(hf_min(hf_min(m->Tp, m->Ta), m->Td), m->Tg);
-    if (hf_check_gate_limits(instance, m->GMIN, m->GMAX, m->gate_0, "gate_0") != 0) return -1;
-    if (m->droop_on_power != 0.0 && m->droop_on_power != 1.0) {
-        hf_repr(m->droop_on_power, text);
-        return hf_error(instance, "%s: droop_on_power = %s must be 0 or 1", HF_LABEL, text);
-    }
-    return 0;
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
+    m->max_step = 0.5 * hf_min(hf_min(hf_min(p->Tp, p->Ta), p->Td), p->Tg);
+    return hf_check_gate_limits(instance, p->GMIN, p->GMAX, p->gate_0, "gate_0");
 }
-
-void model_release(ModelData *m) { (void)m; }
 
 /* The droop feedback: the electrical power, or the gate. */
 static double feedback(const ModelData *m, double gate, double elec_power) {
-    return m->droop_on_power != 0.0 ? elec_power : gate;
+    return m->p.droop_on_power != 0.0 ? elec_power : gate;
 }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
-    double offset = m->Rp > 0.0 ? (u[U_speed_ref] - u[U_speed]) / m->Rp : 0.0;
-    double g = m->gate_0;
+    const HfParameters *p = &m->p;
+    double offset = p->Rp > 0.0 ? (u[U_speed_ref] - u[U_speed]) / p->Rp : 0.0;
+    double g = p->gate_0;
     (void)instance;
-    m->droop_ref = feedback(m, m->gate_0, u[U_elec_power]) - offset - u[U_load_ref_change];
+    m->s.droop_ref = feedback(m, p->gate_0, u[U_elec_power]) - offset - u[U_load_ref_change];
     x[X_integral] = g;
     x[X_derivative_filter] = 0.0;
     x[X_pilot] = g;
@@ -72,51 +50,47 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     return 0;
 }
 
-void model_setpoints(const ModelData *m, double *s) { s[S_droop_ref] = m->droop_ref; }
-
-void model_restore_setpoints(ModelData *m, const double *s) { m->droop_ref = s[S_droop_ref]; }
-
-HF_NO_MEMORY
-
 /* The speed error with the droop. */
 static double error_of(const ModelData *m, double gate, const double *u) {
     return (u[U_speed_ref] - u[U_speed])
-           - m->Rp * (feedback(m, gate, u[U_elec_power]) - m->droop_ref - u[U_load_ref_change]);
+           - m->p.Rp * (feedback(m, gate, u[U_elec_power]) - m->s.droop_ref - u[U_load_ref_change]);
 }
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
+    const HfParameters *p = &m->p;
     double integral = x[X_integral], filtered = x[X_derivative_filter], pilot = x[X_pilot];
     double servo = x[X_servo], gate = x[X_gate_position];
     double e = error_of(m, gate, u);
-    double command = m->KP * e + integral + m->KD * (e - filtered) / m->Td;
-    double rate = (servo - gate) / m->Tg;
+    double command = p->KP * e + integral + p->KD * (e - filtered) / p->Td;
+    double rate = (servo - gate) / p->Tg;
     int wind;
-    rate = rate > m->MXGTOR ? m->MXGTOR : rate < m->MXGTCR ? m->MXGTCR : rate;
-    if ((gate >= m->GMAX && rate > 0.0) || (gate <= m->GMIN && rate < 0.0)) rate = 0.0;
-    wind = (gate >= m->GMAX && e > 0.0) || (gate <= m->GMIN && e < 0.0);
-    dx[X_integral] = wind ? 0.0 : m->KI * e;
-    dx[X_derivative_filter] = (e - filtered) / m->Td;
-    dx[X_pilot] = (command - pilot) / m->Tp;
-    dx[X_servo] = (pilot - servo) / m->Ta;
+    rate = rate > p->MXGTOR ? p->MXGTOR : rate < p->MXGTCR ? p->MXGTCR : rate;
+    if ((gate >= p->GMAX && rate > 0.0) || (gate <= p->GMIN && rate < 0.0)) rate = 0.0;
+    wind = (gate >= p->GMAX && e > 0.0) || (gate <= p->GMIN && e < 0.0);
+    dx[X_integral] = wind ? 0.0 : p->KI * e;
+    dx[X_derivative_filter] = (e - filtered) / p->Td;
+    dx[X_pilot] = (command - pilot) / p->Tp;
+    dx[X_servo] = (pilot - servo) / p->Ta;
     dx[X_gate_position] = rate;
 }
 
 int model_limit(const ModelData *m, double *x, const double *u) {
     double gate = x[X_gate_position];
-    double held = hf_min(hf_max(gate, m->GMIN), m->GMAX);
+    double held = hf_min(hf_max(gate, m->p.GMIN), m->p.GMAX);
     (void)u;
     x[X_gate_position] = held;
     return held != gate;
 }
 
 void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
+    const HfParameters *p = &m->p;
     double gate = x[X_gate_position];
-    double rate = (x[X_servo] - gate) / m->Tg;
-    z[0] = rate - m->MXGTOR;
-    z[1] = rate - m->MXGTCR;
+    double rate = (x[X_servo] - gate) / p->Tg;
+    z[0] = rate - p->MXGTOR;
+    z[1] = rate - p->MXGTCR;
     z[2] = rate;
-    z[3] = gate - m->GMAX;
-    z[4] = gate - m->GMIN;
+    z[3] = gate - p->GMAX;
+    z[4] = gate - p->GMIN;
     z[5] = error_of(m, gate, u);
 }
 
@@ -124,10 +98,13 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
     (void)u;
     y[Y_gate] = x[X_gate_position];
     y[Y_limit_flag] = hf_demand_flag(x[X_gate_position], x[X_servo] - x[X_gate_position],
-                                     m->GMIN, m->GMAX);
+                                     m->p.GMIN, m->p.GMAX);
 }
 
-int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                          m->max_step, instance);
+double model_step_bound(const ModelData *m, const double *x, const double *u) {
+    (void)x;
+    (void)u;
+    return m->max_step;
 }
+
+#include "model_defaults.h"

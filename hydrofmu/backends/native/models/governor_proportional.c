@@ -15,34 +15,21 @@
 #include "limits.h"
 
 struct ModelData {
-    double K, GMAX, GMIN, gate_0;
-    double gate_ref; /* setpoint */
+    HfParameters p;
+    HfSetpoints s;
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    m->K = p[P_K];
-    m->GMAX = p[P_GMAX];
-    m->GMIN = p[P_GMIN];
-    m->gate_0 = p[P_gate_0];
-    return hf_check_gate_limits(instance, m->GMIN, m->GMAX, m->gate_0, "gate_0");
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
+    return hf_check_gate_limits(instance, p->GMIN, p->GMAX, p->gate_0, "gate_0");
 }
-
-void model_release(ModelData *m) { (void)m; }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     (void)x;
     (void)instance;
-    m->gate_ref = m->gate_0 - m->K * (u[U_speed_ref] - u[U_speed]) - u[U_load_ref_change];
+    m->s.gate_ref = m->p.gate_0 - m->p.K * (u[U_speed_ref] - u[U_speed]) - u[U_load_ref_change];
     return 0;
 }
-
-void model_setpoints(const ModelData *m, double *s) { s[S_gate_ref] = m->gate_ref; }
-
-void model_restore_setpoints(ModelData *m, const double *s) { m->gate_ref = s[S_gate_ref]; }
-
-HF_NO_MEMORY
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
     (void)m;
@@ -54,33 +41,19 @@ void model_derivatives(const ModelData *m, const double *x, const double *u, dou
 /* The gate demand's limits: no switch in the (empty) derivatives, but where the gate output
  * stops following the demand and limit_flag, a discrete output, changes. Nothing to project. */
 void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
-    double demand = m->gate_ref + m->K * (u[U_speed_ref] - u[U_speed]) + u[U_load_ref_change];
+    double demand = m->s.gate_ref + m->p.K * (u[U_speed_ref] - u[U_speed]) + u[U_load_ref_change];
     (void)x;
-    z[0] = demand - m->GMAX;
-    z[1] = demand - m->GMIN;
-}
-
-int model_limit(const ModelData *m, double *x, const double *u) {
-    (void)m;
-    (void)x;
-    (void)u;
-    return 0;
+    z[0] = demand - m->p.GMAX;
+    z[1] = demand - m->p.GMIN;
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
-    double demand = m->gate_ref + m->K * (u[U_speed_ref] - u[U_speed]) + u[U_load_ref_change];
-    double gate = hf_min(hf_max(demand, m->GMIN), m->GMAX);
+    const HfParameters *p = &m->p;
+    double demand = m->s.gate_ref + p->K * (u[U_speed_ref] - u[U_speed]) + u[U_load_ref_change];
+    double gate = hf_min(hf_max(demand, p->GMIN), p->GMAX);
     (void)x;
     y[Y_gate] = gate;
-    y[Y_limit_flag] = hf_demand_flag(gate, demand - gate, m->GMIN, m->GMAX);
+    y[Y_limit_flag] = hf_demand_flag(gate, demand - gate, p->GMIN, p->GMAX);
 }
 
-/* The default Model.advance has no states to integrate: nothing changes. */
-int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    (void)m;
-    (void)x;
-    (void)u;
-    (void)h;
-    (void)instance;
-    return 0;
-}
+#include "model_defaults.h"

@@ -31,15 +31,13 @@
 #define TAKEN_UP (1.0 - 1e-6) /* the Python module's TAKEN_UP: the play counts as taken up */
 
 struct ModelData {
-    double Tg, Tp, Uo, Uc, Pmax, Pmin, Rperm, Rtemp, Tr, Tw, At, Dturb, Qnl;
+    HfParameters p;
+    HfSetpoints s;
     double band, play, taken_up, power_base, head, root_head, max_step;
     double gates[MAX_POINTS], powers[MAX_POINTS];
     int points;
     double gate_0, q_0;
-    double Pref; /* setpoint */
 };
-
-size_t model_data_size(void) { return sizeof(ModelData); }
 
 /* interpolate: the piecewise linear function through (xs, ys) at x, its end segments extended. */
 static double interpolate(const double *xs, const double *ys, int n, double x) {
@@ -50,11 +48,11 @@ static double interpolate(const double *xs, const double *ys, int n, double x) {
 
 /* Hygov4Parameters.curve: the simple curve (0, 0), (1, 1) when all twelve values are 0, else
  * the six points and (1, 1) when Gv5 < 1. */
-static void set_curve(ModelData *m, const double *p) {
-    static const int gate_index[6] = {P_Gv0, P_Gv1, P_Gv2, P_Gv3, P_Gv4, P_Gv5};
-    static const int power_index[6] = {P_Pgv0, P_Pgv1, P_Pgv2, P_Pgv3, P_Pgv4, P_Pgv5};
+static void set_curve(ModelData *m, const HfParameters *p) {
+    const double gate_value[6] = {p->Gv0, p->Gv1, p->Gv2, p->Gv3, p->Gv4, p->Gv5};
+    const double power_value[6] = {p->Pgv0, p->Pgv1, p->Pgv2, p->Pgv3, p->Pgv4, p->Pgv5};
     int k, any = 0;
-    for (k = 0; k < 6; k++) any = any || p[gate_index[k]] != 0.0 || p[power_index[k]] != 0.0;
+    for (k = 0; k < 6; k++) any = any || gate_value[k] != 0.0 || power_value[k] != 0.0;
     if (!any) {
         m->gates[0] = m->powers[0] = 0.0;
         m->gates[1] = m->powers[1] = 1.0;
@@ -62,8 +60,8 @@ static void set_curve(ModelData *m, const double *p) {
         return;
     }
     for (k = 0; k < 6; k++) {
-        m->gates[k] = p[gate_index[k]];
-        m->powers[k] = p[power_index[k]];
+        m->gates[k] = gate_value[k];
+        m->powers[k] = power_value[k];
     }
     m->points = 6;
     if (m->gates[5] < 1.0) {
@@ -72,45 +70,33 @@ static void set_curve(ModelData *m, const double *p) {
     }
 }
 
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    static const int blade_index[8] = {P_Bgv0, P_Bgv1, P_Bgv2, P_Bgv3, P_Bgv4, P_Bgv5, P_Bmax,
-                                       P_Tblade};
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
+    const double blade[8] = {p->Bgv0, p->Bgv1, p->Bgv2, p->Bgv3, p->Bgv4, p->Bgv5, p->Bmax,
+                             p->Tblade};
     static const char *blade_name[8] = {"Bgv0", "Bgv1", "Bgv2", "Bgv3", "Bgv4", "Bgv5", "Bmax",
                                         "Tblade"};
     char a[HF_REPR_SIZE], b[HF_REPR_SIZE], c[HF_REPR_SIZE], d[HF_REPR_SIZE];
     double turbine_base, loop;
     int k;
-    m->Tg = p[P_Tg];
-    m->Tp = p[P_Tp];
-    m->Uo = p[P_Uo];
-    m->Uc = p[P_Uc];
-    m->Pmax = p[P_Pmax];
-    m->Pmin = p[P_Pmin];
-    m->Rperm = p[P_Rperm];
-    m->Rtemp = p[P_Rtemp];
-    m->Tr = p[P_Tr];
-    m->Tw = p[P_Tw];
-    m->At = p[P_At];
-    m->Dturb = p[P_Dturb];
-    m->Qnl = p[P_Qnl];
     for (k = 0; k < 8; k++) {
-        if (p[blade_index[k]] != 0.0) {
-            hf_repr(p[blade_index[k]], a);
+        if (blade[k] != 0.0) {
+            hf_repr(blade[k], a);
             return hf_error(instance, "%s: %s = %s: the Kaplan blade (Bgv0..Bgv5, Bmax, Tblade) "
                             "is defined publicly nowhere and not modelled; this is the simple "
                             "and Francis/Pelton model, which needs them all 0", HF_LABEL,
                             blade_name[k], a);
         }
     }
-    if (p[P_Eps] != 0.0) {
-        hf_repr(p[P_Eps], a);
+    if (p->Eps != 0.0) {
+        hf_repr(p->Eps, a);
         return hf_error(instance, "%s: Eps = %s Hz: the intentional dead band's hysteresis is "
                         "not modelled (PSLF's convention is public nowhere); expected 0",
                         HF_LABEL, a);
     }
-    if (!(m->Pmin < m->Pmax)) {
-        hf_repr(m->Pmin, a);
-        hf_repr(m->Pmax, b);
+    if (!(p->Pmin < p->Pmax)) {
+        hf_repr(p->Pmin, a);
+        hf_repr(p->Pmax, b);
         return hf_error(instance, "%s: Pmin = %s pu must be below Pmax = %s pu", HF_LABEL, a, b);
     }
     set_curve(m, p);
@@ -125,32 +111,30 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
                             "it when Gv5 < 1)", HF_LABEL, k - 1, k, a, b, c, d);
         }
     }
-    turbine_base = p[P_Trate] > 0.0 ? p[P_Trate] : p[P_MBASE];
-    m->head = p[P_Hdam1] > 0.0 ? p[P_Hdam1] : p[P_Hdam];
+    turbine_base = p->Trate > 0.0 ? p->Trate : p->MBASE;
+    m->head = p->Hdam1 > 0.0 ? p->Hdam1 : p->Hdam;
     m->root_head = sqrt(m->head);
-    m->band = p[P_db1] / p[P_fnom];
-    m->play = p[P_db2] / turbine_base;
+    m->band = p->db1 / p->fnom;
+    m->play = p->db2 / turbine_base;
     m->taken_up = TAKEN_UP * m->play;
-    m->power_base = turbine_base / p[P_MBASE];
-    loop = m->Rperm + m->Rtemp > 0.0 ? m->Tg / (m->Rperm + m->Rtemp) : INFINITY;
-    m->max_step = 0.5 * hf_min(hf_min(m->Tp, m->Tr), loop);
+    m->power_base = turbine_base / p->MBASE;
+    loop = p->Rperm + p->Rtemp > 0.0 ? p->Tg / (p->Rperm + p->Rtemp) : INFINITY;
+    m->max_step = 0.5 * hf_min(hf_min(p->Tp, p->Tr), loop);
     /* Hygov4Parameters.initial */
-    m->q_0 = p[P_Pm_0] * p[P_MBASE] / turbine_base / (m->At * m->head) + m->Qnl;
+    m->q_0 = p->Pm_0 * p->MBASE / turbine_base / (p->At * m->head) + p->Qnl;
     m->gate_0 = interpolate(m->powers, m->gates, m->points, m->q_0 / m->root_head);
-    hf_repr(p[P_Pm_0], a);
+    hf_repr(p->Pm_0, a);
     if (!(m->q_0 / m->root_head > CLOSED))
         return hf_error(instance, "%s: Pm_0 = %s pu needs the flow %.6g pu: expected above 0",
                         HF_LABEL, a, m->q_0);
-    if (!(m->Pmin <= m->gate_0 && m->gate_0 <= m->Pmax)) {
-        hf_repr(m->Pmin, b);
-        hf_repr(m->Pmax, c);
+    if (!(p->Pmin <= m->gate_0 && m->gate_0 <= p->Pmax)) {
+        hf_repr(p->Pmin, b);
+        hf_repr(p->Pmax, c);
         return hf_error(instance, "%s: the gate that Pm_0 = %s pu needs, %.6g pu, must lie "
                         "within [Pmin, Pmax] = [%s, %s] pu", HF_LABEL, a, m->gate_0, b, c);
     }
     return 0;
 }
-
-void model_release(ModelData *m) { (void)m; }
 
 /* Hygov4._dead_band: the speed deviation through the intentional dead band. */
 static double dead_band(const ModelData *m, double speed) {
@@ -165,7 +149,7 @@ static double curve_gate(const ModelData *m, double gate) {
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     (void)instance;
-    m->Pref = (m->Rperm * m->gate_0 + dead_band(m, u[U_speed])) - u[U_load_ref_change];
+    m->s.Pref = (m->p.Rperm * m->gate_0 + dead_band(m, u[U_speed])) - u[U_load_ref_change];
     x[X_pilot] = 0.0;
     x[X_gate_servo] = m->gate_0;
     x[X_gate_position] = m->gate_0;
@@ -174,34 +158,29 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     return 0;
 }
 
-void model_setpoints(const ModelData *m, double *s) { s[S_Pref] = m->Pref; }
-
-void model_restore_setpoints(ModelData *m, const double *s) { m->Pref = s[S_Pref]; }
-
-HF_NO_MEMORY
-
 /* Hygov4._governor_rates: rates of pilot, gate servo, gate and dashpot from y = (x_p, G, Gv,
  * x_d). */
 static void governor_rates(const ModelData *m, const double *y, const double *u, double *dy) {
+    const HfParameters *p = &m->p;
     double pilot = y[0], servo = y[1], gate = y[2], dashpot = y[3];
-    double error = m->Pref + u[U_load_ref_change] - dead_band(m, u[U_speed]) - m->Rperm * gate
-                   - m->Rtemp * (gate - dashpot);
-    double rate = pilot / m->Tg;
+    double error = m->s.Pref + u[U_load_ref_change] - dead_band(m, u[U_speed]) - p->Rperm * gate
+                   - p->Rtemp * (gate - dashpot);
+    double rate = pilot / p->Tg;
     double play = m->play, taken_up = m->taken_up;
     int follows;
-    rate = rate > m->Uo ? m->Uo : rate < m->Uc ? m->Uc : rate;
-    if ((servo >= m->Pmax && rate > 0.0) || (servo <= m->Pmin && rate < 0.0)) rate = 0.0;
+    rate = rate > p->Uo ? p->Uo : rate < p->Uc ? p->Uc : rate;
+    if ((servo >= p->Pmax && rate > 0.0) || (servo <= p->Pmin && rate < 0.0)) rate = 0.0;
     follows = play == 0.0 || (servo - gate >= taken_up && rate > 0.0)
               || (servo - gate <= -taken_up && rate < 0.0);
-    dy[0] = (error - pilot) / m->Tp;
+    dy[0] = (error - pilot) / p->Tp;
     dy[1] = rate;
     dy[2] = follows ? rate : 0.0;
-    dy[3] = (gate - dashpot) / m->Tr;
+    dy[3] = (gate - dashpot) / p->Tr;
 }
 
 /* Hygov4.limit: the servo within [Pmin, Pmax], the gate within the play of it. */
 static void project(const ModelData *m, double *y) {
-    double servo = hf_min(hf_max(y[1], m->Pmin), m->Pmax);
+    double servo = hf_min(hf_max(y[1], m->p.Pmin), m->p.Pmax);
     y[1] = servo;
     y[2] = hf_min(hf_max(y[2], servo - m->play), servo + m->play);
 }
@@ -218,7 +197,7 @@ void model_derivatives(const ModelData *m, const double *x, const double *u, dou
     dx[X_gate_servo] = dy[1];
     dx[X_gate_position] = dy[2];
     dx[X_dashpot] = dy[3];
-    dx[X_q_penstock] = (m->head - pow(x[X_q_penstock] / g, 2.0)) / m->Tw;
+    dx[X_q_penstock] = (m->head - pow(x[X_q_penstock] / g, 2.0)) / m->p.Tw;
 }
 
 int model_limit(const ModelData *m, double *x, const double *u) {
@@ -237,13 +216,14 @@ int model_limit(const ModelData *m, double *x, const double *u) {
 }
 
 void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
+    const HfParameters *p = &m->p;
     double pilot = x[X_pilot], servo = x[X_gate_servo], gate = x[X_gate_position];
-    double rate = pilot / m->Tg, dw = u[U_speed] - 1.0;
-    z[0] = rate - m->Uo;
-    z[1] = rate - m->Uc;
+    double rate = pilot / p->Tg, dw = u[U_speed] - 1.0;
+    z[0] = rate - p->Uo;
+    z[1] = rate - p->Uc;
     z[2] = pilot;
-    z[3] = servo - m->Pmax;
-    z[4] = servo - m->Pmin;
+    z[3] = servo - p->Pmax;
+    z[4] = servo - p->Pmin;
     z[5] = m->play > 0.0 ? servo - gate - m->taken_up : 1.0;
     z[6] = m->play > 0.0 ? servo - gate + m->taken_up : 1.0;
     z[7] = m->band > 0.0 ? dw - m->band : 1.0;
@@ -290,10 +270,10 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
         for (i = 0; i < 3; i++) stage[i] = y[i] + dt * k3[i];
         lashed_rates(m, stage, gate, u, k4);
         for (i = 0; i < 3; i++) y[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        y[1] = hf_min(hf_max(y[1], m->Pmin), m->Pmax);
+        y[1] = hf_min(hf_max(y[1], m->p.Pmin), m->p.Pmax);
         new_gate = hf_min(hf_max(gate, y[1] - m->play), y[1] + m->play);
         g = hf_max(curve_gate(m, 0.5 * (gate + new_gate)), CLOSED) * m->root_head;
-        t = tanh(m->head * dt / (g * m->Tw));
+        t = tanh(m->head * dt / (g * m->p.Tw));
         z = q / g; /* z = q/(Pgv sqrt(H)): dz/dt = sqrt(H) (1 - z^2) / (Pgv Tw) */
         q = (z + t) / (1.0 + z * t) * g;
         gate = new_gate;
@@ -307,12 +287,15 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    const HfParameters *p = &m->p;
     double servo = x[X_gate_servo], gate = x[X_gate_position], q = x[X_q_penstock];
     double head = pow(q / hf_max(curve_gate(m, gate), CLOSED), 2.0);
-    y[Y_mech_power] = m->power_base * (m->At * head * (q - m->Qnl)
-                                       - m->Dturb * (u[U_speed] - 1.0) * gate);
+    y[Y_mech_power] = m->power_base * (p->At * head * (q - p->Qnl)
+                                       - p->Dturb * (u[U_speed] - 1.0) * gate);
     y[Y_flow] = q;
     y[Y_head] = head;
     y[Y_gate] = gate;
-    y[Y_limit_flag] = hf_demand_flag(servo, x[X_pilot], m->Pmin, m->Pmax);
+    y[Y_limit_flag] = hf_demand_flag(servo, x[X_pilot], p->Pmin, p->Pmax);
 }
+
+#include "model_defaults.h"

@@ -17,88 +17,71 @@
 #include "limits.h"
 
 struct ModelData {
-    double K, T1, T2, T3, PMAX, PMIN, T4, Pm_0;
+    HfParameters p;
+    HfSetpoints s;
     double max_step;
-    double Pref; /* setpoint */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
     char a[HF_REPR_SIZE], b[HF_REPR_SIZE], c[HF_REPR_SIZE];
-    m->K = p[P_K];
-    m->T1 = p[P_T1];
-    m->T2 = p[P_T2];
-    m->T3 = p[P_T3];
-    m->PMAX = p[P_PMAX];
-    m->PMIN = p[P_PMIN];
-    m->T4 = p[P_T4];
-    m->Pm_0 = p[P_Pm_0];
-    m->max_step = 0.5 * hf_min(hf_min(m->T1, m->T3), 0.5 * m->T4);
-    if (!(m->PMIN < m->PMAX)) {
-        hf_repr(m->PMIN, a);
-        hf_repr(m->PMAX, b);
+    m->max_step = 0.5 * hf_min(hf_min(p->T1, p->T3), 0.5 * p->T4);
+    if (!(p->PMIN < p->PMAX)) {
+        hf_repr(p->PMIN, a);
+        hf_repr(p->PMAX, b);
         return hf_error(instance, "%s: PMIN = %s pu must be below PMAX = %s pu", HF_LABEL, a, b);
     }
-    if (!(m->PMIN <= m->Pm_0 && m->Pm_0 <= m->PMAX)) {
-        hf_repr(m->Pm_0, a);
-        hf_repr(m->PMIN, b);
-        hf_repr(m->PMAX, c);
+    if (!(p->PMIN <= p->Pm_0 && p->Pm_0 <= p->PMAX)) {
+        hf_repr(p->Pm_0, a);
+        hf_repr(p->PMIN, b);
+        hf_repr(p->PMAX, c);
         return hf_error(instance, "%s: Pm_0 = %s pu must lie within [PMIN, PMAX] = [%s, %s] pu",
                         HF_LABEL, a, b, c);
     }
     return 0;
 }
 
-void model_release(ModelData *m) { (void)m; }
-
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     double speed = u[U_speed], load_ref_change = u[U_load_ref_change];
-    double lead_lag = m->K * (speed - 1.0);
+    double lead_lag = m->p.K * (speed - 1.0);
     (void)instance;
-    m->Pref = m->Pm_0 + lead_lag - load_ref_change;
+    m->s.Pref = m->p.Pm_0 + lead_lag - load_ref_change;
     x[X_lead_lag] = lead_lag;
     x[X_actuator] = lead_lag;
-    x[X_water] = 3.0 * m->Pm_0;
+    x[X_water] = 3.0 * m->p.Pm_0;
     return 0;
 }
 
-void model_setpoints(const ModelData *m, double *s) { s[S_Pref] = m->Pref; }
-
-void model_restore_setpoints(ModelData *m, const double *s) { m->Pref = s[S_Pref]; }
-
-HF_NO_MEMORY
-
 /* Ieeeg2._demand: the gate demand before the clamp. */
 static double demand(const ModelData *m, const double *x, const double *u) {
-    return m->Pref + u[U_load_ref_change] - x[X_actuator];
+    return m->s.Pref + u[U_load_ref_change] - x[X_actuator];
 }
 
 /* Ieeeg2._gate: the demand clamped to [PMIN, PMAX]. */
 static double clamped(const ModelData *m, double value) {
-    return hf_min(hf_max(value, m->PMIN), m->PMAX);
+    return hf_min(hf_max(value, m->p.PMIN), m->p.PMAX);
 }
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
-    double d_lead_lag = (m->K * (u[U_speed] - 1.0) - x[X_lead_lag]) / m->T1;
-    double governor = x[X_lead_lag] + m->T2 * d_lead_lag;
+    const HfParameters *p = &m->p;
+    double d_lead_lag = (p->K * (u[U_speed] - 1.0) - x[X_lead_lag]) / p->T1;
+    double governor = x[X_lead_lag] + p->T2 * d_lead_lag;
     double gate = clamped(m, demand(m, x, u));
     dx[X_lead_lag] = d_lead_lag;
-    dx[X_actuator] = (governor - x[X_actuator]) / m->T3;
-    dx[X_water] = (3.0 * gate - x[X_water]) / (0.5 * m->T4);
+    dx[X_actuator] = (governor - x[X_actuator]) / p->T3;
+    dx[X_water] = (3.0 * gate - x[X_water]) / (0.5 * p->T4);
 }
 
 void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
     double d = demand(m, x, u);
-    z[0] = d - m->PMAX;
-    z[1] = d - m->PMIN;
+    z[0] = d - m->p.PMAX;
+    z[1] = d - m->p.PMIN;
 }
 
-HF_NOTHING_TO_PROJECT
-
-int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                          m->max_step, instance);
+double model_step_bound(const ModelData *m, const double *x, const double *u) {
+    (void)x;
+    (void)u;
+    return m->max_step;
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
@@ -106,5 +89,7 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
     double gate = clamped(m, d);
     y[Y_mech_power] = x[X_water] - 2.0 * gate;
     y[Y_gate] = gate;
-    y[Y_limit_flag] = (d > m->PMAX || d < m->PMIN) ? HF_DEMAND_BEYOND : 0.0;
+    y[Y_limit_flag] = (d > m->p.PMAX || d < m->p.PMIN) ? HF_DEMAND_BEYOND : 0.0;
 }
+
+#include "model_defaults.h"

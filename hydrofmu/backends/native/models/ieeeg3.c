@@ -24,44 +24,40 @@
 #include "limits.h"
 
 struct ModelData {
-    double SIGMA, DELTA, Pm_0;
+    HfParameters p;
+    HfSetpoints s;
     HfServo servo; /* TP, TG, TR, UO, UC, PMAX, PMIN, the pilot lag held at UO/UC */
     HfIeeeg3Turbine turbine;
     double max_step;
-    double Pref; /* setpoint */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
     char a[HF_REPR_SIZE], b[HF_REPR_SIZE], c[HF_REPR_SIZE];
     HfServo *s = &m->servo;
     double gate;
-    m->SIGMA = p[P_SIGMA];
-    m->DELTA = p[P_DELTA];
-    m->Pm_0 = p[P_Pm_0];
-    s->Tp = p[P_TP];
-    s->Tg = p[P_TG];
-    s->TR = p[P_TR];
-    s->rate_open = p[P_UO];
-    s->rate_close = p[P_UC];
-    s->gate_max = p[P_PMAX];
-    s->gate_min = p[P_PMIN];
+    s->Tp = p->TP;
+    s->Tg = p->TG;
+    s->TR = p->TR;
+    s->rate_open = p->UO;
+    s->rate_close = p->UC;
+    s->gate_max = p->PMAX;
+    s->gate_min = p->PMIN;
     s->pilot_limited = 1;
     hf_ieeeg3_turbine_setup(&m->turbine, p);
     /* RK4 resolves the pilot mode (-1/TP), the servo loop (-(SIGMA + DELTA)/TG) and the flow
      * lag (-1/(A11 TW)) at half their time constants. */
     m->max_step = 0.5 * hf_min(hf_min(hf_min(s->Tp, s->TR),
-                                      s->Tg / hf_max(m->SIGMA + m->DELTA, 1e-12)),
+                                      s->Tg / hf_max(p->SIGMA + p->DELTA, 1e-12)),
                                m->turbine.lag);
     if (!(s->gate_min < s->gate_max)) {
         hf_repr(s->gate_min, a);
         hf_repr(s->gate_max, b);
         return hf_error(instance, "%s: PMIN = %s pu must be below PMAX = %s pu", HF_LABEL, a, b);
     }
-    gate = m->Pm_0 / m->turbine.A23;
+    gate = p->Pm_0 / m->turbine.A23;
     if (!(s->gate_min <= gate && gate <= s->gate_max)) {
-        hf_repr(m->Pm_0, a);
+        hf_repr(p->Pm_0, a);
         hf_repr(s->gate_min, b);
         hf_repr(s->gate_max, c);
         return hf_error(instance, "%s: the gate that Pm_0 = %s pu needs, Pm_0/A23 = %.6g pu, "
@@ -70,12 +66,10 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
     return 0;
 }
 
-void model_release(ModelData *m) { (void)m; }
-
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
-    double gate = m->Pm_0 / m->turbine.A23;
+    double gate = m->p.Pm_0 / m->turbine.A23;
     (void)instance;
-    m->Pref = m->SIGMA * gate + (u[U_speed] - 1.0) - u[U_load_ref_change];
+    m->s.Pref = m->p.SIGMA * gate + (u[U_speed] - 1.0) - u[U_load_ref_change];
     x[X_pilot_velocity] = 0.0;
     x[X_gate_position] = gate;
     x[X_dashpot_gate] = gate;
@@ -83,16 +77,10 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     return 0;
 }
 
-void model_setpoints(const ModelData *m, double *s) { s[S_Pref] = m->Pref; }
-
-void model_restore_setpoints(ModelData *m, const double *s) { m->Pref = s[S_Pref]; }
-
-HF_NO_MEMORY
-
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
     double gate = x[X_gate_position], z = x[X_dashpot_gate];
-    double error = m->Pref + u[U_load_ref_change] - (u[U_speed] - 1.0) - m->SIGMA * gate
-                   - m->DELTA * (gate - z);
+    double error = m->s.Pref + u[U_load_ref_change] - (u[U_speed] - 1.0) - m->p.SIGMA * gate
+                   - m->p.DELTA * (gate - z);
     /* the pilot velocity, the gate and the dashpot state, in that order */
     hf_servo_rates(&m->servo, error, x[X_pilot_velocity], gate, z, dx + X_pilot_velocity);
     dx[X_q_penstock] = hf_ieeeg3_flow_rate(&m->turbine, gate, x[X_q_penstock]);
@@ -108,9 +96,10 @@ int model_limit(const ModelData *m, double *x, const double *u) {
     return hf_servo_limit(&m->servo, &x[X_pilot_velocity], &x[X_gate_position]);
 }
 
-int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
-                          m->max_step, instance);
+double model_step_bound(const ModelData *m, const double *x, const double *u) {
+    (void)x;
+    (void)u;
+    return m->max_step;
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
@@ -122,3 +111,5 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
                                      m->servo.gate_max);
     y[Y_flow] = x[X_q_penstock];
 }
+
+#include "model_defaults.h"

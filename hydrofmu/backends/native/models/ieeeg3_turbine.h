@@ -6,7 +6,7 @@
  *   head    h = 1 + dh,  dh = -(A13 G - q) / A11
  *   power   Pm = A23 G + A21 dh
  *
- * Both models name the coefficients alike (P_TW, P_A11, P_A13, P_A21, P_A23 of config.h).
+ * Both models name the coefficients alike (TW, A11, A13, A21, A23 of their HfParameters).
  */
 #ifndef HYDROFMU_IEEEG3_TURBINE_H
 #define HYDROFMU_IEEEG3_TURBINE_H
@@ -18,12 +18,12 @@ typedef struct {
     double lag; /* the flow lag's time constant A11 TW [s] */
 } HfIeeeg3Turbine;
 
-static inline void hf_ieeeg3_turbine_setup(HfIeeeg3Turbine *t, const double *p) {
-    t->TW = p[P_TW];
-    t->A11 = p[P_A11];
-    t->A13 = p[P_A13];
-    t->A21 = p[P_A21];
-    t->A23 = p[P_A23];
+static inline void hf_ieeeg3_turbine_setup(HfIeeeg3Turbine *t, const HfParameters *p) {
+    t->TW = p->TW;
+    t->A11 = p->A11;
+    t->A13 = p->A13;
+    t->A21 = p->A21;
+    t->A23 = p->A23;
     t->lag = t->A11 * t->TW;
 }
 

@@ -1,8 +1,8 @@
 /*
  * N elastic penstocks from one elastic tunnel (the paper's Fig. 9, sec. 2.7); the C mirror of
- * hydrofmu/models/conduits/penstocks.py (ElasticPenstocks, the family penstock_family(N, True)), whose
- * docstring has the equations. Tunnel and penstocks each obey the travelling-wave relation of
- * Fig. 4 (waves.h), friction lumped at their lower ends. At each instant:
+ * hydrofmu/models/conduits/penstocks.py (ElasticPenstocks, the family penstock_family(N,
+ * True)), whose docstring has the equations. Tunnel and penstocks each obey the travelling-wave
+ * relation of Fig. 4 (waves.h), friction lumped at their lower ends. At each instant:
  *
  *   turbine i   h_wave,i = K_d,i - Zo_i q_i,  h_i = h_wave,i - f_i q_i^2,  q_i = G_i sqrt(h_i)
  *   manifold    Q_t = sum(K_u,i) + h_m Y,  Y = sum(1 / Zo_i)             (continuity)
@@ -23,10 +23,6 @@
 #define N_UNITS (HF_N_INPUTS / 2)
 
 /* The variables of unit i (0-based) from those of unit 1: the generated layout, checked. */
-#define UNIT_PARAMETERS (P_Te_1 - P_Tw_1 + 1)
-#define P_Tw(i) (P_Tw_1 + UNIT_PARAMETERS * (i))
-#define P_f(i) (P_f_1 + UNIT_PARAMETERS * (i))
-#define P_Te(i) (P_Te_1 + UNIT_PARAMETERS * (i))
 #define U_gate(i) (U_gate_1 + 2 * (i))
 #define U_speed(i) (U_speed_1 + 2 * (i))
 #define Y_mech_power(i) (Y_mech_power_1 + 3 * (i))
@@ -35,47 +31,37 @@
 #define X_q(i) (X_q_1 + (i))
 #define X_h(i) (X_h_1 + (i))
 
-#if HF_N_INPUTS != 2 * N_UNITS || N_UNITS < 1 || P_f_1 != P_Tw_1 + 1 || P_Te_1 != P_Tw_1 + 2  \
-    || P_At != P_Tw(N_UNITS) || U_speed_1 != U_gate_1 + 1 || Y_flow_1 != Y_mech_power_1 + 1  \
+#if HF_N_INPUTS != 2 * N_UNITS || N_UNITS < 1                                              \
+    || U_speed_1 != U_gate_1 + 1 || Y_flow_1 != Y_mech_power_1 + 1  \
     || Y_head_1 != Y_mech_power_1 + 2 || Y_manifold_head != Y_mech_power(N_UNITS)            \
     || X_h_1 != X_q(N_UNITS) || X_h_manifold != X_h(N_UNITS) || X_q_tunnel != X_h_manifold + 1
 #error "penstocks_elastic.c: the variables are not laid out unit by unit"
 #endif
 #if N_UNITS >= 2
-#if P_Tw_2 != P_Tw(1) || U_gate_2 != U_gate(1) || Y_mech_power_2 != Y_mech_power(1)          \
+#if U_gate_2 != U_gate(1) || Y_mech_power_2 != Y_mech_power(1)          \
     || X_q_2 != X_q(1) || X_h_2 != X_h(1)
 #error "penstocks_elastic.c: the variables are not laid out unit by unit"
 #endif
 #endif
 
 struct ModelData {
-    double f_t, Te_t, At, q_nl, D;
-    double f[N_UNITS], te[N_UNITS], zo[N_UNITS];
+    HfParameters p;
+    double zo[N_UNITS];
     double zo_t, max_step;
     HfWaveLine tunnel, lines[N_UNITS]; /* the histories */
     double last_gates[N_UNITS];        /* the gates of the last step */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
     double shortest;
     int i;
     (void)instance;
-    m->f_t = p[P_f_t];
-    m->Te_t = p[P_Te_t];
-    m->At = p[P_At];
-    m->q_nl = p[P_q_nl];
-    m->D = p[P_D];
-    for (i = 0; i < N_UNITS; i++) {
-        m->f[i] = p[P_f(i)];
-        m->te[i] = p[P_Te(i)];
-        m->zo[i] = p[P_Tw(i)] / m->te[i];
-    }
-    m->zo_t = p[P_Tw_t] / m->Te_t;
-    shortest = m->te[0]; /* min(self._te + [p.Te_t]) */
-    for (i = 1; i < N_UNITS; i++) shortest = hf_min(shortest, m->te[i]);
-    m->max_step = hf_min(shortest, m->Te_t) / 10.0;
+    for (i = 0; i < N_UNITS; i++) m->zo[i] = p->Tw[i] / p->Te[i];
+    m->zo_t = p->Tw_t / p->Te_t;
+    shortest = p->Te[0]; /* min(self._te + [p.Te_t]) */
+    for (i = 1; i < N_UNITS; i++) shortest = hf_min(shortest, p->Te[i]);
+    m->max_step = hf_min(shortest, p->Te_t) / 10.0;
     return 0;
 }
 
@@ -90,9 +76,9 @@ static void steady_flows(const ModelData *m, const double *u, double *flows, dou
     double scales[N_UNITS], s = 0.0;
     int i;
     for (i = 0; i < N_UNITS; i++)
-        scales[i] = 1.0 / sqrt(1.0 / pow(hf_max(u[U_gate(i)], HF_GATE_CLOSED), 2.0) + m->f[i]);
+        scales[i] = 1.0 / sqrt(1.0 / pow(hf_max(u[U_gate(i)], HF_GATE_CLOSED), 2.0) + m->p.f[i]);
     for (i = 0; i < N_UNITS; i++) s += scales[i]; /* Q = s sqrt(h_m), so h_m (1 + f_t s^2) = 1 */
-    *h_m = 1.0 / (1.0 + m->f_t * s * s);
+    *h_m = 1.0 / (1.0 + m->p.f_t * s * s);
     for (i = 0; i < N_UNITS; i++) flows[i] = scales[i] * sqrt(*h_m);
 }
 
@@ -101,24 +87,22 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     int i;
     steady_flows(m, u, flows, &h_m);
     for (i = 0; i < N_UNITS; i++) total += flows[i];
-    hf_wave_line(&m->tunnel, m->Te_t, m->zo_t);
+    hf_wave_line(&m->tunnel, m->p.Te_t, m->zo_t);
     /* frictionless: head 1 along the tunnel */
     if (hf_wave_fill_steady(&m->tunnel, 1.0, 1.0, total, instance) != 0) return -1;
     for (i = 0; i < N_UNITS; i++) {
-        hf_wave_line(&m->lines[i], m->te[i], m->zo[i]);
+        hf_wave_line(&m->lines[i], m->p.Te[i], m->zo[i]);
         if (hf_wave_fill_steady(&m->lines[i], h_m, h_m, flows[i], instance) != 0) return -1;
     }
     for (i = 0; i < N_UNITS; i++) {
         x[X_q(i)] = flows[i];
-        x[X_h(i)] = h_m - m->f[i] * flows[i] * flows[i];
+        x[X_h(i)] = h_m - m->p.f[i] * flows[i] * flows[i];
         m->last_gates[i] = u[U_gate(i)];
     }
     x[X_h_manifold] = h_m;
     x[X_q_tunnel] = total;
     return 0;
 }
-
-HF_NO_SETPOINTS
 
 /* _solve: turbine flows and heads before friction, manifold head, tunnel flow and the head at
  * the tunnel's end before friction at time t (closed form). */
@@ -129,7 +113,7 @@ static void solve(const ModelData *m, double t, const double *gates, double *flo
     for (i = 0; i < N_UNITS; i++) {
         const HfWaveLine *line = &m->lines[i];
         double known = hf_wave_downstream_known(line, t);
-        flows[i] = hf_turbine_flow(known, line->Zo, m->f[i], hf_max(gates[i], HF_GATE_CLOSED));
+        flows[i] = hf_turbine_flow(known, line->Zo, m->p.f[i], hf_max(gates[i], HF_GATE_CLOSED));
         waves[i] = known - line->Zo * flows[i];
     }
     /* Manifold: Q_t = sum(K_u,i) + h_m Y and h_m = K_t - Zo_t Q_t - f_t Q_t|Q_t|. */
@@ -138,9 +122,9 @@ static void solve(const ModelData *m, double t, const double *gates, double *flo
     for (i = 0; i < N_UNITS; i++) upstream += hf_wave_upstream_known(&m->lines[i], t);
     drive = upstream + y * known_t;
     scale = 1.0 + y * m->zo_t;
-    *q_t = hf_orifice_flow(drive / scale, y * m->f_t / scale);
+    *q_t = hf_orifice_flow(drive / scale, y * m->p.f_t / scale);
     *wave_t = known_t - m->zo_t * *q_t;
-    *h_m = *wave_t - m->f_t * *q_t * fabs(*q_t);
+    *h_m = *wave_t - m->p.f_t * *q_t * fabs(*q_t);
 }
 
 /* One instant of advance: solve at tk and record it in every history. */
@@ -175,7 +159,7 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
             return -1;
     for (i = 0; i < N_UNITS; i++) {
         x[X_q(i)] = flows[i];
-        x[X_h(i)] = waves[i] - m->f[i] * flows[i] * flows[i];
+        x[X_h(i)] = waves[i] - m->p.f[i] * flows[i] * flows[i];
         m->last_gates[i] = gates[i];
     }
     x[X_h_manifold] = h_m;
@@ -187,7 +171,7 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
     int i, flag = 0;
     for (i = 0; i < N_UNITS; i++) {
         double q = x[X_q(i)], h = x[X_h(i)], gate = u[U_gate(i)], speed = u[U_speed(i)];
-        y[Y_mech_power(i)] = m->At * h * (q - m->q_nl) - m->D * gate * (speed - 1.0);
+        y[Y_mech_power(i)] = m->p.At * h * (q - m->p.q_nl) - m->p.D * gate * (speed - 1.0);
         y[Y_flow(i)] = q;
         y[Y_head(i)] = h;
         /* _limit_flag: any unit's negative head or gate outside [0, 1] */
@@ -222,12 +206,12 @@ int model_memory_load(ModelData *m, const double *buffer, size_t n, HfInstance *
                                   "expected the last gates of the %d units, then the "
                                   "histories", n, N_UNITS);
     for (i = 0; i < N_UNITS; i++) m->last_gates[i] = buffer[i];
-    if (hf_wave_from_list(&m->tunnel, m->Te_t, m->zo_t, buffer + at, n - at, &used, instance)
+    if (hf_wave_from_list(&m->tunnel, m->p.Te_t, m->zo_t, buffer + at, n - at, &used, instance)
         != 0)
         return -1;
     at += used;
     for (i = 0; i < N_UNITS; i++) {
-        if (hf_wave_from_list(&m->lines[i], m->te[i], m->zo[i], buffer + at, n - at, &used,
+        if (hf_wave_from_list(&m->lines[i], m->p.Te[i], m->zo[i], buffer + at, n - at, &used,
                               instance) != 0)
             return -1;
         at += used;
@@ -236,3 +220,5 @@ int model_memory_load(ModelData *m, const double *buffer, size_t n, HfInstance *
         return hf_error(instance, "saved state: %zu values of memory, %zu expected", n, at);
     return 0;
 }
+
+#include "model_defaults.h"

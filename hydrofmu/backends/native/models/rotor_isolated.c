@@ -1,6 +1,6 @@
 /*
- * Rotor of the generating unit with an isolated load; the C mirror of hydrofmu/models/machines/rotor.py
- * (RotorIsolatedLoad):
+ * Rotor of the generating unit with an isolated load; the C mirror of
+ * hydrofmu/models/machines/rotor.py (RotorIsolatedLoad):
  *
  *   2 H d(speed)/dt = (Pm - Pe) / speed
  *   Pe = breaker (load_0 + load_change) (1 + D_load (speed - 1))
@@ -15,49 +15,30 @@
 #include "config.h"
 
 struct ModelData {
-    double H, D_load;
-    double load_0; /* setpoint */
+    HfParameters p;
+    HfSetpoints s;
 };
-
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    (void)instance;
-    m->H = p[P_H];
-    m->D_load = p[P_D_load];
-    return 0;
-}
-
-void model_release(ModelData *m) { (void)m; }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     double breaker = u[U_breaker];
     (void)instance;
     if (breaker > 0.0)
-        m->load_0 = u[U_mech_power] / breaker - u[U_load_change];
+        m->s.load_0 = u[U_mech_power] / breaker - u[U_load_change];
     else /* starting with the breaker open: no load to balance */
-        m->load_0 = -u[U_load_change];
+        m->s.load_0 = -u[U_load_change];
     x[X_rotor_speed] = 1.0;
     return 0;
 }
 
-void model_setpoints(const ModelData *m, double *s) { s[S_load_0] = m->load_0; }
-
-void model_restore_setpoints(ModelData *m, const double *s) { m->load_0 = s[S_load_0]; }
-
-HF_NO_MEMORY
-
 static double elec_power(const ModelData *m, double speed, double load_change, double breaker) {
-    return breaker * (m->load_0 + load_change) * (1.0 + m->D_load * (speed - 1.0));
+    return breaker * (m->s.load_0 + load_change) * (1.0 + m->p.D_load * (speed - 1.0));
 }
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
     double speed = x[X_rotor_speed];
     dx[X_rotor_speed] = (u[U_mech_power] - elec_power(m, speed, u[U_load_change], u[U_breaker]))
-                        / (2.0 * m->H * speed);
+                        / (2.0 * m->p.H * speed);
 }
-
-HF_NO_SWITCHES
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     double speed = x[X_rotor_speed];
@@ -65,7 +46,7 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
     y[Y_elec_power] = elec_power(m, speed, u[U_load_change], u[U_breaker]);
 }
 
-static double max_step(const ModelData *m) { return 0.2 * 2.0 * m->H / (1.0 + m->D_load); }
+static double max_step(const ModelData *m) { return 0.2 * 2.0 * m->p.H / (1.0 + m->p.D_load); }
 
 /* Sub-steps shrink with the speed below 1 pu (the rate grows as 1 / speed), so that RK4
  * reaches HF_STALL_SPEED (the state's minimum: an error) rather than stepping past standstill. */
@@ -75,13 +56,15 @@ static double step_bound(const ModelData *m, const double *x) {
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     double accelerating, squared;
-    if (m->D_load != 0.0) {
+    if (m->p.D_load != 0.0) {
         return hf_rk4_advance(m, model_derivatives, model_limit, HF_N_STATES, x, u, h,
                               step_bound(m, x), instance);
     }
-    accelerating = u[U_mech_power] - u[U_breaker] * (m->load_0 + u[U_load_change]);
-    squared = x[X_rotor_speed] * x[X_rotor_speed] + accelerating * h / m->H;
+    accelerating = u[U_mech_power] - u[U_breaker] * (m->s.load_0 + u[U_load_change]);
+    squared = x[X_rotor_speed] * x[X_rotor_speed] + accelerating * h / m->p.H;
     /* the unit stops within the step (below HF_STALL_SPEED: an error) */
     x[X_rotor_speed] = squared <= 0.0 ? 0.0 : sqrt(squared);
     return 0;
 }
+
+#include "model_defaults.h"

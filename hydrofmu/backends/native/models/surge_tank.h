@@ -1,6 +1,7 @@
 /*
- * What every model of a turbine behind a surge chamber shares (hydrofmu/models/conduits/surge_tank.py,
- * SurgeChamberPlantParameters): the tank's bottom below its top.
+ * What every model of a turbine behind a surge chamber shares
+ * (hydrofmu/models/conduits/surge_tank.py, SurgeChamberPlantParameters): the tank's bottom
+ * below its top.
  */
 #ifndef HYDROFMU_SURGE_TANK_H
 #define HYDROFMU_SURGE_TANK_H

@@ -1,6 +1,6 @@
 /*
- * What every turbine shares (hydrofmu/models/conduits/turbine.py): the closed-gate guard and the flow
- * that reaches the runner through the relief valve and the jet deflector (eqs. 22-23).
+ * What every turbine shares (hydrofmu/models/conduits/turbine.py): the closed-gate guard and
+ * the flow that reaches the runner through the relief valve and the jet deflector (eqs. 22-23).
  */
 #ifndef HYDROFMU_TURBINE_H
 #define HYDROFMU_TURBINE_H

@@ -35,11 +35,11 @@ typedef struct {
 } Layout;
 
 struct ModelData {
-    double q_nl, At, D, f_t, Cs, f_o, f_p, tank_bottom, tank_top;
+    HfParameters p;
+    HfSetpoints s;
     /* Lattice.of: the common time step, each conduit's segments and lattice travel time */
     double dt;
     size_t n_tunnel, n_penstock;
-    double tunnel_Te_lattice, penstock_Te_lattice;
     double b_t, b_p, r_t, r_p; /* B = Zo on the lattice, R per segment */
     size_t stations[3];        /* the penstock node below each output head_penstock_25/50/75 */
     double fractions[3];       /* and the fraction of a segment to the station beyond it */
@@ -52,38 +52,28 @@ struct ModelData {
     double cp;                 /* ... and the penstock's C+ at the turbine */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
 static int no_memory(HfInstance *instance, double n_tunnel, double n_penstock) {
     return hf_error(instance, "%s: no memory for a lattice of %.17g tunnel and %.17g penstock "
                               "segments", HF_LABEL, n_tunnel, n_penstock);
 }
 
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    double segments = p[P_segments], dt, n_tunnel, n_penstock;
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
+    double segments = p->segments, dt, n_tunnel, n_penstock;
     size_t nt, np;
-    m->q_nl = p[P_q_nl];
-    m->At = p[P_At];
-    m->D = p[P_D];
-    m->f_t = p[P_f_t];
-    m->Cs = p[P_Cs];
-    m->f_o = p[P_f_o];
-    m->f_p = p[P_f_p];
-    m->tank_bottom = p[P_tank_bottom];
-    m->tank_top = p[P_tank_top];
     if (segments != trunc(segments)) {
         char text[HF_REPR_SIZE];
         hf_repr(segments, text);
         return hf_error(instance, "%s: segments = %s must be a whole number", HF_LABEL, text);
     }
     /* Lattice.of (nearbyint rounds half to even, as Python's round) */
-    dt = hf_min(p[P_Te_t], p[P_Te_p]) / segments;
-    n_tunnel = hf_max(segments, nearbyint(p[P_Te_t] / dt));
-    n_penstock = hf_max(segments, nearbyint(p[P_Te_p] / dt));
+    dt = hf_min(p->Te_t, p->Te_p) / segments;
+    n_tunnel = hf_max(segments, nearbyint(p->Te_t / dt));
+    n_penstock = hf_max(segments, nearbyint(p->Te_p / dt));
     if ((n_tunnel + n_penstock) / dt > HF_MAX_LATTICE_WORK) { /* check_consistency */
         char te_t[HF_REPR_SIZE], te_p[HF_REPR_SIZE];
-        hf_repr(p[P_Te_t], te_t);
-        hf_repr(p[P_Te_p], te_p);
+        hf_repr(p->Te_t, te_t);
+        hf_repr(p->Te_p, te_p);
         return hf_error(instance, "%s: the lattice would update %.0f tunnel and %.0f penstock "
                                   "segments every %.3g s, %.3g segment updates per simulated "
                                   "second (segments = %g for the conduit of shorter travel "
@@ -95,12 +85,12 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
     m->dt = dt;
     m->n_tunnel = (size_t)n_tunnel;
     m->n_penstock = (size_t)n_penstock;
-    m->tunnel_Te_lattice = n_tunnel * dt;
-    m->penstock_Te_lattice = n_penstock * dt;
-    m->b_t = p[P_Tw_t] / m->tunnel_Te_lattice;
-    m->b_p = p[P_Tw_p] / m->penstock_Te_lattice;
-    m->r_t = m->f_t / n_tunnel;
-    m->r_p = m->f_p / n_penstock;
+    m->s.tunnel_Te_lattice = n_tunnel * dt;
+    m->s.penstock_Te_lattice = n_penstock * dt;
+    m->b_t = p->Tw_t / m->s.tunnel_Te_lattice;
+    m->b_p = p->Tw_p / m->s.penstock_Te_lattice;
+    m->r_t = p->f_t / n_tunnel;
+    m->r_p = p->f_p / n_penstock;
     if (m->r_t > 0.5 * m->b_t || m->r_p > 0.5 * m->b_p) { /* check_consistency */
         int tunnel = m->r_t > 0.5 * m->b_t;
         return hf_error(instance, "%s: the %s lattice is unstable: the friction of one of its "
@@ -146,8 +136,8 @@ void model_setpoints(const ModelData *m, double *s) {
     s[S_time_step] = m->dt;
     s[S_tunnel_segments] = (double)m->n_tunnel;
     s[S_penstock_segments] = (double)m->n_penstock;
-    s[S_tunnel_Te_lattice] = m->tunnel_Te_lattice;
-    s[S_penstock_Te_lattice] = m->penstock_Te_lattice;
+    s[S_tunnel_Te_lattice] = m->s.tunnel_Te_lattice;
+    s[S_penstock_Te_lattice] = m->s.penstock_Te_lattice;
 }
 
 /* The lattice follows from the parameters; nothing to restore. */
@@ -163,11 +153,12 @@ static void named_states(const ModelData *m, double *x) {
 }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
+    const HfParameters *p = &m->p;
     double *h_t = m->committed, *q_t = h_t + m->at.q_t;
     double *h_p = h_t + m->at.h_p, *q_p = h_t + m->at.q_p;
     double open_area = hf_max(u[U_gate] + u[U_relief_valve], HF_GATE_CLOSED);
-    double q0 = 1.0 / sqrt(1.0 / pow(open_area, 2.0) + m->f_t + m->f_p);
-    double loss_t = m->f_t * q0 * q0, loss_p = m->f_p * q0 * q0;
+    double q0 = 1.0 / sqrt(1.0 / pow(open_area, 2.0) + p->f_t + p->f_p);
+    double loss_t = p->f_t * q0 * q0, loss_p = p->f_p * q0 * q0;
     double h_s = 1.0 - loss_t;
     double n_t = (double)m->n_tunnel, n_p = (double)m->n_penstock;
     size_t k;
@@ -243,11 +234,11 @@ static void conduits(ModelData *m) {
     cp = c_plus(h_t[n_t - 1], q_t[n_t - 1], b_t, r_t);
     cm = c_minus(h_p[1], q_p[1], b_p, r_p);
     y = 1.0 / b_t + 1.0 / b_p;
-    k = m->dt / (2.0 * m->Cs);
+    k = m->dt / (2.0 * m->p.Cs);
     drive = cp / b_t + cm / b_p - y * (h_s + k * q_s);
-    new_q_s = orifice_flow(drive / (1.0 + y * k), y * m->f_o / (1.0 + y * k));
+    new_q_s = orifice_flow(drive / (1.0 + y * k), y * m->p.f_o / (1.0 + y * k));
     new_h_s = h_s + k * (q_s + new_q_s);
-    h_j = new_h_s + m->f_o * new_q_s * fabs(new_q_s);
+    h_j = new_h_s + m->p.f_o * new_q_s * fabs(new_q_s);
     new_h_t[n_t] = h_j;
     new_q_t[n_t] = (cp - h_j) / b_t;
     new_h_p[0] = h_j;
@@ -319,13 +310,14 @@ static double station_head(const ModelData *m, const double *h_p, int k) {
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    const HfParameters *p = &m->p;
     const double *view = m->view, *h_p = view + m->at.h_p;
     double gate = u[U_gate], speed = u[U_speed], relief = u[U_relief_valve];
     double head = h_p[m->n_penstock], q_pen = view[m->at.q_p + m->n_penstock];
     double h_s = view[m->at.h_s];
     double runner = hf_runner_flow(q_pen, gate, relief, u[U_deflector]);
     double through_gate = gate + relief > HF_GATE_CLOSED ? q_pen * gate / (gate + relief) : 0.0;
-    double power = m->At * head * (runner - m->q_nl) - m->D * gate * (speed - 1.0);
+    double power = p->At * head * (runner - p->q_nl) - p->D * gate * (speed - 1.0);
     /* column separation anywhere in the penstock */
     double lowest = hf_min(head, array_min(h_p, m->n_penstock + 1));
     (void)x;
@@ -340,7 +332,7 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
     y[Y_head_penstock_25] = station_head(m, h_p, 0);
     y[Y_head_penstock_50] = station_head(m, h_p, 1);
     y[Y_head_penstock_75] = station_head(m, h_p, 2);
-    y[Y_limit_flag] = hf_limit_flag_tank(h_s, lowest, m->tank_bottom, m->tank_top, gate);
+    y[Y_limit_flag] = hf_limit_flag_tank(h_s, lowest, p->tank_bottom, p->tank_top, gate);
 }
 
 /* Memory beyond the named states, as state_to_list: the lag, the committed lattice, the
@@ -363,3 +355,5 @@ int model_memory_load(ModelData *m, const double *buffer, size_t n, HfInstance *
     m->conduit_step = 0;
     return 0;
 }
+
+#include "model_defaults.h"

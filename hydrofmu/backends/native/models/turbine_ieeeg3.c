@@ -16,28 +16,21 @@
 #include "ieeeg3_turbine.h"
 
 struct ModelData {
+    HfParameters p;
     HfIeeeg3Turbine turbine;
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+int model_setup(ModelData *m, HfInstance *instance) {
     (void)instance;
-    hf_ieeeg3_turbine_setup(&m->turbine, p);
+    hf_ieeeg3_turbine_setup(&m->turbine, &m->p);
     return 0;
 }
-
-void model_release(ModelData *m) { (void)m; }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     (void)instance;
     x[X_q_penstock] = m->turbine.A13 * u[U_gate];
     return 0;
 }
-
-HF_NO_SETPOINTS
-HF_NO_MEMORY
-HF_NO_SWITCHES
 
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
     dx[X_q_penstock] = hf_ieeeg3_flow_rate(&m->turbine, u[U_gate], x[X_q_penstock]);
@@ -56,3 +49,5 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
     y[Y_flow] = x[X_q_penstock];
     y[Y_head] = head;
 }
+
+#include "model_defaults.h"

@@ -1,6 +1,6 @@
 /*
- * Nonlinear turbine with an inelastic water column (the paper's Fig. 2, sec. 2.1); the C
- * mirror of hydrofmu/models/conduits/turbine.py (InelasticTurbine), whose docstring has the equations:
+ * Nonlinear turbine with an inelastic water column (the paper's Fig. 2, sec. 2.1); the C mirror
+ * of hydrofmu/models/conduits/turbine.py (InelasticTurbine), whose docstring has the equations:
  *
  *   momentum (eq. 2)   Tw dq/dt = 1 - h - f_p q^2
  *   turbine (eq. 4)    q = (G + RV) sqrt(h)
@@ -17,22 +17,8 @@
 #include "turbine.h"
 
 struct ModelData {
-    double q_nl, At, D, Tw, f_p;
+    HfParameters p;
 };
-
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    (void)instance;
-    m->q_nl = p[P_q_nl];
-    m->At = p[P_At];
-    m->D = p[P_D];
-    m->Tw = p[P_Tw];
-    m->f_p = p[P_f_p];
-    return 0;
-}
-
-void model_release(ModelData *m) { (void)m; }
 
 /* The penstock discharges through gate and relief valve. */
 static double open_area(const double *u) { return hf_max(u[U_gate] + u[U_relief_valve],
@@ -41,26 +27,21 @@ static double open_area(const double *u) { return hf_max(u[U_gate] + u[U_relief_
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     double g = open_area(u);
     (void)instance;
-    x[X_q_penstock] = g / sqrt(1.0 + m->f_p * g * g);
+    x[X_q_penstock] = g / sqrt(1.0 + m->p.f_p * g * g);
     return 0;
 }
 
-HF_NO_SETPOINTS
-HF_NO_MEMORY
-
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
     double q = x[X_q_penstock], g = open_area(u);
-    dx[X_q_penstock] = (1.0 - pow(q / g, 2.0) - m->f_p * q * q) / m->Tw;
+    dx[X_q_penstock] = (1.0 - pow(q / g, 2.0) - m->p.f_p * q * q) / m->p.Tw;
 }
-
-HF_NO_SWITCHES
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     double q = x[X_q_penstock];
     double gate = u[U_gate], speed = u[U_speed], relief = u[U_relief_valve];
     double h = pow(q / hf_max(gate + relief, HF_GATE_CLOSED), 2.0);
     double runner = hf_runner_flow(q, gate, relief, u[U_deflector]);
-    y[Y_mech_power] = m->At * h * (runner - m->q_nl) - m->D * gate * (speed - 1.0);
+    y[Y_mech_power] = m->p.At * h * (runner - m->p.q_nl) - m->p.D * gate * (speed - 1.0);
     y[Y_flow] = runner;
     y[Y_head] = h;
     y[Y_limit_flag] = hf_limit_flag(h, gate);
@@ -68,10 +49,12 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     double g = open_area(u);
-    double s = sqrt(1.0 / (g * g) + m->f_p);
+    double s = sqrt(1.0 / (g * g) + m->p.f_p);
     double u0 = s * x[X_q_penstock];
-    double t = tanh(s * h / m->Tw);
+    double t = tanh(s * h / m->p.Tw);
     (void)instance;
     x[X_q_penstock] = (u0 + t) / (1.0 + u0 * t) / s;
     return 0;
 }
+
+#include "model_defaults.h"

@@ -19,30 +19,17 @@
 #include "linear_turbine.h"
 
 struct ModelData {
-    double q_nl, At, D, Tw, f_p;
-    HfOperatingPoint point; /* the setpoints, and K and T from them */
+    HfParameters p;
+    HfSetpoints s;     /* the operating point */
+    HfFlowLag flow_lag; /* K and T from it */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    (void)instance;
-    m->q_nl = p[P_q_nl];
-    m->At = p[P_At];
-    m->D = p[P_D];
-    m->Tw = p[P_Tw];
-    m->f_p = p[P_f_p];
-    return 0;
-}
-
-void model_release(ModelData *m) { (void)m; }
-
-static void setpoints_changed(ModelData *m) {
-    double q0 = m->point.flow_0, h0 = m->point.head_0;
-    double a = sqrt(h0), b = m->point.gate_0 / (2.0 * sqrt(h0));
-    double c = 1.0 + 2.0 * b * m->f_p * q0;
-    m->point.gain = a / c;
-    m->point.lag = b * m->Tw / c;
+void model_setpoints_changed(ModelData *m) {
+    double q0 = m->s.flow_0, h0 = m->s.head_0;
+    double a = sqrt(h0), b = m->s.gate_0 / (2.0 * sqrt(h0));
+    double c = 1.0 + 2.0 * b * m->p.f_p * q0;
+    m->flow_lag.gain = a / c;
+    m->flow_lag.lag = b * m->p.Tw / c;
 }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
@@ -50,25 +37,38 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     if (hf_check_operating_gate(instance, gate) != 0) return -1;
     /* Fig. 2's steady state at this gate (InelasticTurbine.initialize, no relief valve) */
     g = hf_max(gate, HF_GATE_CLOSED);
-    q0 = g / sqrt(1.0 + m->f_p * g * g);
-    m->point.gate_0 = gate;
-    m->point.flow_0 = q0;
-    m->point.head_0 = pow(q0 / gate, 2.0);
-    m->point.power_0 = m->At * m->point.head_0 * (q0 - m->q_nl);
-    setpoints_changed(m);
+    q0 = g / sqrt(1.0 + m->p.f_p * g * g);
+    m->s.gate_0 = gate;
+    m->s.flow_0 = q0;
+    m->s.head_0 = pow(q0 / gate, 2.0);
+    m->s.power_0 = m->p.At * m->s.head_0 * (q0 - m->p.q_nl);
+    model_setpoints_changed(m);
     x[X_dq_penstock] = 0.0;
     return 0;
 }
 
-HF_LINEAR_TURBINE_FLOW_LAG
+void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
+    dx[X_dq_penstock] = hf_flow_lag_rate(&m->flow_lag, u[U_gate], m->s.gate_0,
+                                         x[X_dq_penstock]);
+}
+
+int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
+    (void)instance;
+    x[X_dq_penstock] = hf_flow_lag_advance(&m->flow_lag, u[U_gate], m->s.gate_0,
+                                           x[X_dq_penstock], h);
+    return 0;
+}
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    const HfParameters *p = &m->p;
     double dq = x[X_dq_penstock], gate = u[U_gate], speed = u[U_speed];
-    double dq_dt = hf_flow_lag_rate(&m->point, gate, dq);
-    double dh = -(m->Tw * dq_dt + 2.0 * m->f_p * m->point.flow_0 * dq);
-    double dp = m->At * (m->point.head_0 * dq + (m->point.flow_0 - m->q_nl) * dh)
-                - m->D * m->point.gate_0 * (speed - 1.0);
-    y[Y_mech_power] = m->point.power_0 + dp;
-    y[Y_flow] = m->point.flow_0 + dq;
-    y[Y_head] = m->point.head_0 + dh;
+    double dq_dt = hf_flow_lag_rate(&m->flow_lag, gate, m->s.gate_0, dq);
+    double dh = -(p->Tw * dq_dt + 2.0 * p->f_p * m->s.flow_0 * dq);
+    double dp = p->At * (m->s.head_0 * dq + (m->s.flow_0 - p->q_nl) * dh)
+                - p->D * m->s.gate_0 * (speed - 1.0);
+    y[Y_mech_power] = m->s.power_0 + dp;
+    y[Y_flow] = m->s.flow_0 + dq;
+    y[Y_head] = m->s.head_0 + dh;
 }
+
+#include "model_defaults.h"

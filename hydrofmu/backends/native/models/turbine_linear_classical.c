@@ -1,7 +1,7 @@
 /*
  * Classical linear turbine (the paper's eq. 8); the C mirror of
- * hydrofmu/models/conduits/linear_turbine.py (ClassicalLinearTurbine): the ideal lossless turbine (no
- * friction, no no-load flow, no damping) about the gate G0 given at initialisation,
+ * hydrofmu/models/conduits/linear_turbine.py (ClassicalLinearTurbine): the ideal lossless
+ * turbine (no friction, no no-load flow, no damping) about the gate G0 given at initialisation,
  *
  *   dPm / dG = At (1 - G0 Tw s) / (1 + G0 Tw s / 2)
  *
@@ -14,45 +14,47 @@
 #include "linear_turbine.h"
 
 struct ModelData {
-    double Tw, At;
-    HfOperatingPoint point; /* the setpoints, and K and T from them */
+    HfParameters p;
+    HfSetpoints s;     /* the operating point */
+    HfFlowLag flow_lag; /* K and T from it */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    (void)instance;
-    m->Tw = p[P_Tw];
-    m->At = p[P_At];
-    return 0;
-}
-
-void model_release(ModelData *m) { (void)m; }
-
-static void setpoints_changed(ModelData *m) {
-    m->point.gain = 1.0;
-    m->point.lag = m->point.gate_0 * m->Tw / 2.0;
+void model_setpoints_changed(ModelData *m) {
+    m->flow_lag.gain = 1.0;
+    m->flow_lag.lag = m->s.gate_0 * m->p.Tw / 2.0;
 }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     double gate = u[U_gate];
     if (hf_check_operating_gate(instance, gate) != 0) return -1;
     /* The ideal turbine at h0 = 1: q0 = G0, Pm0 = At G0. */
-    m->point.gate_0 = gate;
-    m->point.flow_0 = gate;
-    m->point.head_0 = 1.0;
-    m->point.power_0 = m->At * gate;
-    setpoints_changed(m);
+    m->s.gate_0 = gate;
+    m->s.flow_0 = gate;
+    m->s.head_0 = 1.0;
+    m->s.power_0 = m->p.At * gate;
+    model_setpoints_changed(m);
     x[X_dq_penstock] = 0.0;
     return 0;
 }
 
-HF_LINEAR_TURBINE_FLOW_LAG
+void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
+    dx[X_dq_penstock] = hf_flow_lag_rate(&m->flow_lag, u[U_gate], m->s.gate_0,
+                                         x[X_dq_penstock]);
+}
+
+int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
+    (void)instance;
+    x[X_dq_penstock] = hf_flow_lag_advance(&m->flow_lag, u[U_gate], m->s.gate_0,
+                                           x[X_dq_penstock], h);
+    return 0;
+}
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
     double dq = x[X_dq_penstock];
-    double dh = -m->Tw * (u[U_gate] - m->point.gate_0 - dq) / m->point.lag;
-    y[Y_mech_power] = m->point.power_0 + m->At * (dq + m->point.gate_0 * dh);
-    y[Y_flow] = m->point.gate_0 + dq;
+    double dh = -m->p.Tw * (u[U_gate] - m->s.gate_0 - dq) / m->flow_lag.lag;
+    y[Y_mech_power] = m->s.power_0 + m->p.At * (dq + m->s.gate_0 * dh);
+    y[Y_flow] = m->s.gate_0 + dq;
     y[Y_head] = 1.0 + dh;
 }
+
+#include "model_defaults.h"

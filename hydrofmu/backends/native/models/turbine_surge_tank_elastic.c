@@ -23,38 +23,27 @@
 #include "waves.h"
 
 struct ModelData {
-    double q_nl, At, D, Tw_t, f_t, Cs, f_o, f_p, tank_bottom, tank_top, Te_p;
+    HfParameters p;
     double zo, max_step;
     HfWaveLine line;  /* the penstock's history */
     double last_gate; /* the gate of the last step */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    m->q_nl = p[P_q_nl];
-    m->At = p[P_At];
-    m->D = p[P_D];
-    m->Tw_t = p[P_Tw_t];
-    m->f_t = p[P_f_t];
-    m->Cs = p[P_Cs];
-    m->f_o = p[P_f_o];
-    m->f_p = p[P_f_p];
-    m->tank_bottom = p[P_tank_bottom];
-    m->tank_top = p[P_tank_top];
-    m->Te_p = p[P_Te_p];
-    m->zo = p[P_Tw_p] / p[P_Te_p];
-    m->max_step = m->Te_p / 10.0;
-    return hf_check_tank_limits(instance, m->tank_bottom, m->tank_top);
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
+    m->zo = p->Tw_p / p->Te_p;
+    m->max_step = p->Te_p / 10.0;
+    return hf_check_tank_limits(instance, p->tank_bottom, p->tank_top);
 }
 
 void model_release(ModelData *m) { hf_wave_release(&m->line); }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
+    const HfParameters *p = &m->p;
     double g = hf_max(u[U_gate], HF_GATE_CLOSED);
-    double q0 = 1.0 / sqrt(1.0 / (g * g) + m->f_t + m->f_p);
-    double h_s = 1.0 - m->f_t * q0 * q0;
-    hf_wave_line(&m->line, m->Te_p, m->zo);
+    double q0 = 1.0 / sqrt(1.0 / (g * g) + p->f_t + p->f_p);
+    double h_s = 1.0 - p->f_t * q0 * q0;
+    hf_wave_line(&m->line, p->Te_p, m->zo);
     /* frictionless line at rest: the junction head along it */
     if (hf_wave_fill_steady(&m->line, h_s, h_s, q0, instance) != 0) return -1;
     x[X_q_tunnel] = q0;
@@ -66,14 +55,12 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     return 0;
 }
 
-HF_NO_SETPOINTS
-
 /* _junction: the tank inflow q_s and the junction head h_j at time t. */
 static void junction(const ModelData *m, double t, double q_t, double h_s, double *q_s,
                      double *h_j) {
     double drive = q_t - hf_wave_upstream_known(&m->line, t) - h_s / m->zo;
-    *q_s = hf_orifice_flow(drive, m->f_o / m->zo);
-    *h_j = h_s + m->f_o * *q_s * fabs(*q_s);
+    *q_s = hf_orifice_flow(drive, m->p.f_o / m->zo);
+    *h_j = h_s + m->p.f_o * *q_s * fabs(*q_s);
 }
 
 /* _tunnel_tank: the derivatives of the tunnel flow and the tank level at time t. */
@@ -81,22 +68,23 @@ static void tunnel_tank(const ModelData *m, double t, double q_t, double h_s, do
                         double *dh_s) {
     double q_s, h_j;
     junction(m, t, q_t, h_s, &q_s, &h_j);
-    *dq_t = (1.0 - h_j - m->f_t * q_t * fabs(q_t)) / m->Tw_t;
-    *dh_s = q_s / m->Cs;
+    *dq_t = (1.0 - h_j - m->p.f_t * q_t * fabs(q_t)) / m->p.Tw_t;
+    *dh_s = q_s / m->p.Cs;
 }
 
 /* _turbine: the turbine flow and the head before friction at time t. */
 static void turbine(const ModelData *m, double t, double gate, double *q, double *h_wave) {
     double known = hf_wave_downstream_known(&m->line, t);
-    *q = hf_turbine_flow(known, m->zo, m->f_p, hf_max(gate, HF_GATE_CLOSED));
+    *q = hf_turbine_flow(known, m->zo, m->p.f_p, hf_max(gate, HF_GATE_CLOSED));
     *h_wave = known - m->zo * *q;
 }
 
 /* Te/10, or half the time constant of the tunnel's mode if it is faster (Python's
  * _step_bound): losses, the penstock's surge impedance and the mass oscillation with the tank. */
 static double step_bound(const ModelData *m, double q_t, double q_s) {
-    double rate = hf_max((2.0 * m->f_t * fabs(q_t) + 2.0 * m->f_o * fabs(q_s) + m->zo) / m->Tw_t,
-                         1.0 / sqrt(m->Tw_t * m->Cs));
+    const HfParameters *p = &m->p;
+    double rate = hf_max((2.0 * p->f_t * fabs(q_t) + 2.0 * p->f_o * fabs(q_s) + m->zo) / p->Tw_t,
+                         1.0 / sqrt(p->Tw_t * p->Cs));
     return hf_min(m->max_step, 0.5 / rate);
 }
 
@@ -141,16 +129,17 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    const HfParameters *p = &m->p;
     double q_t = x[X_q_tunnel], h_s = x[X_h_surge], q = x[X_q_turbine], h_wave = x[X_h_wave];
     double gate = u[U_gate], speed = u[U_speed];
-    double head = h_wave - m->f_p * q * q;
-    y[Y_mech_power] = m->At * head * (q - m->q_nl) - m->D * gate * (speed - 1.0);
+    double head = h_wave - p->f_p * q * q;
+    y[Y_mech_power] = p->At * head * (q - p->q_nl) - p->D * gate * (speed - 1.0);
     y[Y_flow] = q;
     y[Y_head] = head;
     y[Y_tank_level] = h_s;
     y[Y_tunnel_flow] = q_t;
     y[Y_tank_inflow] = x[X_q_tank];
-    y[Y_limit_flag] = hf_limit_flag_tank(h_s, head, m->tank_bottom, m->tank_top, gate);
+    y[Y_limit_flag] = hf_limit_flag_tank(h_s, head, p->tank_bottom, p->tank_top, gate);
 }
 
 /* state_to_list past the states: the last gate, then the history (WaveLine.to_list). */
@@ -161,5 +150,7 @@ void model_memory_save(const ModelData *m, double *buffer) {
 }
 
 int model_memory_load(ModelData *m, const double *buffer, size_t n, HfInstance *instance) {
-    return hf_gate_and_line_load(&m->last_gate, &m->line, m->Te_p, m->zo, buffer, n, instance);
+    return hf_gate_and_line_load(&m->last_gate, &m->line, m->p.Te_p, m->zo, buffer, n, instance);
 }
+
+#include "model_defaults.h"

@@ -19,23 +19,17 @@
 #include "waves.h"
 
 struct ModelData {
-    double q_nl, At, D, f_p, Te;
+    HfParameters p;
     double zo, max_step;
     HfWaveLine line;  /* the penstock's history */
     double last_gate; /* the gate of the last step */
 };
 
-size_t model_data_size(void) { return sizeof(ModelData); }
-
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
     (void)instance;
-    m->q_nl = p[P_q_nl];
-    m->At = p[P_At];
-    m->D = p[P_D];
-    m->f_p = p[P_f_p];
-    m->Te = p[P_Te];
-    m->zo = p[P_Tw] / p[P_Te];
-    m->max_step = m->Te / 10.0; /* history resolution: ten samples per travel time */
+    m->zo = p->Tw / p->Te;
+    m->max_step = p->Te / 10.0; /* history resolution: ten samples per travel time */
     return 0;
 }
 
@@ -44,8 +38,8 @@ void model_release(ModelData *m) { hf_wave_release(&m->line); }
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     double gate = u[U_gate];
     double g = hf_max(gate, HF_GATE_CLOSED);
-    double q0 = g / sqrt(1.0 + m->f_p * g * g);
-    hf_wave_line(&m->line, m->Te, m->zo);
+    double q0 = g / sqrt(1.0 + m->p.f_p * g * g);
+    hf_wave_line(&m->line, m->p.Te, m->zo);
     /* frictionless line at rest: head 1 along it */
     if (hf_wave_fill_steady(&m->line, 1.0, 1.0, q0, instance) != 0) return -1;
     x[X_q_turbine] = q0;
@@ -54,12 +48,10 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     return 0;
 }
 
-HF_NO_SETPOINTS
-
 /* _solve: the turbine flow and the head before friction at time t. */
 static void solve(const ModelData *m, double t, double gate, double *q, double *h_wave) {
     double known = hf_wave_downstream_known(&m->line, t);
-    *q = hf_turbine_flow(known, m->zo, m->f_p, hf_max(gate, HF_GATE_CLOSED));
+    *q = hf_turbine_flow(known, m->zo, m->p.f_p, hf_max(gate, HF_GATE_CLOSED));
     *h_wave = known - m->zo * *q;
 }
 
@@ -86,10 +78,11 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {
+    const HfParameters *p = &m->p;
     double q = x[X_q_turbine], h_wave = x[X_h_wave];
     double gate = u[U_gate], speed = u[U_speed];
-    double head = h_wave - m->f_p * q * q;
-    y[Y_mech_power] = m->At * head * (q - m->q_nl) - m->D * gate * (speed - 1.0);
+    double head = h_wave - p->f_p * q * q;
+    y[Y_mech_power] = p->At * head * (q - p->q_nl) - p->D * gate * (speed - 1.0);
     y[Y_flow] = q;
     y[Y_head] = head;
     y[Y_limit_flag] = hf_limit_flag(head, gate);
@@ -103,5 +96,7 @@ void model_memory_save(const ModelData *m, double *buffer) {
 }
 
 int model_memory_load(ModelData *m, const double *buffer, size_t n, HfInstance *instance) {
-    return hf_gate_and_line_load(&m->last_gate, &m->line, m->Te, m->zo, buffer, n, instance);
+    return hf_gate_and_line_load(&m->last_gate, &m->line, m->p.Te, m->zo, buffer, n, instance);
 }
+
+#include "model_defaults.h"

@@ -1,8 +1,8 @@
 /*
- * The exact delay form of the travelling-wave equations of one elastic conduit (sec. 2.3);
- * the C mirror of hydrofmu/models/conduits/waves.py (WaveLine, orifice_flow), whose docstring derives
- * it. Along the characteristics dx/dt = +-a of a frictionless line of surge impedance Zo and
- * travel time Te (the time-domain form of eq. 9, dh = -Zo tanh(Te s) dq):
+ * The exact delay form of the travelling-wave equations of one elastic conduit (sec. 2.3); the
+ * C mirror of hydrofmu/models/conduits/waves.py (WaveLine, orifice_flow), whose docstring
+ * derives it. Along the characteristics dx/dt = +-a of a frictionless line of surge impedance
+ * Zo and travel time Te (the time-domain form of eq. 9, dh = -Zo tanh(Te s) dq):
  *
  *   H_d(t) = K_d(t) - Zo Q_d(t),  K_d(t) = 2 H_u(t - Te) - H_d(t - 2 Te) + Zo Q_d(t - 2 Te)
  *   Q_u(t) = K_u(t) + H_u(t) / Zo, K_u(t) = Q_d(t - Te) - H_d(t - Te) / Zo

@@ -33,16 +33,13 @@
 #define FLOW_GUARD 1e-6
 
 struct ModelData {
-    double M, R_PERM_GATE, R_PERM_PE, TPE, KP, KI, KD, TD, TP, TDV, TG, GTMXOP, GTMXCL, GMAX,
-        GMIN, DTURB, TW, DB, DPV, DICN, Pm_0;
+    HfParameters p;
+    HfSetpoints s;
     double gates[GATE_POINTS], gate_flows[GATE_POINTS];
     double flows[POWER_POINTS], powers[POWER_POINTS];
     double gain;     /* KP + KD/TD: y_pid per unit of e_d at the same instant */
     double max_step;
-    double Pref; /* setpoint */
 };
-
-size_t model_data_size(void) { return sizeof(ModelData); }
 
 /* interpolate: the table (xs rising) at x, linear between its points, the end segments
  * extended. */
@@ -85,63 +82,38 @@ static int check_order(HfInstance *instance, const double *values, int n, const 
 
 /* WehgovParameters.initial_flow and initial_gate; 0 if both exist. */
 static int initial_flow(const ModelData *m, double *flow) {
-    return inverse(m->Pm_0, m->flows, m->powers, POWER_POINTS, flow);
+    return inverse(m->p.Pm_0, m->flows, m->powers, POWER_POINTS, flow);
 }
 
 static int initial_gate(const ModelData *m, double flow, double *gate) {
     return inverse(flow, m->gates, m->gate_flows, GATE_POINTS, gate);
 }
 
-int model_setup(ModelData *m, const double *p, HfInstance *instance) {
-    static const int gate_index[GATE_POINTS] = {P_GATE1, P_GATE2, P_GATE3, P_GATE4, P_GATE5};
-    static const int flowg_index[GATE_POINTS] = {P_FLOWG1, P_FLOWG2, P_FLOWG3, P_FLOWG4,
-                                                 P_FLOWG5};
-    static const int flowp_index[POWER_POINTS] = {P_FLOWP1, P_FLOWP2, P_FLOWP3, P_FLOWP4,
-                                                  P_FLOWP5, P_FLOWP6, P_FLOWP7, P_FLOWP8,
-                                                  P_FLOWP9, P_FLOWP10};
-    static const int pmech_index[POWER_POINTS] = {P_PMECH1, P_PMECH2, P_PMECH3, P_PMECH4,
-                                                  P_PMECH5, P_PMECH6, P_PMECH7, P_PMECH8,
-                                                  P_PMECH9, P_PMECH10};
+int model_setup(ModelData *m, HfInstance *instance) {
+    const HfParameters *p = &m->p;
+    const double gate_value[GATE_POINTS] = {p->GATE1, p->GATE2, p->GATE3, p->GATE4, p->GATE5};
+    const double flowg_value[GATE_POINTS] = {p->FLOWG1, p->FLOWG2, p->FLOWG3, p->FLOWG4,
+                                                 p->FLOWG5};
+    const double flowp_value[POWER_POINTS] = {p->FLOWP1, p->FLOWP2, p->FLOWP3, p->FLOWP4,
+                                                  p->FLOWP5, p->FLOWP6, p->FLOWP7, p->FLOWP8,
+                                                  p->FLOWP9, p->FLOWP10};
+    const double pmech_value[POWER_POINTS] = {p->PMECH1, p->PMECH2, p->PMECH3, p->PMECH4,
+                                                  p->PMECH5, p->PMECH6, p->PMECH7, p->PMECH8,
+                                                  p->PMECH9, p->PMECH10};
     char a[HF_REPR_SIZE], b[HF_REPR_SIZE], c[HF_REPR_SIZE], what[HF_REPR_SIZE + 64];
     double flow, gate;
     int i;
-    m->M = p[P_M];
-    m->R_PERM_GATE = p[P_R_PERM_GATE];
-    m->R_PERM_PE = p[P_R_PERM_PE];
-    m->TPE = p[P_TPE];
-    m->KP = p[P_KP];
-    m->KI = p[P_KI];
-    m->KD = p[P_KD];
-    m->TD = p[P_TD];
-    m->TP = p[P_TP];
-    m->TDV = p[P_TDV];
-    m->TG = p[P_TG];
-    m->GTMXOP = p[P_GTMXOP];
-    m->GTMXCL = p[P_GTMXCL];
-    m->GMAX = p[P_GMAX];
-    m->GMIN = p[P_GMIN];
-    m->DTURB = p[P_DTURB];
-    m->TW = p[P_TW];
-    m->DB = p[P_DB];
-    m->DPV = p[P_DPV];
-    m->DICN = p[P_DICN];
-    m->Pm_0 = p[P_Pm_0];
     for (i = 0; i < GATE_POINTS; i++) {
-        m->gates[i] = p[gate_index[i]];
-        m->gate_flows[i] = p[flowg_index[i]];
+        m->gates[i] = gate_value[i];
+        m->gate_flows[i] = flowg_value[i];
     }
     for (i = 0; i < POWER_POINTS; i++) {
-        m->flows[i] = p[flowp_index[i]];
-        m->powers[i] = p[pmech_index[i]];
+        m->flows[i] = flowp_value[i];
+        m->powers[i] = pmech_value[i];
     }
-    m->gain = m->KP + m->KD / m->TD;
-    m->max_step = 0.5 * hf_min(hf_min(hf_min(m->TPE, m->TD), hf_min(m->TP, m->TDV)),
-                               m->TG / (1.0 + m->gain * m->R_PERM_GATE));
-    if (m->M != 0.0 && m->M != 1.0) {
-        hf_repr(m->M, a);
-        return hf_error(instance, "%s: M = %s must be 0 (gate and power feedback) or 1 (PID "
-                        "output feedback)", HF_LABEL, a);
-    }
+    m->gain = p->KP + p->KD / p->TD;
+    m->max_step = 0.5 * hf_min(hf_min(hf_min(p->TPE, p->TD), hf_min(p->TP, p->TDV)),
+                               p->TG / (1.0 + m->gain * p->R_PERM_GATE));
     if (check_order(instance, m->gates, GATE_POINTS, "GATE", 1,
                     "the gate points of the flow-gate table rise") ||
         check_order(instance, m->gate_flows, GATE_POINTS, "FLOWG", 0,
@@ -151,7 +123,7 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
         check_order(instance, m->powers, POWER_POINTS, "PMECH", 0,
                     "the powers of the power table do not fall"))
         return -1;
-    hf_repr(m->Pm_0, a);
+    hf_repr(p->Pm_0, a);
     if (initial_flow(m, &flow) != 0) {
         hf_repr(m->powers[0], b);
         hf_repr(m->powers[POWER_POINTS - 1], c);
@@ -166,10 +138,8 @@ int model_setup(ModelData *m, const double *p, HfInstance *instance) {
                         flow, b, c);
     }
     snprintf(what, sizeof what, "the gate that Pm_0 = %s pu needs", a);
-    return hf_check_gate_limits(instance, m->GMIN, m->GMAX, gate, what);
+    return hf_check_gate_limits(instance, p->GMIN, p->GMAX, gate, what);
 }
-
-void model_release(ModelData *m) { (void)m; }
 
 int model_initialize(ModelData *m, const double *u, double *x, HfInstance *instance) {
     double speed = u[U_speed], load_ref_change = u[U_load_ref_change];
@@ -178,8 +148,8 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     (void)instance;
     initial_flow(m, &flow); /* both exist: model_setup checked them */
     initial_gate(m, flow, &gate);
-    power_droop = m->M == 0.0 ? m->R_PERM_PE * elec_power : 0.0;
-    m->Pref = m->R_PERM_GATE * gate + power_droop + (speed - 1.0) - load_ref_change;
+    power_droop = m->p.M == 0.0 ? m->p.R_PERM_PE * elec_power : 0.0;
+    m->s.Pref = m->p.R_PERM_GATE * gate + power_droop + (speed - 1.0) - load_ref_change;
     x[X_power_transducer] = elec_power;
     x[X_derivative_filter] = 0.0;
     x[X_integral] = gate;
@@ -189,12 +159,6 @@ int model_initialize(ModelData *m, const double *u, double *x, HfInstance *insta
     x[X_q_penstock] = flow;
     return 0;
 }
-
-void model_setpoints(const ModelData *m, double *s) { s[S_Pref] = m->Pref; }
-
-void model_restore_setpoints(ModelData *m, const double *s) { m->Pref = s[S_Pref]; }
-
-HF_NO_MEMORY
 
 /* _dead_band: 0 within +-band, the excess beyond. */
 static double dead_band(double e, double band) {
@@ -210,35 +174,36 @@ static double held(double x, double rate, double low, double high) {
  * (*pid); x holds the governor states in the order of X_ (the first six). */
 static double governor_error(const ModelData *m, const double *x, const double *u, double *e_d,
                     double *pid) {
-    double reference = m->Pref + u[U_load_ref_change] - (u[U_speed] - 1.0);
-    double derivative = m->KD / m->TD;
+    double reference = m->s.Pref + u[U_load_ref_change] - (u[U_speed] - 1.0);
+    double derivative = m->p.KD / m->p.TD;
     double filtered = x[X_derivative_filter], integral = x[X_integral];
     double e;
-    if (m->M == 0.0) {
-        e = reference - m->R_PERM_PE * x[X_power_transducer] -
-            m->R_PERM_GATE * x[X_gate_position];
-        *e_d = dead_band(e, m->DB);
+    if (m->p.M == 0.0) {
+        e = reference - m->p.R_PERM_PE * x[X_power_transducer] -
+            m->p.R_PERM_GATE * x[X_gate_position];
+        *e_d = dead_band(e, m->p.DB);
     } else {
-        double e_0 = reference - m->R_PERM_GATE * (integral - derivative * filtered);
-        *e_d = dead_band(e_0, m->DB) / (1.0 + m->R_PERM_GATE * m->gain);
-        e = e_0 - m->R_PERM_GATE * m->gain * *e_d;
+        double e_0 = reference - m->p.R_PERM_GATE * (integral - derivative * filtered);
+        *e_d = dead_band(e_0, m->p.DB) / (1.0 + m->p.R_PERM_GATE * m->gain);
+        e = e_0 - m->p.R_PERM_GATE * m->gain * *e_d;
     }
-    *pid = m->KP * *e_d + derivative * (*e_d - filtered) + integral;
+    *pid = m->p.KP * *e_d + derivative * (*e_d - filtered) + integral;
     return e;
 }
 
 /* Wehgov._governor_rates: the rates of the first six states. */
 static void governor_rates(const ModelData *m, const double *x, const double *u, double *dx) {
+    const HfParameters *p = &m->p;
     double e_d, pid;
     double pilot = x[X_pilot_valve], valve = x[X_distribution_valve], gate = x[X_gate_position];
     (void)governor_error(m, x, u, &e_d, &pid);
-    dx[X_power_transducer] = (u[U_elec_power] - x[X_power_transducer]) / m->TPE;
-    dx[X_derivative_filter] = (e_d - x[X_derivative_filter]) / m->TD;
-    dx[X_integral] = held(x[X_integral], m->KI * e_d, m->GMIN - m->DICN, m->GMAX + m->DICN);
-    dx[X_pilot_valve] = held(pilot, (pid - pilot) / m->TP, m->GMIN - m->DPV, m->GMAX + m->DPV);
-    dx[X_distribution_valve] = held(valve, (pilot - gate - valve) / m->TDV, m->GTMXCL * m->TG,
-                                    m->GTMXOP * m->TG);
-    dx[X_gate_position] = held(gate, valve / m->TG, m->GMIN, m->GMAX);
+    dx[X_power_transducer] = (u[U_elec_power] - x[X_power_transducer]) / p->TPE;
+    dx[X_derivative_filter] = (e_d - x[X_derivative_filter]) / p->TD;
+    dx[X_integral] = held(x[X_integral], p->KI * e_d, p->GMIN - p->DICN, p->GMAX + p->DICN);
+    dx[X_pilot_valve] = held(pilot, (pid - pilot) / p->TP, p->GMIN - p->DPV, p->GMAX + p->DPV);
+    dx[X_distribution_valve] = held(valve, (pilot - gate - valve) / p->TDV, p->GTMXCL * p->TG,
+                                    p->GTMXOP * p->TG);
+    dx[X_gate_position] = held(gate, valve / p->TG, p->GMIN, p->GMAX);
 }
 
 static double steady_flow(const ModelData *m, double gate) {
@@ -248,20 +213,21 @@ static double steady_flow(const ModelData *m, double gate) {
 void model_derivatives(const ModelData *m, const double *x, const double *u, double *dx) {
     double q_ss = hf_max(steady_flow(m, x[X_gate_position]), FLOW_GUARD);
     governor_rates(m, x, u, dx);
-    dx[X_q_penstock] = (1.0 - pow(x[X_q_penstock] / q_ss, 2.0)) / m->TW;
+    dx[X_q_penstock] = (1.0 - pow(x[X_q_penstock] / q_ss, 2.0)) / m->p.TW;
 }
 
 /* Wehgov._project: the limited states onto their limits; returns whether x changed. */
 static int project(const ModelData *m, double *x) {
+    const HfParameters *p = &m->p;
     double before[4];
     before[0] = x[X_integral];
     before[1] = x[X_pilot_valve];
     before[2] = x[X_distribution_valve];
     before[3] = x[X_gate_position];
-    x[X_integral] = hf_min(hf_max(before[0], m->GMIN - m->DICN), m->GMAX + m->DICN);
-    x[X_pilot_valve] = hf_min(hf_max(before[1], m->GMIN - m->DPV), m->GMAX + m->DPV);
-    x[X_distribution_valve] = hf_min(hf_max(before[2], m->GTMXCL * m->TG), m->GTMXOP * m->TG);
-    x[X_gate_position] = hf_min(hf_max(before[3], m->GMIN), m->GMAX);
+    x[X_integral] = hf_min(hf_max(before[0], p->GMIN - p->DICN), p->GMAX + p->DICN);
+    x[X_pilot_valve] = hf_min(hf_max(before[1], p->GMIN - p->DPV), p->GMAX + p->DPV);
+    x[X_distribution_valve] = hf_min(hf_max(before[2], p->GTMXCL * p->TG), p->GTMXOP * p->TG);
+    x[X_gate_position] = hf_min(hf_max(before[3], p->GMIN), p->GMAX);
     return x[X_integral] != before[0] || x[X_pilot_valve] != before[1] ||
            x[X_distribution_valve] != before[2] || x[X_gate_position] != before[3];
 }
@@ -272,23 +238,24 @@ int model_limit(const ModelData *m, double *x, const double *u) {
 }
 
 void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
+    const HfParameters *p = &m->p;
     double e_d, pid;
     double e = governor_error(m, x, u, &e_d, &pid);
     double integral = x[X_integral], pilot = x[X_pilot_valve];
     double valve = x[X_distribution_valve], gate = x[X_gate_position];
-    z[0] = e - m->DB;
-    z[1] = e + m->DB;
-    z[2] = integral - (m->GMAX + m->DICN);
-    z[3] = integral - (m->GMIN - m->DICN);
+    z[0] = e - p->DB;
+    z[1] = e + p->DB;
+    z[2] = integral - (p->GMAX + p->DICN);
+    z[3] = integral - (p->GMIN - p->DICN);
     z[4] = pid - pilot;
-    z[5] = pilot - (m->GMAX + m->DPV);
-    z[6] = pilot - (m->GMIN - m->DPV);
+    z[5] = pilot - (p->GMAX + p->DPV);
+    z[6] = pilot - (p->GMIN - p->DPV);
     z[7] = pilot - gate - valve;
-    z[8] = valve - m->GTMXOP * m->TG;
-    z[9] = valve - m->GTMXCL * m->TG;
+    z[8] = valve - p->GTMXOP * p->TG;
+    z[9] = valve - p->GTMXCL * p->TG;
     z[10] = valve;
-    z[11] = gate - m->GMAX;
-    z[12] = gate - m->GMIN;
+    z[11] = gate - p->GMAX;
+    z[12] = gate - p->GMIN;
     z[13] = steady_flow(m, gate) - FLOW_GUARD;
 }
 
@@ -321,7 +288,7 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
         project(m, next);
         s = 1.0 / hf_max(steady_flow(m, 0.5 * (y[X_gate_position] + next[X_gate_position])),
                          FLOW_GUARD);
-        t = tanh(s * dt / m->TW); /* TW dq/dt = 1 - (s q)^2 with s held */
+        t = tanh(s * dt / m->p.TW); /* TW dq/dt = 1 - (s q)^2 with s held */
         u0 = s * q;
         q = (u0 + t) / (1.0 + u0 * t) / s;
         for (i = 0; i < governed; i++) y[i] = next[i];
@@ -336,11 +303,13 @@ void model_output(const ModelData *m, const double *x, const double *u, double *
     double e_d, pid;
     double head = pow(q / hf_max(steady_flow(m, gate), FLOW_GUARD), 2.0);
     double power = interpolate(q, m->flows, m->powers, POWER_POINTS) * head -
-                   m->DTURB * (u[U_speed] - 1.0) * gate;
+                   m->p.DTURB * (u[U_speed] - 1.0) * gate;
     y[Y_mech_power] = power;
     y[Y_flow] = q;
     y[Y_head] = head;
     y[Y_gate] = gate;
     (void)governor_error(m, x, u, &e_d, &pid); /* pid: the gate the governor demands */
-    y[Y_limit_flag] = (pid > m->GMAX || pid < m->GMIN) ? HF_DEMAND_BEYOND : 0.0;
+    y[Y_limit_flag] = (pid > m->p.GMAX || pid < m->p.GMIN) ? HF_DEMAND_BEYOND : 0.0;
 }
+
+#include "model_defaults.h"

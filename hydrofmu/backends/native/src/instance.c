@@ -29,7 +29,9 @@ typedef struct {
     double start;
     Bound lower_bound, upper_bound;
     double lower, upper;
-    const char *range_text; /* the valid range in words, for messages */
+    const char *range_text; /* the valid range (or the choices) in words, for messages */
+    const double *choices;  /* a switch's values (NULL: a range) */
+    int n_choices;
     /* plausible values of an input at initialisation (an operating point) */
     int has_plausible;
     double plausible_low, plausible_high;
@@ -180,7 +182,8 @@ static void release_model(HfInstance *in) {
     }
 }
 
-/* A fresh ModelData from the parameters, each checked against its range first. */
+/* A fresh ModelData from the parameters, each checked against its range (or its choices)
+ * first. */
 static int build_model(HfInstance *in) {
     int vr;
     release_model(in);
@@ -190,6 +193,18 @@ static int build_model(HfInstance *in) {
         int ok;
         if (var->kind != KIND_PARAMETER) continue;
         value = in->v.p[var->index];
+        if (var->n_choices > 0) {
+            int choice;
+            for (ok = 0, choice = 0; choice < var->n_choices; choice++)
+                ok = ok || value == var->choices[choice];
+            if (!ok) {
+                char text[HF_REPR_SIZE];
+                hf_repr(value, text);
+                return hf_error(in, "%s: %s = %s must be %s", HF_LABEL, var->name, text,
+                                var->range_text);
+            }
+            continue;
+        }
         ok = !((var->lower_bound == BOUND_STRICT && !(value > var->lower))
                || (var->lower_bound == BOUND_INCLUSIVE && !(value >= var->lower))
                || (var->upper_bound == BOUND_STRICT && !(value < var->upper))
@@ -204,7 +219,8 @@ static int build_model(HfInstance *in) {
     }
     in->model = (ModelData *)calloc(1, model_data_size());
     if (!in->model) return hf_error(in, "out of memory for the model's data");
-    if (model_setup(in->model, in->v.p, in) != 0) {
+    model_read_parameters(in->model, in->v.p);
+    if (model_setup(in->model, in) != 0) {
         release_model(in);
         return -1;
     }
