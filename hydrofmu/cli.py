@@ -13,7 +13,9 @@ from .registry import REGISTRY, entry
 
 
 def _build(args: argparse.Namespace) -> int:
-    from .backends.build import build_fmu, require_backends
+    from contextlib import closing
+
+    from .backends.build import build_each, require_backends
     from .fmu.contents import fmu_contents
 
     if args.dest is None:  # FMI 3.0 FMUs beside, not over, the FMI 2.0 ones the harness runs
@@ -31,11 +33,11 @@ def _build(args: argparse.Namespace) -> int:
     require_backends([key for key, _, _ in jobs], args.backend)
     built = 0
     try:
-        for key, values, source in jobs:
-            path = build_fmu(key, args.dest, values, backend=args.backend,
-                             fmi_version=args.fmi)
-            built += 1
-            print(f"built {path} ({fmu_contents(path).line()}){source}", flush=True)
+        with closing(build_each([(key, values) for key, values, _ in jobs], args.dest,
+                                args.backend, args.fmi)) as paths:
+            for path, (_, _, source) in zip(paths, jobs):
+                built += 1
+                print(f"built {path} ({fmu_contents(path).line()}){source}", flush=True)
     except KeyboardInterrupt:  # each FMU is written whole: those built are complete
         raise KeyboardInterrupt(f"{built} of {len(jobs)} FMUs built in {args.dest}") from None
     _say_if_windows_left_out(args)

@@ -27,7 +27,7 @@ def test_every_fmu_has_a_case_and_cross_check_files():
     identifiers = {e.identifier for e in REGISTRY.values()}
     assert set(cross_check_cases(FOLDER, REFERENCES)) == identifiers
     assert set(CASES) == identifiers
-    for name, scenario in cross_check_cases(FOLDER, REFERENCES).items():  # each case runs its own FMU
+    for name, scenario in cross_check_cases(FOLDER, REFERENCES).items():  # each its own FMU
         (key,) = scenario.components.values()
         assert REGISTRY[key].identifier == name
 

@@ -1,7 +1,8 @@
 """Every FMU and shipped scenario, re-simulated against the committed reference CSVs.
 
-The references (tests/references/regression, see its README) are monolithic solutions of the pure models'
-equations with solve_ivp at rtol 1e-10, atol 1e-12, written with 10 significant digits.
+The references (tests/references/regression, see its README) are monolithic solutions of the
+pure models' equations with solve_ivp at rtol 1e-10, atol 1e-12, written with 10 significant
+digits.
 """
 from __future__ import annotations
 

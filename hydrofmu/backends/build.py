@@ -9,13 +9,20 @@
 
 ``auto``, the default, builds the native FMU of every model that has a C implementation and
 the pythonfmu FMU of the others.
+
+Several FMUs are built at once, one per processor (:func:`build_each`): a build is mostly
+its compiler's run. Each compiled binary is kept in the compile cache
+(:mod:`hydrofmu.fmu.compile_cache`), so a build that compiled it before, in this process or
+another, only writes the FMU.
 """
 from __future__ import annotations
 
+import os
 import shutil
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Iterable, Mapping
+from typing import Iterable, Iterator, Mapping
 
 from ..fmu.packing import fmu_path
 from ..fmu.toolchain import BuildError
@@ -70,18 +77,52 @@ def build_fmu(key: str, dest: str | Path = "fmus",
     return _python_builder()(key, dest, parameter_values)
 
 
+def build_workers() -> int:
+    """How many FMUs :func:`build_each` builds at once: the processors this process may run
+    on (an FMU's build is mostly its compiler's run, a process of its own)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def build_each(jobs: Iterable[tuple[str, Mapping[str, float] | None]],
+               dest: str | Path = "fmus", backend: str = "auto", fmi_version: int = 2,
+               workers: int | None = None) -> Iterator[Path]:
+    """Build the FMU of each (model key, parameter values or None) into ``dest``, ``workers``
+    at once (:func:`build_workers` by default), and yield their paths in the order of
+    ``jobs``, each as soon as it and those before it are built. The first failure is raised
+    where its FMU comes; then, as on Ctrl-C or when the caller stops, the builds not started
+    are cancelled and those under way finish (each FMU is written whole or not at all)."""
+    jobs = list(jobs)
+    workers = max(1, min(workers or build_workers(), len(jobs) or 1))
+    if workers == 1:
+        for key, values in jobs:
+            yield build_fmu(key, dest, values, backend, fmi_version)
+        return
+    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="hydrofmu-build")
+    try:
+        futures = [pool.submit(build_fmu, key, dest, values, backend, fmi_version)
+                   for key, values in jobs]
+        for future in futures:
+            yield future.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
 def build(keys: Iterable[str] | None = None, dest: str | Path = "fmus",
-          backend: str = "auto") -> list[Path]:
-    """Build the named FMUs (all registered ones by default)."""
-    return [build_fmu(key, dest, backend=backend)
-            for key in (list(keys) if keys else list(REGISTRY))]
+          backend: str = "auto", fmi_version: int = 2,
+          workers: int | None = None) -> list[Path]:
+    """Build the named FMUs (all registered ones by default), ``workers`` at once."""
+    jobs = [(key, None) for key in (list(keys) if keys else list(REGISTRY))]
+    return list(build_each(jobs, dest, backend, fmi_version, workers))
 
 
 def build_missing(keys: Iterable[str], dest: str | Path = "fmus",
                   backend: str = "auto") -> list[Path]:
     """Build those of the named FMUs that ``dest`` does not hold yet."""
     missing = sorted({key for key in keys if not fmu_path(key, dest).exists()})
-    return [build_fmu(key, dest, backend=backend) for key in missing]
+    return list(build_each([(key, None) for key in missing], dest, backend))
 
 
 def build_named(parameter_sets: Iterable[tuple[str, str, Mapping[str, float]]],

@@ -7,8 +7,8 @@ time), ``<FMU>_ref.csv`` (time and the outputs, as hydrofmu's master computes th
 ``<FMU>_ref.opt`` (start and stop time, communication step, relative tolerance). Their inputs
 are those of the FMU's regression reference case (``tests/references/regression``), or, for the
 FMUs that have no reference solution (elastic conduits with a surge tank or several penstocks,
-the method of characteristics), of its case in the cross-check folder's ``cases/``; the FMUs run with their default
-parameters (the format passes none) at a 50 ms step (small files).
+the method of characteristics), of its case in the cross-check folder's ``cases/``; the FMUs
+run with their default parameters (the format passes none) at a 50 ms step (small files).
 """
 from __future__ import annotations
 

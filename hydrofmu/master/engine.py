@@ -37,6 +37,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from ..fmu.compile_cache import cache_folder
 from .results import Interrupts
 
 ENGINES = ("auto", "native", "fmpy")
@@ -99,14 +100,6 @@ class Failure(ctypes.Structure):
 
     _fields_ = [("step", ctypes.c_long), ("component", ctypes.c_size_t), ("call", ctypes.c_int),
                 ("item", ctypes.c_size_t), ("status", ctypes.c_int)]
-
-
-def cache_folder() -> Path:
-    """Where the compiled engine is kept."""
-    if os.environ.get("HYDROFMU_CACHE"):
-        return Path(os.environ["HYDROFMU_CACHE"])
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "hydrofmu"
 
 
 def source_hash() -> str:

@@ -6,8 +6,9 @@ Each FMU is a zip with
   Model Exchange beside Co-Simulation for every model with an ODE form;
 * ``binaries/linux64/<identifier>.so``: the generic FMI layer (``src/fmi2Functions.c``) over
   the instance (``src/instance.c``), the model's C file (``models/<native>.c``) and the shared
-  helpers (``src/base.c``), compiled with the generated ``config.h`` and ``variables.h``
-  and ``model_defaults.h`` (:mod:`hydrofmu.backends.native.headers`). It depends on the C library and libm only;
+  helpers (``src/base.c``), compiled with the generated ``config.h``, ``variables.h`` and
+  ``model_defaults.h`` (:mod:`hydrofmu.backends.native.headers`). It depends on the C
+  library and libm only;
 * ``binaries/win64/<identifier>.dll``: the same sources cross-compiled for Windows x86-64 with
   the mingw-w64 cross compiler (Debian: ``apt-get install gcc-mingw-w64-x86-64``; or
   ``HYDROFMU_MINGW``), when it is there; the DLL needs the Windows C runtime (msvcrt) and
@@ -15,8 +16,8 @@ Each FMU is a zip with
 * ``documentation/index.html``;
 * ``sources/``: everything the binary is compiled from, in one flat folder (the C files
   ``<SourceFiles>`` lists, the headers they include, the generated ``config.h``,
-  ``variables.h`` and ``model_defaults.h``, and the FMI headers), so a team on another platform compiles the FMU
-  itself: ``cc -shared -fPIC -Isources sources/*.c -lm``.
+  ``variables.h`` and ``model_defaults.h``, and the FMI headers), so a team on another
+  platform compiles the FMU itself: ``cc -shared -fPIC -Isources sources/*.c -lm``.
 
 An FMI 3.0 FMU (``fmi_version=3``) is the same model file and instance under the FMI 3.0 layer
 (``src/fmi3Functions.c``), with the FMI 3.0 model description, the binaries in
@@ -41,7 +42,8 @@ from ...fmu.documentation import documentation_html
 from ...fmu.model_description import model_description
 from ...fmu.model_description_fmi3 import build_description, model_description_fmi3
 from ...fmu.packing import DEFAULT_STEP, DEFAULT_STOP, fmu_path, write_fmu
-from ...fmu.toolchain import BuildError, compiler, fmi_headers, run_compiler, windows_compiler
+from ...fmu.compile_cache import Compilation, compile_cached
+from ...fmu.toolchain import BuildError, compiler, fmi_headers, windows_compiler
 from ...fmu.variables import own, variable_table
 from ...registry import Entry, entry
 from .headers import config_header, model_defaults_header, parameter_infos, variables_header
@@ -150,19 +152,29 @@ def generated_headers(spec: Entry, params, guid: uuid.UUID, model_file: Path,
     return headers, table
 
 
+def compilation(model_file: Path, generated: Path, windows: bool = False,
+                fmi_version: int = 2) -> Compilation:
+    """The compiler's run that makes a model's binary, its generated headers in the folder
+    ``generated``: for Linux, or (``windows``) a win64 DLL with the cross compiler, the C
+    runtime of libgcc linked in."""
+    flags = ([*C_FLAGS, "-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"] if windows
+             else [*C_FLAGS, "-fPIC", "-fvisibility=hidden"])
+    return Compilation(
+        compiler=windows_compiler() if windows else compiler(), flags=tuple(flags),
+        include_dirs=(generated, INCLUDE_DIR, MODELS_DIR, fmi_headers()),
+        sources=tuple(sources(model_file, fmi_version)), libraries=("-lm",),
+        target=f"fmi{fmi_version} {PLATFORMS[fmi_version][windows]}")
+
+
 def compile_binary(spec: Entry, model_file: Path, headers: Mapping[str, str], output: Path,
                    windows: bool = False, fmi_version: int = 2) -> None:
-    """Compile the model's binary with its generated headers: for Linux, or (``windows``) a
-    win64 DLL with the cross compiler, the C runtime of libgcc linked in."""
+    """Compile the model's binary (:func:`compilation`) with its generated headers, from the
+    compile cache where it holds this binary (:mod:`hydrofmu.fmu.compile_cache`)."""
     with tempfile.TemporaryDirectory(prefix="hydrofmu_native_") as temp:
         for name, text in headers.items():
             Path(temp, name).write_text(text)
-        flags = ([*C_FLAGS, "-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"] if windows
-                 else [*C_FLAGS, "-fPIC", "-fvisibility=hidden"])
-        command = [windows_compiler() if windows else compiler(), *flags, f"-I{temp}",
-                   f"-I{INCLUDE_DIR}", f"-I{MODELS_DIR}", f"-I{fmi_headers()}",
-                   *map(str, sources(model_file, fmi_version)), "-o", str(output), "-lm"]
-        run_compiler(command, f"{spec.key}: compiling the native FMU")
+        compile_cached(compilation(model_file, Path(temp), windows, fmi_version), output,
+                       f"{spec.key}: compiling the native FMU")
 
 
 def _guid(spec: Entry, params, model_file: Path, fmi_version: int) -> uuid.UUID:

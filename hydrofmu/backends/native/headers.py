@@ -278,8 +278,10 @@ def _defaults(table: list[Variable], changed: bool) -> dict[str, list[str]]:
             "int model_memory_load(ModelData *m, const double *buffer, size_t n, "
             "HfInstance *instance) {",
             "    (void)m;", "    (void)buffer;",
-            "    return n == 0 ? 0 : hf_error(instance, \"saved state holds %zu values of memory "
-            "beyond the states; this model has none\", n);", "}"],
+            "    if (n == 0) return 0;",
+            "    return hf_error(instance, \"saved state holds %zu values of memory beyond the \"",
+            "                              \"states; this model has none\", n);",
+            "}"],
         "model_event_indicators": [
             "/* no switches in the derivatives */",
             "void model_event_indicators(const ModelData *m, const double *x, const double *u, "

@@ -39,7 +39,8 @@ from ... import __version__
 from ...fmu.documentation import documentation_html
 from ...fmu.model_description import model_description
 from ...fmu.packing import DEFAULT_STEP, DEFAULT_STOP, fmu_path, write_fmu
-from ...fmu.toolchain import BuildError, compiler, fmi_headers, run_compiler
+from ...fmu.compile_cache import Compilation, compile_cached
+from ...fmu.toolchain import BuildError, compiler, fmi_headers
 from ...fmu.variables import STATUS_VR, variable_table
 from ...registry import entry
 from .python_runtime import python_requirements, python_version, running_text
@@ -81,33 +82,51 @@ def package_hash() -> str:
     return digest.hexdigest()[:12]
 
 
-def compile_shim(output: Path, *, last_real_vr: int, input_vrs: list[int],
-                 integer_output_vr: int = -1) -> None:
-    """Compile the status shim for one FMU's variable layout."""
+def shim_compilation(*, last_real_vr: int, input_vrs: list[int],
+                     integer_output_vr: int = -1) -> Compilation:
+    """The compiler's run that makes the status shim for one FMU's variable layout."""
     first, last = (min(input_vrs), max(input_vrs)) if input_vrs else (1, 0)
     if input_vrs and input_vrs != list(range(first, last + 1)):
         raise BuildError(f"input value references {input_vrs} are not contiguous")
-    run_compiler([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Werror",
-                  f"-I{fmi_headers()}", f"-I{BACKEND_DIR}", f"-DHYDROFMU_STATUS_VR={STATUS_VR}",
-                  f"-DHYDROFMU_LAST_REAL_VR={last_real_vr}",
-                  f"-DHYDROFMU_FIRST_INPUT_VR={first}", f"-DHYDROFMU_LAST_INPUT_VR={last}",
-                  f"-DHYDROFMU_INTEGER_OUTPUT_VR={integer_output_vr}",
-                  str(BACKEND_DIR / "shim.c"), "-o", str(output), "-ldl", "-lm", "-pthread"],
-                 "compiling the FMU binary")
+    return Compilation(
+        compiler=compiler(), flags=("-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Werror",
+                                    f"-DHYDROFMU_STATUS_VR={STATUS_VR}",
+                                    f"-DHYDROFMU_LAST_REAL_VR={last_real_vr}",
+                                    f"-DHYDROFMU_FIRST_INPUT_VR={first}",
+                                    f"-DHYDROFMU_LAST_INPUT_VR={last}",
+                                    f"-DHYDROFMU_INTEGER_OUTPUT_VR={integer_output_vr}"),
+        include_dirs=(fmi_headers(), BACKEND_DIR), sources=(BACKEND_DIR / "shim.c",),
+        libraries=("-ldl", "-lm", "-pthread"), target="pythonfmu shim linux64")
 
 
-def compile_python_starter(output: Path) -> None:
-    """Compile ``python_start.c`` against this interpreter's headers (for the layout of its
-    start configuration; the library links no Python)."""
+def compile_shim(output: Path, *, last_real_vr: int, input_vrs: list[int],
+                 integer_output_vr: int = -1) -> None:
+    """Compile the status shim for one FMU's variable layout (from the compile cache where it
+    holds it)."""
+    compile_cached(shim_compilation(last_real_vr=last_real_vr, input_vrs=input_vrs,
+                                    integer_output_vr=integer_output_vr),
+                   output, "compiling the FMU binary")
+
+
+def starter_compilation() -> Compilation:
+    """The compiler's run that makes ``python_start.c`` against this interpreter's headers
+    (for the layout of its start configuration; the library links no Python)."""
     include = Path(sysconfig.get_paths()["include"])
     if not (include / "Python.h").exists():
         raise BuildError(f"Python.h not found in {include}: a pythonfmu FMU's binary is "
                          f"compiled against the headers of the Python it runs (install "
                          f"this Python's development files, e.g. python{python_version()}-dev)")
-    run_compiler([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
-                  "-Werror", "-fvisibility=hidden", f"-I{include}",
-                  str(BACKEND_DIR / "python_start.c"), "-o", str(output), "-ldl", "-pthread"],
-                 "compiling the FMU binary")
+    return Compilation(
+        compiler=compiler(), flags=("-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
+                                    "-Werror", "-fvisibility=hidden"),
+        include_dirs=(include,), sources=(BACKEND_DIR / "python_start.c",),
+        libraries=("-ldl", "-pthread"), target="pythonfmu python starter linux64")
+
+
+def compile_python_starter(output: Path) -> None:
+    """Compile ``python_start.c`` (:func:`starter_compilation`), from the compile cache where
+    it holds it."""
+    compile_cached(starter_compilation(), output, "compiling the FMU binary")
 
 
 def slave_script(*, identifier: str, package: str, model_module: str, model_class: str,
