@@ -21,13 +21,13 @@ from pathlib import Path
 from tempfile import TemporaryDirectory
 from xml.etree import ElementTree
 
+from fmi_calls import LOG2, LOG3, Callbacks2, EventInfo2  # beside this script
+
 c_double, c_int, c_size_t, c_void_p, c_char_p = (ctypes.c_double, ctypes.c_int, ctypes.c_size_t,
                                                  ctypes.c_void_p, ctypes.c_char_p)
 PROBLEMS: list[str] = []
 LOGGED: list[tuple[int, bytes]] = []
 TRACE = bool(os.environ.get("HYDROFMU_FUZZ_TRACE"))
-LOG2 = ctypes.CFUNCTYPE(None, c_void_p, c_char_p, c_int, c_char_p, c_char_p)
-LOG3 = ctypes.CFUNCTYPE(None, c_void_p, c_int, c_char_p, c_char_p)
 
 
 def _logged(status, category, message):
@@ -38,25 +38,13 @@ def _logged(status, category, message):
 
 
 @LOG2
-def log2(environment, name, status, category, message):
-    _logged(status, category, message)
+def log2(environment, name, status, category, message, argument):
+    _logged(status, category, argument if message == b"%s" else message)
 
 
 @LOG3
 def log3(environment, status, category, message):
     _logged(status, category, message)
-
-
-class Callbacks2(ctypes.Structure):
-    _fields_ = [("logger", LOG2), ("allocateMemory", c_void_p), ("freeMemory", c_void_p),
-                ("stepFinished", c_void_p), ("componentEnvironment", c_void_p)]
-
-
-class EventInfo2(ctypes.Structure):
-    _fields_ = [("newDiscreteStatesNeeded", c_int), ("terminateSimulation", c_int),
-                ("nominalsOfContinuousStatesChanged", c_int),
-                ("valuesOfContinuousStatesChanged", c_int), ("nextEventTimeDefined", c_int),
-                ("nextEventTime", c_double)]
 
 
 LIBC = ctypes.CDLL(None)

@@ -1,6 +1,10 @@
-"""Shared fixtures: the FMUs are built once per test session, into a temporary folder."""
+"""Shared fixtures: the FMUs are built once per test session, into a temporary folder. With
+the environment variable CI set (.ci/run sets it), a test that skips for a missing host or
+tool fails instead, and the session does not start without them: the wine, mingw and
+valgrind tests cannot vanish from a machine where the system packages were not installed."""
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import tempfile
@@ -12,6 +16,34 @@ from hydrofmu.backends.build import build
 from hydrofmu.registry import REGISTRY
 
 HERE = Path(__file__).parent
+
+REQUIRED_TOOLS = {"x86_64-w64-mingw32-gcc": "gcc-mingw-w64-x86-64", "wine": "wine",
+                  "valgrind": "valgrind"}
+"""What the tests need on the machine, and the Debian package that brings each."""
+NOT_A_MISSING_TOOL = ("the pythonfmu FMUs are co-simulation only", "no Python older than")
+"""Skips that CI keeps: a case that does not exist, a Python this machine need not have."""
+
+
+def pytest_sessionstart(session):
+    if os.environ.get("CI"):
+        missing = [f"{tool} (apt-get install {package})"
+                   for tool, package in REQUIRED_TOOLS.items() if not shutil.which(tool)]
+        if missing:
+            raise pytest.UsageError(f"CI is set and the tests' tools are missing: "
+                                    f"{', '.join(missing)}")
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """With CI set, a skip is a failure unless it is one of NOT_A_MISSING_TOOL."""
+    report = (yield).get_result()
+    if os.environ.get("CI") and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[-1] if isinstance(report.longrepr, tuple) \
+            else str(report.longrepr)
+        if not any(allowed in reason for allowed in NOT_A_MISSING_TOOL):
+            report.outcome = "failed"
+            report.longrepr = (f"skipped while CI is set: {reason} (a host or tool the tests "
+                               "need is missing on this machine)")
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -8,15 +8,16 @@ fmi2GetBoolean with value references, in fmi2FreeInstance after fmi2DeSerializeF
 bytes that are no state (pythonfmu's fatal error left its instance unable to be freed), and
 raised into the host (fmi2GetReal of an output before initialisation or after a failed one);
 the native FMUs crashed in GetDerivatives/GetEventIndicators of an instance terminated before
-its initialisation completed.
+its initialisation completed (a state the FMI state machine no longer lets an instance reach:
+Terminate is refused before initialisation, tests/test_state_machine.py). The native FMUs are
+fuzzed harder by tests/test_state_fuzz.py, statefully and under the sanitizers; its own test
+shows it finds the crash it found, which these random calls did not.
 """
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
-import zipfile
 from pathlib import Path
 
 import pytest
@@ -60,33 +61,6 @@ def test_random_calls_to_a_native_fmi3_fmu(fmu3_paths, key, tmp_path):
 @pytest.mark.parametrize("key", PYTHON)
 def test_random_calls_to_a_pythonfmu_fmu(python_fmu_paths, key, tmp_path):
     _fuzz(python_fmu_paths[key], tmp_path)
-
-
-def test_the_fuzzer_finds_the_crash_it_found(fmu3_paths, tmp_path):
-    """The fuzzer can fail: the FMI 3.0 surge-tank FMU recompiled from its own sources with
-    the check that was missing taken out again (derivatives of an instance terminated before
-    its initialisation completed) crashes under it."""
-    identifier = REGISTRY["turbine_surge_tank"].identifier
-    folder = tmp_path / "unzipped"
-    with zipfile.ZipFile(fmu3_paths["turbine_surge_tank"]) as fmu:
-        fmu.extractall(folder)
-    instance = folder / "sources" / "instance.c"
-    check = "if (!in->v.initialised) { /* terminated before the initialisation completed */"
-    assert check in instance.read_text()
-    instance.write_text(instance.read_text().replace(check, "if (0) {"))
-    sources = folder / "sources"
-    subprocess.run([shutil.which("cc") or "gcc", "-shared", "-fPIC", "-O2", f"-I{sources}",
-                    *map(str, sorted(sources.glob("*.c"))), "-o",
-                    str(folder / "binaries" / "x86_64-linux" / f"{identifier}.so"), "-lm"],
-                   check=True, capture_output=True)
-    broken = tmp_path / f"{identifier}.fmu"
-    with zipfile.ZipFile(broken, "w") as fmu:
-        for path in folder.rglob("*"):
-            fmu.write(path, path.relative_to(folder))
-    codes = [subprocess.run([sys.executable, str(HERE / "call_fuzz.py"), str(broken),
-                             str(seed), str(CALLS)], capture_output=True, timeout=600,
-                            env=_in(tmp_path)).returncode for seed in range(1, 9)]
-    assert any(code < 0 for code in codes), codes  # killed by a signal: a crash
 
 
 INSTANTIATE_ELSEWHERE = """

@@ -143,11 +143,10 @@ def test_a_wrong_token_or_interface_gives_no_instance_and_says_why(fmu3_paths):
 
 def test_calls_out_of_order_or_of_the_wrong_kind_are_errors_until_reset(turbine):
     fmu, vrs, log = turbine
-    assert fmu.getFloat64([vrs["gate"]]) == [pytest.approx(0.9)]  # a start value is known
-    _error(lambda: fmu.getFloat64([vrs["head"]]), log,
-           "has no value before fmi3EnterInitializationMode")
+    _error(lambda: fmu.getFloat64([vrs["gate"]]), log,  # FMI 3.0: no get in Instantiated
+           "fmi3GetFloat64 called in state 'instantiated'")
     fmu.reset()
-    _error(lambda: fmu.doStep(0.0, 0.01), log, "fmi3DoStep called in mode 'instantiated'")
+    _error(lambda: fmu.doStep(0.0, 0.01), log, "fmi3DoStep called in state 'instantiated'")
     _error(lambda: fmu.enterInitializationMode(startTime=0.0), log, "call fmi3Reset")
 
     def started():
@@ -166,7 +165,8 @@ def test_calls_out_of_order_or_of_the_wrong_kind_are_errors_until_reset(turbine)
             (lambda: fmu.getBoolean([vrs["head"]]), "no variables of that type"),
             (lambda: fmu.doStep(0.5, 0.01), "does not match the end"),
             (lambda: fmu.enterEventMode(), "co-simulation instance"),
-            (lambda: fmu.enterStepMode(), "hasEventMode is false"),
+            (lambda: fmu.enterStepMode(),  # from event mode, which this co-simulation has not
+             "fmi3EnterStepMode called in state 'step mode'; it is allowed in 'event mode'"),
             (lambda: fmu.enterConfigurationMode(), "no structural parameters"),
             (lambda: fmu.setDebugLogging(True, ["logNothing"]), "unknown log category")]:
         started()
@@ -235,6 +235,7 @@ def test_calls_this_fmu_does_not_provide_are_errors_with_a_reason(turbine):
         assert function(ctypes.c_void_p(fmu.component), *arguments) == 3, name
         assert log.messages[-1][2].startswith(name), log.messages[-1]
     fmu.reset()
+    fmu.enterInitializationMode(startTime=0.0)
     assert fmu.getFloat64([vrs["gate"]]) == [pytest.approx(0.9)]  # reset cleared the error
 
 
@@ -268,10 +269,10 @@ def test_model_exchange_states_derivatives_and_the_gate_limit_event(fmu3_paths):
     fmu.getEventIndicators(z, n)
     assert tuple(z) == model.event_indicators(above, u) and z[3] > 0.0
     assert fmu.getFloat64([vrs[f"event_indicator[{i + 1}]"] for i in range(n)]) == list(z)
-    count = ctypes.c_size_t()
+    fmu.enterEventMode()
+    count = ctypes.c_size_t()  # FMI 3.0 asks the number in Instantiated and Event Mode
     fmu.dll.fmi3GetNumberOfEventIndicators(ctypes.c_void_p(fmu.component), ctypes.byref(count))
     assert count.value == n
-    fmu.enterEventMode()
     update = fmu.updateDiscreteStates()
     assert update[3]  # valuesOfContinuousStatesChanged
     fmu.getContinuousStates(x, 3)

@@ -85,11 +85,14 @@ def test_a_wrong_guid_or_interface_gives_no_instance_and_a_message_with_its_cate
 
 
 def test_outputs_before_initialisation_are_an_error_not_a_crash(turbine):
+    """FMI 2.0.5's tables allow no get before initialisation mode, of an output or of an
+    input's start value (the model description has those)."""
     fmu, vrs, log = turbine
-    assert fmu.getReal([vrs["gate"]]) == [pytest.approx(0.9)]  # an input's start value is known
-    with pytest.raises(FMICallException, match="status 3"):
-        fmu.getReal([vrs["head"]])
-    assert "has no value before fmi2EnterInitializationMode" in log.text()
+    for name in ("head", "gate"):
+        fmu.reset()
+        with pytest.raises(FMICallException, match="status 3"):
+            fmu.getReal([vrs[name]])
+        assert "fmi2GetReal called in state 'instantiated'; it is allowed in " in log.text()
     assert all(status != 4 for status, _, _ in log.messages)  # never fmi2Fatal
 
 
@@ -98,7 +101,7 @@ def test_calls_out_of_order_or_of_the_wrong_kind_are_errors_and_the_instance_sta
     fmu, vrs, log = turbine
     with pytest.raises(FMICallException, match="status 3"):
         fmu.doStep(0.0, 0.01)
-    assert "fmi2DoStep called in mode 'instantiated'" in log.text()
+    assert "fmi2DoStep called in state 'instantiated'; it is allowed in 'step mode'" in log.text()
     with pytest.raises(FMICallException, match="status 3"):
         fmu.setupExperiment(startTime=0.0)  # refused: the instance failed
     assert "in error state after an earlier error; call fmi2Reset" in log.text()
@@ -225,3 +228,100 @@ def test_a_value_between_a_switchs_choices_is_refused_in_the_words_python_uses(f
             fmu.exitInitializationMode()
     finally:
         fmu.freeInstance()
+
+
+ODE = [key for key in REGISTRY if has_native(key) and REGISTRY[key].model.has_ode]
+
+
+def _out_of_range(key, md):
+    """(value reference, a value outside its range) of a parameter with a lower bound."""
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    for f, info in REGISTRY[key].model.Parameters().fields():
+        if info.minimum is not None and not info.choices:
+            return vrs[f.name], info.minimum - 1.0
+    raise AssertionError("no parameter with a lower bound")
+
+
+@pytest.mark.parametrize("key", ODE)
+def test_a_state_that_cannot_be_restored_leaves_the_instance_failed_not_crashing(fmu_paths,
+                                                                               key):
+    """The legal sequence an importing tool crashed the FMUs with: initialisation mode, an
+    output read (the steady state computed), a parameter set out of range, the FMU state got
+    and set back (fmi2Error: the model cannot be rebuilt). The restore released the model and
+    left the instance marked initialised; any derivative read then went through a NULL model.
+    Now the instance is failed and has no values; fmi2Reset brings it back."""
+    log = Log()
+    fmu, vrs, md = _open(fmu_paths[key])
+    fmu.instantiate(callbacks=log.callbacks)
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        outputs = [v.valueReference for v in md.modelVariables
+                   if v.causality == "output" and v.type == "Real"]
+        derivatives = [v.valueReference for v in md.modelVariables if v.derivative is not None]
+        fmu.getReal(outputs[:1])
+        vr, bad = _out_of_range(key, md)
+        fmu.setReal([vr], [bad])
+        state = fmu.getFMUstate()
+        with pytest.raises(FMICallException, match="status 3"):
+            fmu.setFMUstate(state)
+        assert "is out of range" in log.text()
+        for each in derivatives + outputs:
+            with pytest.raises(FMICallException, match="status 3"):
+                fmu.getReal([each])
+        assert "the instance failed before it had values" in log.text()
+        assert all(status != 4 for status, _, _ in log.messages)
+        fmu.freeFMUstate(state)
+        fmu.reset()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.doStep(0.0, 0.01)
+        assert len(fmu.getReal(derivatives + outputs)) == len(derivatives + outputs)
+    finally:
+        fmu.freeInstance()
+
+
+def _serialised(fmu):
+    """The bytes of the instance's FMU state, and where its values begin (after the magic
+    text, the token and the size of the values, as instance.c writes them)."""
+    state = fmu.getFMUstate()
+    data = bytearray(fmu.serializeFMUstate(state))
+    fmu.freeFMUstate(state)
+    token = data.index(b"{")
+    return data, data.index(b"\0", token) + 1 + 8
+
+
+CORRUPTIONS = {
+    "a mode no instance has": (lambda d, at: d.__setitem__(slice(at, at + 4),
+                                                          (99).to_bytes(4, "little")),
+                               "its mode is none of this FMU's"),
+    "a flag that is not 0 or 1": (lambda d, at: d.__setitem__(slice(at + 4, at + 8),
+                                                             (7).to_bytes(4, "little")),
+                                  "its flags are not 0 or 1"),
+    "uninitialised past initialisation": (lambda d, at: d.__setitem__(
+        slice(at + 8, at + 12), (0).to_bytes(4, "little")), "holds no initialised model"),
+    "one byte short": (lambda d, at: d.__delitem__(-1), "do not match the state's size"),
+    "one byte more": (lambda d, at: d.append(0), "do not match the state's size"),
+}
+
+
+@pytest.mark.parametrize("corruption", CORRUPTIONS)
+def test_a_corrupted_serialised_state_is_refused_whole_before_use(turbine, corruption):
+    """A deserialised state is checked whole (mode, flags, sizes, values) before anything of
+    it is used: a mode out of range once indexed the mode names past their end."""
+    fmu, vrs, log = turbine
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    data, values = _serialised(fmu)
+    change, message = CORRUPTIONS[corruption]
+    change(data, values)
+    with pytest.raises(FMICallException, match="status 3"):
+        fmu.deSerializeFMUstate(bytes(data))
+    assert message in log.text()
+    fmu.reset()  # the instance is as it was: it runs
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, 0.01)

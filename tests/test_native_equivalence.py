@@ -16,6 +16,7 @@ differs gets its own bound below, with the reason.
 """
 from __future__ import annotations
 
+import ctypes
 import math
 import re
 
@@ -78,6 +79,36 @@ def _initial_value(name: str, start: float):
     if _stem(name) in ("speed", "speed_ref", "breaker"):
         return st.just(start)
     return st.one_of(st.just(start), _input_value(name))
+
+
+def _value(info, default):
+    """Values a range accepts: its ends, just inside them, the default, anywhere (log-uniform
+    over a wide range, uniform over a narrow one); a switch's choices."""
+    if info.choices:
+        return st.sampled_from(info.values)
+    low = info.ge if info.ge is not None else info.gt
+    high = info.le if info.le is not None else info.lt
+    ends = [v for v in (info.ge, info.le) if v is not None]
+    ends += [math.nextafter(info.gt, math.inf)] if info.gt is not None else []
+    ends += [math.nextafter(info.lt, -math.inf)] if info.lt is not None else []
+    if low is None or high is None:  # an unbounded side (tank levels, Pm_0): near the default
+        anywhere = st.floats(default - 2.0, default + 2.0)
+    elif low > 0 and high / low > 100:
+        anywhere = st.floats(math.log(low), math.log(high)).map(math.exp)
+    else:
+        anywhere = st.floats(low, high)
+    candidates = [st.just(default), anywhere] + ([st.sampled_from(ends)] if ends else [])
+    return st.one_of(*candidates).filter(info.accepts)
+
+
+@st.composite
+def parameter_sets(draw, key):
+    defaults = REGISTRY[key].model.Parameters()
+    changed = {}
+    for f, info in defaults.fields():
+        if draw(st.booleans()):
+            changed[f.name] = draw(_value(info, getattr(defaults, f.name)))
+    return changed
 
 
 STEP = st.one_of(st.sampled_from([1e-5, 0.01, 1.0]),
@@ -152,15 +183,22 @@ def scenarios(draw, key):
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_the_native_fmu_computes_what_the_python_model_computes(fmu_paths, key, data):
+    """At the default parameters, or at any the declared ranges accept (half the examples)."""
+    changed = data.draw(st.one_of(st.just({}), parameter_sets(key)))
     initial, steps, save_at = data.draw(scenarios(key))
+    if changed:  # at most 2 s simulated: a travel time at the bottom of its range costs steps
+        while len(steps) > 1 and sum(h for _, h in steps) > 2.0:
+            steps.pop()
+        save_at = min(save_at, len(steps) - 1)
     model_class = REGISTRY[key].model
     outputs = [p.name for p in model_class.outputs]
-    model = model_class()
     native = _instance(fmu_paths, key, "a")
+    native.set(changed)
     u = dict(initial)
     try:
+        model = model_class(model_class.Parameters(**changed))
         x = model.initialize(tuple(u.values()))
-    except ParameterError:  # no steady state here: the FMU must refuse to start as well
+    except ParameterError:  # inconsistent, or no steady state: the FMU refuses to start too
         with pytest.raises(FMICallException):
             native.start(u)
         return
@@ -230,3 +268,74 @@ def test_switches_other_than_the_default_compute_what_the_python_model_computes(
             _agree(native.get(outputs), model.output(x, tuple(u.values())), outputs, key, t)
     native.fmu.terminate()
     native.fmu.freeInstance()
+
+
+ODE = [key for key in NATIVE if REGISTRY[key].model.has_ode]
+
+
+class _NativeOde:
+    """A native FMU's model-exchange instance through fmpy, in continuous-time mode."""
+
+    def __init__(self, path):
+        from fmpy.fmi2 import FMU2Model
+
+        md = read_model_description(str(path))
+        self.fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(str(path)), instanceName="ode",
+                             modelIdentifier=md.modelExchange.modelIdentifier)
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.indicators = md.numberOfEventIndicators
+        self.fmu.instantiate()
+
+    def start(self, parameters: dict[str, float], inputs: dict[str, float]) -> None:
+        self.fmu.reset()
+        if parameters:
+            self.fmu.setReal([self.vr[n] for n in parameters], list(parameters.values()))
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.fmu.setReal([self.vr[n] for n in inputs], list(inputs.values()))
+        self.fmu.exitInitializationMode()
+        self.fmu.enterContinuousTimeMode()
+
+
+_ODES: dict[str, _NativeOde] = {}
+
+
+@pytest.mark.parametrize("key", ODE)
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_the_ode_form_at_any_parameters_is_the_python_models(fmu_paths, key, data):
+    """Model exchange, where an importer's integrator calls the model: at parameters drawn
+    from the declared ranges, an operating point, then states and inputs moved off it, the
+    FMU's derivatives and event indicators are the Python model's (1e-12, as above)."""
+    changed = data.draw(parameter_sets(key))
+    model_class = REGISTRY[key].model
+    initial = {p.name: data.draw(_initial_value(p.name, p.start)) for p in model_class.inputs}
+    if key not in _ODES:
+        _ODES[key] = _NativeOde(fmu_paths[key])
+    native = _ODES[key]
+    try:
+        model = model_class(model_class.Parameters(**changed))
+        x = model.initialize(tuple(initial.values()))
+    except ParameterError:
+        with pytest.raises(FMICallException):
+            native.start(changed, initial)
+        return
+    native.start(changed, initial)
+    factors = data.draw(st.lists(st.floats(0.9, 1.1), min_size=len(x), max_size=len(x)))
+    moved = [value * factor for value, factor in zip(x, factors)]
+    if not _below_minimum(model_class, moved):
+        x = tuple(moved)
+    u = dict(initial)
+    u.update({name: data.draw(_input_value(name)) for name in data.draw(
+        st.lists(st.sampled_from(list(u)), max_size=2, unique=True))})
+    n, m = len(x), native.indicators
+    native.fmu.setContinuousStates((ctypes.c_double * n)(*x), n)
+    native.fmu.setReal([native.vr[name] for name in u], list(u.values()))
+    values = tuple(u.values())
+    dx, z = (ctypes.c_double * max(n, 1))(), (ctypes.c_double * max(m, 1))()
+    native.fmu.getDerivatives(dx, n)
+    native.fmu.getEventIndicators(z, m)
+    _agree(list(dx)[:n], model.derivatives(x, values), [s.name for s in model_class.states],
+           key, "derivatives")
+    _agree(list(z)[:m], model.event_indicators(x, values), [f"z{i}" for i in range(m)], key,
+           "event indicators")

@@ -18,37 +18,7 @@ from hypothesis import strategies as st
 
 from hydrofmu.params import ParameterError
 from hydrofmu.registry import REGISTRY
-from test_native_equivalence import INPUT_RANGES, _stem
-
-
-def _value(info, default):
-    """Values a range accepts: its ends, just inside them, the default, anywhere (log-uniform
-    over a wide range, uniform over a narrow one); a switch's choices."""
-    if info.choices:
-        return st.sampled_from(info.values)
-    low = info.ge if info.ge is not None else info.gt
-    high = info.le if info.le is not None else info.lt
-    ends = [v for v in (info.ge, info.le) if v is not None]
-    ends += [math.nextafter(info.gt, math.inf)] if info.gt is not None else []
-    ends += [math.nextafter(info.lt, -math.inf)] if info.lt is not None else []
-    if low is None or high is None:  # an unbounded side (tank levels, Pm_0): near the default
-        anywhere = st.floats(default - 2.0, default + 2.0)
-    elif low > 0 and high / low > 100:
-        anywhere = st.floats(math.log(low), math.log(high)).map(math.exp)
-    else:
-        anywhere = st.floats(low, high)
-    candidates = [st.just(default), anywhere] + ([st.sampled_from(ends)] if ends else [])
-    return st.one_of(*candidates).filter(info.accepts)
-
-
-@st.composite
-def parameter_sets(draw, key):
-    defaults = REGISTRY[key].model.Parameters()
-    changed = {}
-    for f, info in defaults.fields():
-        if draw(st.booleans()):
-            changed[f.name] = draw(_value(info, getattr(defaults, f.name)))
-    return changed
+from test_native_equivalence import INPUT_RANGES, _stem, parameter_sets
 
 
 def _moved(model, u, fraction):

@@ -39,6 +39,20 @@ LIMIT_FLAG_PORT = limit_flag_port(CONDUIT_FLAGS)
 GOVERNOR_FLAG_PORT = limit_flag_port(GOVERNOR_FLAGS)
 
 
+def reversal_on_limit(push: float, value: float, low: float, high: float) -> float:
+    """The event indicator of a switch that acts only while ``value`` sits on a limit and
+    ``push`` drives it further out (a rate held at zero, an integrator stopped): ``push`` on
+    the upper limit, ``-push`` on the lower one, so that it is positive while the limit holds
+    and crosses zero when the push turns back; 1.0 between the limits, where the push's sign
+    switches nothing. A steady state off the limits (push 0) thus has no indicator at zero,
+    where an importer's root finder could not tell which side it starts on."""
+    if value >= high:
+        return push
+    if value <= low:
+        return -push
+    return 1.0
+
+
 def demand_flag(gate: float, push: float, low: float, high: float) -> float:
     """DEMAND_BEYOND when the gate sits on a limit and the demand (``push``, its sign the
     direction the governor wants) pushes it further out."""

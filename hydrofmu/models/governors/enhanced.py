@@ -118,8 +118,8 @@ class EnhancedGovernor(Model):
                 "pilot velocity at the closing rate limit MXGTCR",
                 "pilot velocity at the buffered opening rate limit MXBGOR",
                 "pilot velocity at the buffered closing rate limit MXBGCR",
-                "pilot velocity changing sign (gate, relief valve or deflector leaves a limit; "
-                "the relief valve stops following the closing gate)",
+                "pilot velocity reversing while the gate or the deflector is on a limit (it leaves "
+                "it) or the relief valve is open (it stops following the closing gate)",
                 "gate at the buffer opening GBUF", "gate at GMAX", "gate at GMIN",
                 "relief valve at RVLMAX (with a relief valve)",
                 "relief valve closed (with a relief valve)",
@@ -229,6 +229,19 @@ class EnhancedGovernor(Model):
         return (v, min(max(gate, p.GMIN), p.GMAX), z, min(max(relief, 0.0), p.RVLMAX),
                 min(max(deflector, p.GMIN), p.GMAX))
 
+    def _pilot_reversal(self, v: float, gate: float, relief: float, deflector: float) -> float:
+        """The indicator of the pilot velocity's sign where it switches a rate: the gate or
+        the deflector on a limit (held there while v pushes out), the relief valve open (it
+        follows the closing gate, v < 0, or closes at RVLVCR); positive while they hold, as
+        :func:`reversal_on_limit`, v itself where both senses act, 1.0 where none does."""
+        p = self.p
+        up = gate >= p.GMAX or (p.JDEF and deflector >= p.GMAX)
+        down = gate <= p.GMIN or (p.RVLMAX > 0.0 and relief > 0.0) or \
+            (p.JDEF and deflector <= p.GMIN)
+        if up and down:
+            return v
+        return v if up else -v if down else 1.0
+
     def event_indicators(self, x, u):
         """One value per switch; a device's switches are 1.0 (never zero) without it."""
         v, gate, _, relief, deflector = x
@@ -236,7 +249,8 @@ class EnhancedGovernor(Model):
         valve = (relief - p.RVLMAX, relief) if p.RVLMAX > 0.0 else (1.0, 1.0)
         jet = (v - p.MXJDOR, v - p.MXJDCR, deflector - p.GMAX, deflector - p.GMIN,
                gate - deflector) if p.JDEF else (1.0, 1.0, 1.0, 1.0, 1.0)
-        return (v - p.MXGTOR, v - p.MXGTCR, v - p.MXBGOR, v - p.MXBGCR, v, gate - p.GBUF,
+        return (v - p.MXGTOR, v - p.MXGTCR, v - p.MXBGOR, v - p.MXBGCR,
+                self._pilot_reversal(v, gate, relief, deflector), gate - p.GBUF,
                 gate - p.GMAX, gate - p.GMIN, *valve, *jet)
 
     def output(self, x, u):

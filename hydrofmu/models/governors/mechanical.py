@@ -36,7 +36,7 @@ from ...plant import PlantDataSheet, appendix_plant
 from ..base import PLAUSIBLE_SPEED, Model, Port, State
 from ..ranges import (CLOSING_RATE, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, RESET_TIME,
                      SERVO_TIME)
-from ..limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag
+from ..limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag, reversal_on_limit
 from ..schematic import Diagram, Equation, function, limiter, summing, transfer
 
 _SHEET = appendix_plant()
@@ -97,10 +97,11 @@ def servo_limit(servo: tuple, v: float, gate: float) -> tuple[float, float]:
 
 
 def servo_event_indicators(servo: tuple, v: float, gate: float) -> tuple:
-    """Where :func:`servo_rates` switches: the pilot velocity at each rate limit and through
-    zero (the gate leaves a limit), the gate at each limit."""
+    """Where :func:`servo_rates` switches: the pilot velocity at each rate limit, its reversal
+    while the gate is on a limit (the gate leaves it), the gate at each limit."""
     _, _, _, rate_open, rate_close, gate_max, gate_min, _ = servo
-    return (v - rate_open, v - rate_close, v, gate - gate_max, gate - gate_min)
+    return (v - rate_open, v - rate_close, reversal_on_limit(v, gate, gate_min, gate_max),
+            gate - gate_max, gate - gate_min)
 
 
 @dataclass(frozen=True)
@@ -165,7 +166,7 @@ class MechanicalHydraulicGovernor(Model):
     feedthrough = {"gate": (), "limit_flag": ()}
     switches = ("pilot velocity at the opening rate limit MXGTOR",
                 "pilot velocity at the closing rate limit MXGTCR",
-                "pilot velocity changing sign (the gate leaves a limit)",
+                "pilot velocity reversing while the gate is on a limit (it leaves the limit)",
                 "gate at GMAX", "gate at GMIN")
     native = "governor_mechanical"
     symbols = {"w": ("speed",), "w_ref": ("speed_ref",), "dL": ("load_ref_change",),

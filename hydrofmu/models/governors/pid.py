@@ -26,7 +26,7 @@ from ...plant import PlantDataSheet, appendix_per_unit, per_unit
 from ...tuning import pi_gains, transient_droop_hovey
 from ..base import Model, Port, State
 from ..ranges import CLOSING_RATE, DROOP, GAIN, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, SERVO_TIME
-from ..limits import demand_flag
+from ..limits import demand_flag, reversal_on_limit
 from .mechanical import (MechanicalHydraulicGovernor, MechanicalHydraulicGovernorParameters,
                        check_gate_limits)
 from ..conduits.operating_point import appendix_operating_point
@@ -109,9 +109,9 @@ class PIDGovernor(Model):
     feedthrough = {"gate": (), "limit_flag": ()}
     switches = ("gate rate demand at the opening rate limit MXGTOR",
                 "gate rate demand at the closing rate limit MXGTCR",
-                "gate rate demand changing sign (the gate leaves a limit)",
+                "gate rate demand reversing while the gate is on a limit (it leaves the limit)",
                 "gate at GMAX", "gate at GMIN",
-                "speed error changing sign (the integrator resumes on a limit)")
+                "speed error reversing while the gate is on a limit (the integrator resumes)")
     native = "governor_pid"
     symbols = {"w": ("speed",), "w_ref": ("speed_ref",), "dL": ("load_ref_change",),
                "Pe": ("elec_power",), "I": ("integral",), "d": ("derivative_filter",),
@@ -195,8 +195,9 @@ class PIDGovernor(Model):
         _, _, _, servo, gate = x
         p = self.p
         rate = (servo - gate) / p.Tg
-        return (rate - p.MXGTOR, rate - p.MXGTCR, rate, gate - p.GMAX, gate - p.GMIN,
-                self._error(gate, u))
+        return (rate - p.MXGTOR, rate - p.MXGTCR, reversal_on_limit(rate, gate, p.GMIN, p.GMAX),
+                gate - p.GMAX, gate - p.GMIN,
+                reversal_on_limit(self._error(gate, u), gate, p.GMIN, p.GMAX))
 
     def output(self, x, u):
         return (x[4], demand_flag(x[4], x[3] - x[4], self.p.GMIN, self.p.GMAX))

@@ -36,7 +36,7 @@ from ..base import PLAUSIBLE_SPEED, Model, Port, State
 from ..ranges import (DAMPING, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, RESET_TIME,
                      SERVO_TIME, TEMPORARY_DROOP, TURBINE_GAIN, WATER_STARTING_TIME)
 from ..governors.mechanical import MechanicalHydraulicGovernorParameters, check_gate_limits
-from ..limits import GOVERNOR_FLAG_PORT, GOVERNOR_FLAGS, demand_flag
+from ..limits import GOVERNOR_FLAGS, GOVERNOR_FLAG_PORT, demand_flag, reversal_on_limit
 from ..schematic import Diagram, Equation, function, summing, transfer
 from ..conduits.turbine import TURBINE_OUTPUTS
 
@@ -116,8 +116,8 @@ class Hygov(Model):
                    "limit_flag": ("speed", "load_ref_change")}
     switches = ("desired gate rate demanded by the PI at the velocity limit VELM",
                 "desired gate rate demanded by the PI at the velocity limit -VELM",
-                "desired gate rate demanded by the PI changing sign (the desired gate leaves a "
-                "limit)",
+                "desired gate rate demanded by the PI reversing while the desired gate is on a "
+                "limit (it leaves the limit)",
                 "desired gate at GMAX", "desired gate at GMIN",
                 "gate at the turbine's closed-gate guard 1e-6")
     native = "hygov"
@@ -198,8 +198,8 @@ class Hygov(Model):
         filtered, desired, gate, _ = x
         p = self.p
         rate = self._demand(filtered, desired, u)[1]
-        return (rate - p.VELM, rate + p.VELM, rate, desired - p.GMAX, desired - p.GMIN,
-                gate - 1e-6)
+        return (rate - p.VELM, rate + p.VELM, reversal_on_limit(rate, desired, p.GMIN, p.GMAX),
+                desired - p.GMAX, desired - p.GMIN, gate - 1e-6)
 
     def advance(self, x, u, h):
         """The governor states by RK4 (they do not depend on the flow), the flow by the exact

@@ -64,7 +64,7 @@ from ...params import Parameters, parameter
 from ...plant import PlantDataSheet, appendix_plant, per_unit
 from ..base import PLAUSIBLE_SPEED, Model, Port, State
 from ..governors.mechanical import MechanicalHydraulicGovernorParameters
-from ..limits import DEMAND_BEYOND, demand_flag, limit_flag_port
+from ..limits import DEMAND_BEYOND, demand_flag, limit_flag_port, reversal_on_limit
 from ..ranges import (CLOSING_RATE, DAMPING, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE,
                      RESET_TIME, SERVO_TIME, TURBINE_GAIN, WATER_STARTING_TIME)
 from ..schematic import Diagram, Equation, function, summing, transfer
@@ -274,7 +274,8 @@ class Hygov4(Model):
     feedthrough = {"mech_power": ("speed",), "flow": (), "head": (), "gate": (),
                    "limit_flag": ()}
     switches = ("demanded gate velocity at Uo", "demanded gate velocity at Uc",
-                "demanded gate velocity changing sign (the gate leaves a limit)",
+                "demanded gate velocity reversing while the gate servo is on a limit (it leaves "
+                "the limit)",
                 "gate servo at Pmax", "gate servo at Pmin",
                 "backlash taken up on the opening side", "backlash taken up on the closing side",
                 "speed deviation at the dead band's upper edge",
@@ -419,7 +420,8 @@ class Hygov4(Model):
         pilot, servo, gate = x[0], x[1], x[2]
         rate = pilot / p.Tg
         play, band, dw = self._taken_up, self._band, u[0] - 1.0
-        return (rate - p.Uo, rate - p.Uc, pilot, servo - p.Pmax, servo - p.Pmin,
+        return (rate - p.Uo, rate - p.Uc, reversal_on_limit(pilot, servo, p.Pmin, p.Pmax),
+                servo - p.Pmax, servo - p.Pmin,
                 servo - gate - play if play > 0.0 else 1.0,
                 servo - gate + play if play > 0.0 else 1.0,
                 dw - band if band > 0.0 else 1.0, dw + band if band > 0.0 else 1.0,

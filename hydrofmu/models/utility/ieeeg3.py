@@ -158,7 +158,7 @@ class Ieeeg3(Model):
     feedthrough = {"mech_power": (), "gate": (), "limit_flag": (), "flow": ()}
     switches = ("pilot velocity at the opening rate limit UO",
                 "pilot velocity at the closing rate limit UC",
-                "pilot velocity changing sign (the gate leaves a limit)",
+                "pilot velocity reversing while the gate is on a limit (it leaves the limit)",
                 "gate at PMAX", "gate at PMIN")
     native = "ieeeg3"
     symbols = {"w": ("speed",), "dL": ("load_ref_change",), "v": ("pilot_velocity",),

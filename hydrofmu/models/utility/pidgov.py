@@ -65,7 +65,7 @@ from ...params import ParameterError, Parameters, parameter
 from ...plant import PlantDataSheet, appendix_plant, per_unit
 from ..base import PLAUSIBLE_SPEED, Model, Port, State
 from ..governors.mechanical import MechanicalHydraulicGovernorParameters, check_gate_limits
-from ..limits import DEMAND_BEYOND, demand_flag, limit_flag_port
+from ..limits import DEMAND_BEYOND, demand_flag, limit_flag_port, reversal_on_limit
 from ..ranges import (CLOSING_RATE, CURVE_POWER, DAMPING, DROOP, GAIN, GATE_LIMIT, GATE_MAXIMUM,
                      OPENING_RATE, SERVO_TIME, WATER_FACTOR, WATER_STARTING_TIME)
 from ..schematic import Diagram, Equation, function, limiter, summing, transfer
@@ -223,7 +223,8 @@ class Pidgov(Model):
     feedthrough = {"mech_power": ("speed",), "gate": (), "limit_flag": ()}
     switches = ("gate rate demanded by the servo at the opening limit VELMAX",
                 "gate rate demanded by the servo at the closing limit VELMIN",
-                "gate rate demanded by the servo changing sign (the gate leaves a limit)",
+                "gate rate demanded by the servo reversing while the gate is on a limit (it "
+                "leaves the limit)",
                 "gate at GMAX", "gate at GMIN",
                 "gate at the curve's point G0", "gate at the curve's point G1",
                 "gate at the curve's point G2")
@@ -347,8 +348,8 @@ class Pidgov(Model):
     def event_indicators(self, x, u):
         p = self.p
         rate, gate = self._rate_demand(x), x[5]
-        return (rate - p.VELMAX, rate - p.VELMIN, rate, gate - p.GMAX, gate - p.GMIN,
-                gate - p.G0, gate - p.G1, gate - p.G2)
+        return (rate - p.VELMAX, rate - p.VELMIN, reversal_on_limit(rate, gate, p.GMIN, p.GMAX),
+                gate - p.GMAX, gate - p.GMIN, gate - p.G0, gate - p.G1, gate - p.G2)
 
     def max_step(self, u):
         return self._max_step

@@ -88,7 +88,7 @@ from ...plant import PlantDataSheet, appendix_plant
 from ..base import PLAUSIBLE_SPEED, Model, Port, State
 from ..governors.mechanical import MechanicalHydraulicGovernorParameters, check_gate_limits
 from .hygov import HygovParameters
-from ..limits import DEMAND_BEYOND, limit_flag_port
+from ..limits import DEMAND_BEYOND, limit_flag_port, reversal_on_limit
 from ..governors.pid import PIDGovernorParameters
 from ..ranges import (CLOSING_RATE, DAMPING, DROOP, GAIN, GATE_LIMIT, GATE_MAXIMUM,
                      OPENING_RATE, SERVO_TIME, WATER_STARTING_TIME)
@@ -337,14 +337,14 @@ class Wehgov(Model):
     setpoints = (State("Pref", "pu", "load reference holding Pm_0 at the initial speed"),)
     feedthrough = {"mech_power": ("speed",), "flow": (), "head": (), "gate": (),
                    "limit_flag": ("speed", "load_ref_change")}
-    switches = ("governor error at the dead band's upper edge DB",
-                "governor error at the dead band's lower edge -DB",
+    switches = ("governor error at the dead band's upper edge DB (with a dead band)",
+                "governor error at the dead band's lower edge -DB (with a dead band)",
                 "integrator at GMAX + DICN", "integrator at GMIN - DICN",
-                "pilot valve's input changing sign (it leaves a limit)",
+                "pilot valve's input reversing while it is on a limit (it leaves the limit)",
                 "pilot valve at GMAX + DPV", "pilot valve at GMIN - DPV",
-                "distribution valve's input changing sign (it leaves a limit)",
+                "distribution valve's input reversing while it is on a limit (it leaves the limit)",
                 "distribution valve at GTMXOP TG", "distribution valve at GTMXCL TG",
-                "distribution valve changing sign (the gate leaves a limit)",
+                "distribution valve reversing while the gate is on a limit (it leaves the limit)",
                 "gate at GMAX", "gate at GMIN",
                 "steady-state flow at the guard 1e-6")
     native = "wehgov"
@@ -491,9 +491,15 @@ class Wehgov(Model):
         p = self.p
         _, _, integral, pilot, valve, gate, _ = x
         e, _, pid = self._error(x, u)
-        return (e - p.DB, e + p.DB, integral - (p.GMAX + p.DICN), integral - (p.GMIN - p.DICN),
-                pid - pilot, pilot - (p.GMAX + p.DPV), pilot - (p.GMIN - p.DPV),
-                pilot - gate - valve, valve - p.GTMXOP * p.TG, valve - p.GTMXCL * p.TG, valve,
+        band = p.DB > 0.0  # without a dead band its edges switch nothing
+        return (e - p.DB if band else 1.0, e + p.DB if band else 1.0,
+                integral - (p.GMAX + p.DICN), integral - (p.GMIN - p.DICN),
+                reversal_on_limit(pid - pilot, pilot, p.GMIN - p.DPV, p.GMAX + p.DPV),
+                pilot - (p.GMAX + p.DPV), pilot - (p.GMIN - p.DPV),
+                reversal_on_limit(pilot - gate - valve, valve, p.GTMXCL * p.TG,
+                                  p.GTMXOP * p.TG),
+                valve - p.GTMXOP * p.TG, valve - p.GTMXCL * p.TG,
+                reversal_on_limit(valve, gate, p.GMIN, p.GMAX),
                 gate - p.GMAX, gate - p.GMIN, self._steady_flow(gate) - FLOW_GUARD)
 
     def max_step(self, u):

@@ -57,6 +57,32 @@ HfStatus hf_fail(HfInstance *in, const char *format, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
+/* The states of the standards' state machines, one bit each, for the tables in which each FMI
+ * layer says where each of its functions may be called. HF_S_ERROR is the state after an
+ * error until Reset (FMI 2.0's error state; FMI 3.0 enters Terminated on an error, and its
+ * table gives HF_S_ERROR what Terminated allows). The last four are states this FMU never
+ * enters (it steps synchronously, never discards a step, has no structural parameters): a
+ * function allowed only there is never allowed. */
+#define HF_S_INSTANTIATED (1u << 0)
+#define HF_S_INITIALIZATION (1u << 1)
+#define HF_S_STEP (1u << 2) /* FMI 2.0 stepComplete, FMI 3.0 Step Mode */
+#define HF_S_EVENT (1u << 3)
+#define HF_S_CONTINUOUS (1u << 4)
+#define HF_S_TERMINATED (1u << 5)
+#define HF_S_ERROR (1u << 6)
+#define HF_S_STEP_IN_PROGRESS (1u << 7)
+#define HF_S_STEP_FAILED (1u << 8)
+#define HF_S_STEP_CANCELED (1u << 9)
+#define HF_S_CONFIGURATION (1u << 10)
+#define HF_S_ANY ((1u << 11) - 1)
+
+/* Whether `function` may be called in the instance's state: `co_simulation` and
+ * `model_exchange` are the states its row of the standard's table allows for each interface
+ * (0: not a function of that interface). If not, an error naming the state and where the
+ * function is allowed (the instance then fails until Reset). Resets the call's status. */
+int hf_allowed(HfInstance *in, const char *function, unsigned co_simulation,
+               unsigned model_exchange);
+
 /* A message logged with `status` (as given), nothing else changed. */
 void hf_log(HfInstance *in, HfStatus status, const char *category, const char *text);
 double hf_time(const HfInstance *in);
@@ -64,9 +90,9 @@ double hf_time(const HfInstance *in);
 HfStatus hf_set_debug_logging(HfInstance *in, const char *function, int logging_on, size_t n,
                               const char *const categories[]);
 HfStatus hf_setup_experiment(HfInstance *in, const char *function, double start_time);
-HfStatus hf_enter_initialization_mode(HfInstance *in, const char *function);
+HfStatus hf_enter_initialization_mode(HfInstance *in);
 HfStatus hf_exit_initialization_mode(HfInstance *in, const char *function);
-HfStatus hf_terminate(HfInstance *in, const char *function);
+HfStatus hf_terminate(HfInstance *in);
 HfStatus hf_reset(HfInstance *in);
 
 /* The variables, by value reference (the Real/Float64 and the Integer/Int32 ones). */
@@ -96,12 +122,11 @@ HfStatus hf_deserialize_state(HfInstance *in, const char *function, const unsign
 HfStatus hf_do_step(HfInstance *in, const char *function, double current_time, double step);
 
 /* Model exchange. */
-HfStatus hf_enter_event_mode(HfInstance *in, const char *function);
+HfStatus hf_enter_event_mode(HfInstance *in);
 /* At an event: the state projected onto its admissible set; *changed says whether it moved. */
-HfStatus hf_update_discrete_states(HfInstance *in, const char *function, int *changed);
-HfStatus hf_enter_continuous_time_mode(HfInstance *in, const char *function);
-HfStatus hf_completed_integrator_step(HfInstance *in, const char *function,
-                                      int *enter_event_mode);
+HfStatus hf_update_discrete_states(HfInstance *in, int *changed);
+HfStatus hf_enter_continuous_time_mode(HfInstance *in);
+HfStatus hf_completed_integrator_step(HfInstance *in, int *enter_event_mode);
 HfStatus hf_set_time(HfInstance *in, const char *function, double time);
 HfStatus hf_set_continuous_states(HfInstance *in, const char *function, const double x[],
                                   size_t n);

@@ -14,6 +14,15 @@ static inline double hf_demand_flag(double gate, double push, double low, double
                                                                          : 0.0;
 }
 
+/* reversal_on_limit: the event indicator of a switch that acts only while `value` sits on a
+ * limit and `push` drives it further out: push on the upper limit, -push on the lower, 1.0
+ * between them (no indicator at zero at a steady state off the limits). */
+static inline double hf_reversal_on_limit(double push, double value, double low, double high) {
+    if (value >= high) return push;
+    if (value <= low) return -push;
+    return 1.0;
+}
+
 /* limit_flag for a head and a gate (no tank). */
 static inline double hf_limit_flag(double head, double gate) {
     double flag = head < 0.0 ? HF_NEGATIVE_HEAD : 0.0;

@@ -9,6 +9,7 @@
 
 #include "config.h"
 #include "hydrofmu_model.h"
+#include "limits.h"
 
 /* check_gate_limits: GMIN < GMAX, and the initial gate (named `what`) between them. */
 static inline int hf_check_gate_limits(HfInstance *instance, double gmin, double gmax,
@@ -69,13 +70,13 @@ static inline int hf_servo_limit(const HfServo *s, double *v, double *gate) {
     return moved;
 }
 
-/* servo_event_indicators: the pilot velocity at each rate limit and through zero, the gate
- * at each limit, into z[0..4]. */
+/* servo_event_indicators: the pilot velocity at each rate limit, its reversal while the gate
+ * is on a limit, the gate at each limit, into z[0..4]. */
 static inline void hf_servo_event_indicators(const HfServo *s, double v, double gate,
                                              double *z) {
     z[0] = v - s->rate_open;
     z[1] = v - s->rate_close;
-    z[2] = v;
+    z[2] = hf_reversal_on_limit(v, gate, s->gate_min, s->gate_max);
     z[3] = gate - s->gate_max;
     z[4] = gate - s->gate_min;
 }

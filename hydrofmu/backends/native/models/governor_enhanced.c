@@ -104,6 +104,19 @@ int model_limit(const ModelData *m, double *x, const double *u) {
            || x[X_deflector_position] != deflector;
 }
 
+/* EnhancedGovernor._pilot_reversal: the indicator of the pilot velocity's sign where it
+ * switches a rate (gate or deflector on a limit, relief valve open). */
+static double pilot_reversal(const ModelData *m, double v, double gate, double relief,
+                             double deflector) {
+    const HfParameters *p = &m->p;
+    int jet = p->JDEF != 0.0;
+    int up = gate >= p->GMAX || (jet && deflector >= p->GMAX);
+    int down = gate <= p->GMIN || (p->RVLMAX > 0.0 && relief > 0.0)
+               || (jet && deflector <= p->GMIN);
+    if (up && down) return v;
+    return up ? v : down ? -v : 1.0;
+}
+
 void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {
     const HfParameters *p = &m->p;
     double v = x[X_pilot_velocity], gate = x[X_gate_position];
@@ -114,7 +127,7 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
     z[1] = v - p->MXGTCR;
     z[2] = v - p->MXBGOR;
     z[3] = v - p->MXBGCR;
-    z[4] = v;
+    z[4] = pilot_reversal(m, v, gate, relief, deflector);
     z[5] = gate - p->GBUF;
     z[6] = gate - p->GMAX;
     z[7] = gate - p->GMIN;

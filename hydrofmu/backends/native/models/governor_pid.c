@@ -88,10 +88,10 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
     double rate = (x[X_servo] - gate) / p->Tg;
     z[0] = rate - p->MXGTOR;
     z[1] = rate - p->MXGTCR;
-    z[2] = rate;
+    z[2] = hf_reversal_on_limit(rate, gate, p->GMIN, p->GMAX);
     z[3] = gate - p->GMAX;
     z[4] = gate - p->GMIN;
-    z[5] = error_of(m, gate, u);
+    z[5] = hf_reversal_on_limit(error_of(m, gate, u), gate, p->GMIN, p->GMAX);
 }
 
 void model_output(const ModelData *m, const double *x, const double *u, double *y) {

@@ -107,7 +107,7 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
     double rate = demand(m, x[X_filter], x[X_desired_gate], u, &d_filter);
     z[0] = rate - p->VELM;
     z[1] = rate + p->VELM;
-    z[2] = rate;
+    z[2] = hf_reversal_on_limit(rate, x[X_desired_gate], p->GMIN, p->GMAX);
     z[3] = x[X_desired_gate] - p->GMAX;
     z[4] = x[X_desired_gate] - p->GMIN;
     z[5] = x[X_gate_position] - 1e-6;
@@ -118,14 +118,12 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
  * stable however far the gate closes. */
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     const HfParameters *p = &m->p;
-    double steps = ceil(h / (0.5 * hf_min(p->Tf, p->Tg)) - 1e-9);
-    long n = steps > 1.0 ? (long)steps : 1;
-    double dt = h / (double)n;
-    double y[3], k1[3], k2[3], k3[3], k4[3], stage[3], next[3];
+    double dt, y[3], k1[3], k2[3], k3[3], k4[3], stage[3], next[3];
     double q = x[X_q_penstock];
-    long step;
+    HfCount n, step;
     int i;
-    (void)instance;
+    if (hf_sub_steps(instance, h, 0.5 * hf_min(p->Tf, p->Tg), &n) != 0) return -1;
+    dt = h / (double)n;
     governor_states(x, y);
     for (step = 0; step < n; step++) {
         double g, s, t, u0;

@@ -221,7 +221,7 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
     double rate = pilot / p->Tg, dw = u[U_speed] - 1.0;
     z[0] = rate - p->Uo;
     z[1] = rate - p->Uc;
-    z[2] = pilot;
+    z[2] = hf_reversal_on_limit(pilot, servo, p->Pmin, p->Pmax);
     z[3] = servo - p->Pmax;
     z[4] = servo - p->Pmin;
     z[5] = m->play > 0.0 ? servo - gate - m->taken_up : 1.0;
@@ -249,14 +249,12 @@ static void lashed_rates(const ModelData *m, const double *y, double gate, const
 }
 
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    double steps = ceil(h / m->max_step - 1e-9);
-    long n = steps > 1.0 ? (long)steps : 1;
-    double dt = h / (double)n;
-    double y[3], k1[3], k2[3], k3[3], k4[3], stage[3];
+    double dt, y[3], k1[3], k2[3], k3[3], k4[3], stage[3];
     double gate = x[X_gate_position], q = x[X_q_penstock];
-    long step;
+    HfCount n, step;
     int i;
-    (void)instance;
+    if (hf_sub_steps(instance, h, m->max_step, &n) != 0) return -1;
+    dt = h / (double)n;
     y[0] = x[X_pilot];
     y[1] = x[X_gate_servo];
     y[2] = x[X_dashpot];

@@ -143,9 +143,9 @@ static int solve_and_record(ModelData *m, double tk, const double *gates, double
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     double gates[N_UNITS], flows[N_UNITS], waves[N_UNITS], h_m = 0.0, q_t = 0.0;
     double t = hf_wave_now(&m->tunnel);
-    double steps = ceil(h / m->max_step - 1e-9);
-    long n = steps > 1.0 ? (long)steps : 1, k;
+    HfCount n, k;
     int i, changed = 0;
+    if (hf_sub_steps(instance, h, m->max_step, &n) != 0) return -1;
     for (i = 0; i < N_UNITS; i++) {
         gates[i] = u[U_gate(i)];
         if (gates[i] != m->last_gates[i]) changed = 1;

@@ -144,7 +144,7 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
     (void)u;
     z[0] = rate - p->VELMAX;
     z[1] = rate - p->VELMIN;
-    z[2] = rate;
+    z[2] = hf_reversal_on_limit(rate, gate, p->GMIN, p->GMAX);
     z[3] = gate - p->GMAX;
     z[4] = gate - p->GMIN;
     z[5] = gate - p->G0;

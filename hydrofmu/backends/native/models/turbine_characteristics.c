@@ -346,9 +346,17 @@ void model_memory_save(const ModelData *m, double *buffer) {
 }
 
 int model_memory_load(ModelData *m, const double *buffer, size_t n, HfInstance *instance) {
+    size_t k;
     if (n != 1 + 2 * m->size)
         return hf_error(instance, "%s: saved state has %zu values, expected %zu for this "
                                   "lattice", HF_LABEL, n, 1 + 2 * m->size);
+    for (k = 1; k < n; k++)
+        if (!isfinite(buffer[k]))
+            return hf_error(instance, "%s: saved state: lattice value %zu is not finite",
+                            HF_LABEL, k - 1);
+    if (!(buffer[0] >= 0.0 && buffer[0] < m->dt)) /* the time past the committed lattice */
+        return hf_error(instance, "%s: saved state: the lattice's lag %g s is not within one "
+                                  "time step (%g s)", HF_LABEL, buffer[0], m->dt);
     m->lag = buffer[0];
     memcpy(m->committed, buffer + 1, m->size * sizeof(double));
     memcpy(m->view, buffer + 1 + m->size, m->size * sizeof(double));

@@ -92,16 +92,15 @@ int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance
     double q_t = x[X_q_tunnel], h_s = x[X_h_surge], q = x[X_q_turbine], h_wave = x[X_h_wave];
     double q_s = x[X_q_tank];
     double gate = u[U_gate];
-    double t = hf_wave_now(&m->line), steps, dt;
-    long n, k;
+    double t = hf_wave_now(&m->line), dt;
+    HfCount n, k;
     if (gate != m->last_gate) { /* sharp front: the right limit at the jump */
         turbine(m, t, gate, &q, &h_wave);
         if (hf_wave_record(&m->line, t, m->line.samples[m->line.n - 1].head_up, h_wave, q,
                            instance) != 0)
             return -1;
     }
-    steps = ceil(h / step_bound(m, q_t, q_s) - 1e-9);
-    n = steps > 1.0 ? (long)steps : 1;
+    if (hf_sub_steps(instance, h, step_bound(m, q_t, q_s), &n) != 0) return -1;
     dt = h / (double)n;
     for (k = 0; k < n; k++) {
         double t0 = t + (double)k * dt, t1, h_j;

@@ -58,14 +58,13 @@ static void solve(const ModelData *m, double t, double gate, double *q, double *
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
     double q = x[X_q_turbine], h_wave = x[X_h_wave];
     double gate = u[U_gate];
-    double t = hf_wave_now(&m->line), steps;
-    long n, k;
+    double t = hf_wave_now(&m->line);
+    HfCount n, k;
     if (gate != m->last_gate) { /* the gate jumped at t: record the right limit, a sharp front */
         solve(m, t, gate, &q, &h_wave);
         if (hf_wave_record(&m->line, t, 1.0, h_wave, q, instance) != 0) return -1;
     }
-    steps = ceil(h / m->max_step - 1e-9);
-    n = steps > 1.0 ? (long)steps : 1;
+    if (hf_sub_steps(instance, h, m->max_step, &n) != 0) return -1;
     for (k = 1; k <= n; k++) {
         double tk = t + h * (double)k / (double)n;
         solve(m, tk, gate, &q, &h_wave);

@@ -194,6 +194,14 @@ static inline int hf_wave_from_list(HfWaveLine *line, double Te, double Zo,
         line->samples[k].head_down = values[1 + 2 * n + k];
         line->samples[k].flow_down = values[1 + 3 * n + k];
     }
+    for (k = 0; k < n; k++) { /* a history the lookups can trust: finite, times in order
+                                 * (a jump's two sides share a time) */
+        const HfWaveSample *s = &line->samples[k];
+        if (!isfinite(s->time) || !isfinite(s->head_up) || !isfinite(s->head_down)
+            || !isfinite(s->flow_down) || (k > 0 && !(s->time >= line->samples[k - 1].time)))
+            return hf_error(instance, "saved state: sample %zu of the wave history is not "
+                                      "finite or earlier than the one before", k);
+    }
     line->n = n;
     *used = 1 + 4 * n;
     return 0;

@@ -243,17 +243,19 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
     double e = governor_error(m, x, u, &e_d, &pid);
     double integral = x[X_integral], pilot = x[X_pilot_valve];
     double valve = x[X_distribution_valve], gate = x[X_gate_position];
-    z[0] = e - p->DB;
-    z[1] = e + p->DB;
+    int band = p->DB > 0.0; /* without a dead band its edges switch nothing */
+    z[0] = band ? e - p->DB : 1.0;
+    z[1] = band ? e + p->DB : 1.0;
     z[2] = integral - (p->GMAX + p->DICN);
     z[3] = integral - (p->GMIN - p->DICN);
-    z[4] = pid - pilot;
+    z[4] = hf_reversal_on_limit(pid - pilot, pilot, p->GMIN - p->DPV, p->GMAX + p->DPV);
     z[5] = pilot - (p->GMAX + p->DPV);
     z[6] = pilot - (p->GMIN - p->DPV);
-    z[7] = pilot - gate - valve;
+    z[7] = hf_reversal_on_limit(pilot - gate - valve, valve, p->GTMXCL * p->TG,
+                                p->GTMXOP * p->TG);
     z[8] = valve - p->GTMXOP * p->TG;
     z[9] = valve - p->GTMXCL * p->TG;
-    z[10] = valve;
+    z[10] = hf_reversal_on_limit(valve, gate, p->GMIN, p->GMAX);
     z[11] = gate - p->GMAX;
     z[12] = gate - p->GMIN;
     z[13] = steady_flow(m, gate) - FLOW_GUARD;
@@ -263,16 +265,14 @@ void model_event_indicators(const ModelData *m, const double *x, const double *u
  * their limits after each sub-step; the flow by the exact Riccati solution of the water column
  * with the steady-state flow held at the sub-step's midpoint gate. */
 int model_advance(ModelData *m, double *x, const double *u, double h, HfInstance *instance) {
-    double steps = ceil(h / m->max_step - 1e-9);
-    long n = steps > 1.0 ? (long)steps : 1;
-    double dt = h / (double)n;
-    double y[HF_N_STATES], k1[HF_N_STATES], k2[HF_N_STATES], k3[HF_N_STATES], k4[HF_N_STATES];
-    double stage[HF_N_STATES], next[HF_N_STATES];
+    double dt, y[HF_N_STATES], k1[HF_N_STATES], k2[HF_N_STATES], k3[HF_N_STATES];
+    double k4[HF_N_STATES], stage[HF_N_STATES], next[HF_N_STATES];
     double q = x[X_q_penstock];
-    long step;
+    HfCount n, step;
     int i;
     const int governed = X_q_penstock; /* the six governor states come first */
-    (void)instance;
+    if (hf_sub_steps(instance, h, m->max_step, &n) != 0) return -1;
+    dt = h / (double)n;
     for (i = 0; i < HF_N_STATES; i++) y[i] = x[i];
     for (step = 0; step < n; step++) {
         double s, t, u0;

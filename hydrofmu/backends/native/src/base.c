@@ -1,4 +1,5 @@
-/* The default Model.advance of hydrofmu/models/base.py, the same arithmetic in the same order. */
+/* The default Model.advance of hydrofmu/models/base.py, the same arithmetic in the same order,
+ * and what the models share: the count of sub-steps, numbers as Python writes them. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,22 +21,30 @@ void hf_repr(double value, char text[HF_REPR_SIZE]) {
     if (!strpbrk(text, ".e")) strncat(text, ".0", HF_REPR_SIZE - strlen(text) - 1);
 }
 
+int hf_sub_steps(HfInstance *instance, double h, double bound, HfCount *n) {
+    double steps = ceil(h / bound - 1e-9);
+    if (!(bound > 0.0) || !(steps <= 9007199254740992.0)) { /* 2^53; NaN fails too */
+        char text[HF_REPR_SIZE];
+        hf_repr(bound, text);
+        return hf_error(instance, "internal step bound %s s gives no whole number of "
+                                  "sub-steps for a step of %g s", text, h);
+    }
+    *n = steps > 1.0 ? (HfCount)steps : 1;
+    return 0;
+}
+
 int hf_rk4_advance(const ModelData *m, HfDerivatives *f, HfLimit *limit, size_t n_states,
                    double *x, const double *u, double h, double max_step,
                    HfInstance *instance) {
     double k1[HF_RK4_MAX_STATES], k2[HF_RK4_MAX_STATES], k3[HF_RK4_MAX_STATES];
     double k4[HF_RK4_MAX_STATES], y[HF_RK4_MAX_STATES];
-    double steps = ceil(h / max_step - 1e-9);
-    long n, step;
+    HfCount n, step;
     double dt, half, sixth;
     size_t i;
-    if (!(max_step > 0.0) || !(steps < 1e15)) {
-        char text[HF_REPR_SIZE];
-        hf_repr(max_step, text);
-        return hf_error(instance, "internal step bound %s s gives no whole number of RK4 "
-                                  "sub-steps for a step of %g s", text, h);
-    }
-    n = steps > 1.0 ? (long)steps : 1;
+    if (n_states > HF_RK4_MAX_STATES)
+        return hf_error(instance, "%zu states: RK4's work arrays hold %d", n_states,
+                        HF_RK4_MAX_STATES);
+    if (hf_sub_steps(instance, h, max_step, &n) != 0) return -1;
     dt = h / (double)n;
     half = 0.5 * dt;
     sixth = dt / 6.0;

@@ -34,9 +34,120 @@ static void log_message(void *host, const char *name, HfStatus status, const cha
     if (h->log_message) h->log_message(h->environment, (fmi3Status)status, category, text);
 }
 
-#define INSTANCE(c)                                                                        \
+/* The FMI 3.0 standard's state machine (sec. 2.3, 3.2 and 4.2: the "allowed function calls"
+ * of each state), one row a function: CS_<function> and ME_<function> are the states it may
+ * be called in by a co-simulation and by a model-exchange instance (0: not for that
+ * interface; this FMU's co-simulation has no event mode). After an error the instance is in
+ * HF_S_ERROR, FMI 3.0's Terminated entered on an error: what Terminated allows, and what the
+ * super state FMU State Settable allows everywhere (debug logging, reset, the FMU state).
+ * Conditions on the variables are the instance's. fmi3FreeInstance is allowed everywhere. */
+#define I HF_S_INSTANTIATED
+#define N HF_S_INITIALIZATION
+#define S HF_S_STEP
+#define V HF_S_EVENT
+#define C HF_S_CONTINUOUS
+#define T HF_S_TERMINATED
+#define E HF_S_ERROR
+#define K HF_S_CONFIGURATION
+#define SETTABLE (I | N | S | V | C | T | E | K) /* FMU State Settable: every state */
+/*      function                               co-simulation         model exchange         */
+#define CS_fmi3SetDebugLogging                 SETTABLE
+#define ME_fmi3SetDebugLogging                                       SETTABLE
+#define CS_fmi3Reset                           SETTABLE
+#define ME_fmi3Reset                                                 SETTABLE
+#define CS_fmi3GetFMUState                     SETTABLE
+#define ME_fmi3GetFMUState                                           SETTABLE
+#define CS_fmi3SetFMUState                     SETTABLE
+#define ME_fmi3SetFMUState                                           SETTABLE
+#define CS_fmi3FreeFMUState                    SETTABLE
+#define ME_fmi3FreeFMUState                                          SETTABLE
+#define CS_fmi3SerializedFMUStateSize          SETTABLE
+#define ME_fmi3SerializedFMUStateSize                                SETTABLE
+#define CS_fmi3SerializeFMUState               SETTABLE
+#define ME_fmi3SerializeFMUState                                     SETTABLE
+#define CS_fmi3DeserializeFMUState             SETTABLE
+#define ME_fmi3DeserializeFMUState                                   SETTABLE
+#define CS_fmi3EnterInitializationMode         I
+#define ME_fmi3EnterInitializationMode                               I
+#define CS_fmi3ExitInitializationMode          N
+#define ME_fmi3ExitInitializationMode                                N
+#define CS_fmi3EnterEventMode                  0 /* S with event mode */
+#define ME_fmi3EnterEventMode                                        C
+#define CS_fmi3Terminate                       S
+#define ME_fmi3Terminate                                             (V | C)
+#define CS_fmi3GetFloat64                      (N | S | T | E)
+#define ME_fmi3GetFloat64                                            (N | V | C | T | E)
+#define CS_fmi3SetFloat64                      (I | N | S)
+#define ME_fmi3SetFloat64                                            (I | N | V | C)
+#define CS_fmi3GetVariable                     CS_fmi3GetFloat64 /* every other type */
+#define ME_fmi3GetVariable                                           ME_fmi3GetFloat64
+#define CS_fmi3SetFloat32                      CS_fmi3SetFloat64
+#define ME_fmi3SetFloat32                                            ME_fmi3SetFloat64
+#define CS_fmi3SetVariable                     (I | N | S) /* the types not continuous */
+#define ME_fmi3SetVariable                                           (I | N | V)
+#define CS_fmi3GetNumberOfVariableDependencies SETTABLE
+#define ME_fmi3GetNumberOfVariableDependencies                       SETTABLE
+#define CS_fmi3GetVariableDependencies         SETTABLE
+#define ME_fmi3GetVariableDependencies                               SETTABLE
+#define CS_fmi3GetDirectionalDerivative        (N | S | T | E)
+#define ME_fmi3GetDirectionalDerivative                              (N | V | C | T | E)
+#define CS_fmi3GetAdjointDerivative            CS_fmi3GetDirectionalDerivative
+#define ME_fmi3GetAdjointDerivative                                  ME_fmi3GetDirectionalDerivative
+#define CS_fmi3EnterConfigurationMode          (I | S)
+#define ME_fmi3EnterConfigurationMode                                (I | V)
+#define CS_fmi3ExitConfigurationMode           K
+#define ME_fmi3ExitConfigurationMode                                 K
+#define CS_fmi3GetClock                        0
+#define ME_fmi3GetClock                                              V
+#define CS_fmi3SetClock                        0
+#define ME_fmi3SetClock                                              V
+#define CS_fmi3GetInterval                     N /* Decimal and Fraction */
+#define ME_fmi3GetInterval                                           (N | V)
+#define CS_fmi3SetInterval                     N
+#define ME_fmi3SetInterval                                           (N | V)
+#define CS_fmi3GetShift                        N
+#define ME_fmi3GetShift                                              (N | V)
+#define CS_fmi3SetShift                        N
+#define ME_fmi3SetShift                                              (N | V)
+#define CS_fmi3EvaluateDiscreteStates          0
+#define ME_fmi3EvaluateDiscreteStates                                V
+#define CS_fmi3UpdateDiscreteStates            0
+#define ME_fmi3UpdateDiscreteStates                                  V
+#define CS_fmi3ActivateModelPartition          0 /* scheduled execution */
+#define ME_fmi3ActivateModelPartition                                0
+#define CS_fmi3EnterStepMode                   V /* from event mode: never, here */
+#define ME_fmi3EnterStepMode                                         0
+#define CS_fmi3DoStep                          S
+#define ME_fmi3DoStep                                                0
+#define CS_fmi3GetOutputDerivatives            (S | T | E)
+#define ME_fmi3GetOutputDerivatives                                  0
+#define CS_fmi3EnterContinuousTimeMode         0
+#define ME_fmi3EnterContinuousTimeMode                               V
+#define CS_fmi3CompletedIntegratorStep         0
+#define ME_fmi3CompletedIntegratorStep                               C
+#define CS_fmi3SetTime                         0
+#define ME_fmi3SetTime                                               C
+#define CS_fmi3SetContinuousStates             0
+#define ME_fmi3SetContinuousStates                                   C
+#define CS_fmi3GetContinuousStateDerivatives   0
+#define ME_fmi3GetContinuousStateDerivatives                         (N | V | C | T | E)
+#define CS_fmi3GetEventIndicators              0
+#define ME_fmi3GetEventIndicators                                    (N | V | C | T | E)
+#define CS_fmi3GetContinuousStates             0
+#define ME_fmi3GetContinuousStates                                   (N | V | C | T | E)
+#define CS_fmi3GetNominalsOfContinuousStates   0
+#define ME_fmi3GetNominalsOfContinuousStates                         (N | V | C | T | E)
+#define CS_fmi3GetNumberOfEventIndicators      0
+#define ME_fmi3GetNumberOfEventIndicators                            (I | V | K)
+#define CS_fmi3GetNumberOfContinuousStates     0
+#define ME_fmi3GetNumberOfContinuousStates                           (I | V | K)
+
+/* The instance of the call and its row of the table (`row`: the function's, or the row it
+ * shares): an fmi3Error for a NULL instance or a call in a state the row does not allow. */
+#define ENTER_ROW(c, function, row)                                                        \
     HfInstance *in = (HfInstance *)(c);                                                    \
-    if (!in) return fmi3Error
+    if (!in || !hf_allowed(in, #function, CS_##row, ME_##row)) return fmi3Error
+#define ENTER(c, function) ENTER_ROW(c, function, function)
 
 #define CALL(function, ...) (fmi3Status) function(in, __VA_ARGS__)
 
@@ -115,39 +226,39 @@ void fmi3FreeInstance(fmi3Instance c) { hf_free((HfInstance *)c); }
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean logging_on, size_t n,
                                const fmi3String categories[]) {
-    INSTANCE(c);
+    ENTER(c, fmi3SetDebugLogging);
     return CALL(hf_set_debug_logging, "fmi3SetDebugLogging", logging_on, n, categories);
 }
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean tolerance_defined,
                                        fmi3Float64 tolerance, fmi3Float64 start_time,
                                        fmi3Boolean stop_time_defined, fmi3Float64 stop_time) {
-    INSTANCE(c);
+    ENTER(c, fmi3EnterInitializationMode);
     (void)tolerance_defined;
     (void)tolerance;
     (void)stop_time_defined;
     (void)stop_time;
     if (hf_setup_experiment(in, "fmi3EnterInitializationMode", start_time)) return fmi3Error;
-    return CALL(hf_enter_initialization_mode, "fmi3EnterInitializationMode");
+    return (fmi3Status)hf_enter_initialization_mode(in);
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
-    INSTANCE(c);
+    ENTER(c, fmi3ExitInitializationMode);
     return CALL(hf_exit_initialization_mode, "fmi3ExitInitializationMode");
 }
 
 fmi3Status fmi3EnterEventMode(fmi3Instance c) {
-    INSTANCE(c);
-    return CALL(hf_enter_event_mode, "fmi3EnterEventMode");
+    ENTER(c, fmi3EnterEventMode);
+    return (fmi3Status)hf_enter_event_mode(in);
 }
 
 fmi3Status fmi3Terminate(fmi3Instance c) {
-    INSTANCE(c);
-    return CALL(hf_terminate, "fmi3Terminate");
+    ENTER(c, fmi3Terminate);
+    return (fmi3Status)hf_terminate(in);
 }
 
 fmi3Status fmi3Reset(fmi3Instance c) {
-    INSTANCE(c);
+    ENTER(c, fmi3Reset);
     return (fmi3Status)hf_reset(in);
 }
 
@@ -155,81 +266,81 @@ fmi3Status fmi3Reset(fmi3Instance c) {
 
 fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                           fmi3Float64 value[], size_t n_values) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetFloat64);
     SCALARS("fmi3GetFloat64", n, n_values);
     return CALL(hf_get_real, "fmi3GetFloat64", vr, n, value);
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                           const fmi3Float64 value[], size_t n_values) {
-    INSTANCE(c);
+    ENTER(c, fmi3SetFloat64);
     SCALARS("fmi3SetFloat64", n, n_values);
     return CALL(hf_set_real, "fmi3SetFloat64", vr, n, value);
 }
 
 fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                         fmi3Int32 value[], size_t n_values) {
-    INSTANCE(c);
+    ENTER_ROW(c, fmi3GetInt32, fmi3GetVariable);
     SCALARS("fmi3GetInt32", n, n_values);
     return CALL(hf_get_integer, "fmi3GetInt32", vr, n, value);
 }
 
 fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                         const fmi3Int32 value[], size_t n_values) {
-    INSTANCE(c);
+    ENTER_ROW(c, fmi3SetInt32, fmi3SetVariable);
     (void)value;
     SCALARS("fmi3SetInt32", n, n_values);
     return CALL(hf_set_integer, "fmi3SetInt32", vr, n);
 }
 
 /* The types this FMU has no variables of. */
-#define NO_VARIABLES(function, type)                                                      \
+#define NO_VARIABLES(function, row, type)                                                 \
     fmi3Status function(fmi3Instance c, const fmi3ValueReference vr[], size_t n,           \
                         type value[], size_t n_values) {                                  \
-        INSTANCE(c);                                                                      \
+        ENTER_ROW(c, function, row);                                                      \
         (void)vr;                                                                         \
         (void)value;                                                                      \
         (void)n_values;                                                                   \
         return CALL(hf_no_variables, #function, n);                                       \
     }
-NO_VARIABLES(fmi3GetFloat32, fmi3Float32)
-NO_VARIABLES(fmi3SetFloat32, const fmi3Float32)
-NO_VARIABLES(fmi3GetInt8, fmi3Int8)
-NO_VARIABLES(fmi3SetInt8, const fmi3Int8)
-NO_VARIABLES(fmi3GetUInt8, fmi3UInt8)
-NO_VARIABLES(fmi3SetUInt8, const fmi3UInt8)
-NO_VARIABLES(fmi3GetInt16, fmi3Int16)
-NO_VARIABLES(fmi3SetInt16, const fmi3Int16)
-NO_VARIABLES(fmi3GetUInt16, fmi3UInt16)
-NO_VARIABLES(fmi3SetUInt16, const fmi3UInt16)
-NO_VARIABLES(fmi3GetUInt32, fmi3UInt32)
-NO_VARIABLES(fmi3SetUInt32, const fmi3UInt32)
-NO_VARIABLES(fmi3GetInt64, fmi3Int64)
-NO_VARIABLES(fmi3SetInt64, const fmi3Int64)
-NO_VARIABLES(fmi3GetUInt64, fmi3UInt64)
-NO_VARIABLES(fmi3SetUInt64, const fmi3UInt64)
-NO_VARIABLES(fmi3GetBoolean, fmi3Boolean)
-NO_VARIABLES(fmi3SetBoolean, const fmi3Boolean)
-NO_VARIABLES(fmi3GetString, fmi3String)
-NO_VARIABLES(fmi3SetString, const fmi3String)
+NO_VARIABLES(fmi3GetFloat32, fmi3GetVariable, fmi3Float32)
+NO_VARIABLES(fmi3SetFloat32, fmi3SetFloat32, const fmi3Float32)
+NO_VARIABLES(fmi3GetInt8, fmi3GetVariable, fmi3Int8)
+NO_VARIABLES(fmi3SetInt8, fmi3SetVariable, const fmi3Int8)
+NO_VARIABLES(fmi3GetUInt8, fmi3GetVariable, fmi3UInt8)
+NO_VARIABLES(fmi3SetUInt8, fmi3SetVariable, const fmi3UInt8)
+NO_VARIABLES(fmi3GetInt16, fmi3GetVariable, fmi3Int16)
+NO_VARIABLES(fmi3SetInt16, fmi3SetVariable, const fmi3Int16)
+NO_VARIABLES(fmi3GetUInt16, fmi3GetVariable, fmi3UInt16)
+NO_VARIABLES(fmi3SetUInt16, fmi3SetVariable, const fmi3UInt16)
+NO_VARIABLES(fmi3GetUInt32, fmi3GetVariable, fmi3UInt32)
+NO_VARIABLES(fmi3SetUInt32, fmi3SetVariable, const fmi3UInt32)
+NO_VARIABLES(fmi3GetInt64, fmi3GetVariable, fmi3Int64)
+NO_VARIABLES(fmi3SetInt64, fmi3SetVariable, const fmi3Int64)
+NO_VARIABLES(fmi3GetUInt64, fmi3GetVariable, fmi3UInt64)
+NO_VARIABLES(fmi3SetUInt64, fmi3SetVariable, const fmi3UInt64)
+NO_VARIABLES(fmi3GetBoolean, fmi3GetVariable, fmi3Boolean)
+NO_VARIABLES(fmi3SetBoolean, fmi3SetVariable, const fmi3Boolean)
+NO_VARIABLES(fmi3GetString, fmi3GetVariable, fmi3String)
+NO_VARIABLES(fmi3SetString, fmi3SetVariable, const fmi3String)
 
 fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                          size_t sizes[], fmi3Binary value[], size_t n_values) {
-    INSTANCE(c);
+    ENTER_ROW(c, fmi3GetBinary, fmi3GetVariable);
     (void)vr; (void)sizes; (void)value; (void)n_values;
     return CALL(hf_no_variables, "fmi3GetBinary", n);
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                          const size_t sizes[], const fmi3Binary value[], size_t n_values) {
-    INSTANCE(c);
+    ENTER_ROW(c, fmi3SetBinary, fmi3SetVariable);
     (void)vr; (void)sizes; (void)value; (void)n_values;
     return CALL(hf_no_variables, "fmi3SetBinary", n);
 }
 
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance c, fmi3ValueReference vr,
                                                size_t *n) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetNumberOfVariableDependencies);
     (void)vr; (void)n;
     return (fmi3Status)hf_fail(in, "fmi3GetNumberOfVariableDependencies: not provided; the "
                                    "dependencies are in the model description's "
@@ -241,7 +352,7 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance c, fmi3ValueReference depend
                                        fmi3ValueReference independents[],
                                        size_t element_of_independents[],
                                        fmi3DependencyKind kinds[], size_t n) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetVariableDependencies);
     (void)dependent; (void)element_of_dependent; (void)independents;
     (void)element_of_independents; (void)kinds; (void)n;
     return (fmi3Status)hf_fail(in, "fmi3GetVariableDependencies: not provided; the "
@@ -252,49 +363,48 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance c, fmi3ValueReference depend
 /* ------------------------------------------------------------------ FMI: the FMU state */
 
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetFMUState);
     return CALL(hf_get_state, "fmi3GetFMUState", state);
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state) {
-    INSTANCE(c);
+    ENTER(c, fmi3SetFMUState);
     return CALL(hf_set_state, "fmi3SetFMUState", state);
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state) {
-    INSTANCE(c);
+    ENTER(c, fmi3FreeFMUState);
     hf_free_state(state);
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t *size) {
-    INSTANCE(c);
+    ENTER(c, fmi3SerializedFMUStateSize);
     return CALL(hf_serialized_state_size, "fmi3SerializedFMUStateSize", state, size);
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte bytes[],
                                  size_t size) {
-    INSTANCE(c);
+    ENTER(c, fmi3SerializeFMUState);
     return CALL(hf_serialize_state, "fmi3SerializeFMUState", state, bytes, size);
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size,
                                    fmi3FMUState *state) {
-    INSTANCE(c);
+    ENTER(c, fmi3DeserializeFMUState);
     return CALL(hf_deserialize_state, "fmi3DeserializeFMUState", bytes, size, state);
 }
 
 /* -------------------------------------------------------------- FMI: what is not provided */
 
-static fmi3Status not_provided(fmi3Instance c, const char *what) {
-    INSTANCE(c);
-    return (fmi3Status)hf_fail(in, "%s", what);
-}
-
-#define NOT_PROVIDED(function, why, ...)                                                  \
+/* A function of the standard this FMU does not provide: where its row allows the call, an
+ * error that says why. */
+#define NOT_PROVIDED_ROW(function, row, why, ...)                                         \
     fmi3Status function(fmi3Instance c, __VA_ARGS__) {                                    \
-        return not_provided(c, #function ": " why);                                       \
+        ENTER_ROW(c, function, row);                                                      \
+        return (fmi3Status)hf_fail(in, "%s", #function ": " why);                          \
     }
+#define NOT_PROVIDED(function, why, ...) NOT_PROVIDED_ROW(function, function, why, __VA_ARGS__)
 #define NO_DERIVATIVES "not provided by this FMU (providesDirectionalDerivatives and " \
                        "providesAdjointDerivatives are false)"
 #define NO_CLOCKS "this FMU has no clocks"
@@ -314,22 +424,22 @@ NOT_PROVIDED(fmi3GetClock, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              fmi3Clock values[])
 NOT_PROVIDED(fmi3SetClock, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              const fmi3Clock values[])
-NOT_PROVIDED(fmi3GetIntervalDecimal, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
+NOT_PROVIDED_ROW(fmi3GetIntervalDecimal, fmi3GetInterval, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[])
-NOT_PROVIDED(fmi3GetIntervalFraction, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
+NOT_PROVIDED_ROW(fmi3GetIntervalFraction, fmi3GetInterval, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              fmi3UInt64 counters[], fmi3UInt64 resolutions[],
              fmi3IntervalQualifier qualifiers[])
-NOT_PROVIDED(fmi3GetShiftDecimal, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
+NOT_PROVIDED_ROW(fmi3GetShiftDecimal, fmi3GetShift, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              fmi3Float64 shifts[])
-NOT_PROVIDED(fmi3GetShiftFraction, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
+NOT_PROVIDED_ROW(fmi3GetShiftFraction, fmi3GetShift, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              fmi3UInt64 counters[], fmi3UInt64 resolutions[])
-NOT_PROVIDED(fmi3SetIntervalDecimal, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
+NOT_PROVIDED_ROW(fmi3SetIntervalDecimal, fmi3SetInterval, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              const fmi3Float64 intervals[])
-NOT_PROVIDED(fmi3SetIntervalFraction, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
+NOT_PROVIDED_ROW(fmi3SetIntervalFraction, fmi3SetInterval, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
-NOT_PROVIDED(fmi3SetShiftDecimal, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
+NOT_PROVIDED_ROW(fmi3SetShiftDecimal, fmi3SetShift, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              const fmi3Float64 shifts[])
-NOT_PROVIDED(fmi3SetShiftFraction, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
+NOT_PROVIDED_ROW(fmi3SetShiftFraction, fmi3SetShift, NO_CLOCKS, const fmi3ValueReference vr[], size_t n,
              const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
 NOT_PROVIDED(fmi3ActivateModelPartition, "this FMU has no scheduled-execution interface",
              fmi3ValueReference clock, fmi3Float64 time)
@@ -341,23 +451,27 @@ NOT_PROVIDED(fmi3GetOutputDerivatives, "this FMU gives no output derivatives "
 #endif
 
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance c) {
-    return not_provided(c, "fmi3EnterConfigurationMode: this FMU has no structural "
+    ENTER(c, fmi3EnterConfigurationMode);
+    return (fmi3Status)hf_fail(in, "fmi3EnterConfigurationMode: this FMU has no structural "
                            "parameters");
 }
 
 fmi3Status fmi3ExitConfigurationMode(fmi3Instance c) {
-    return not_provided(c, "fmi3ExitConfigurationMode: this FMU has no structural "
+    ENTER(c, fmi3ExitConfigurationMode);
+    return (fmi3Status)hf_fail(in, "fmi3ExitConfigurationMode: this FMU has no structural "
                            "parameters");
 }
 
 fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance c) {
-    return not_provided(c, "fmi3EvaluateDiscreteStates: this FMU has no clocked partitions");
+    ENTER(c, fmi3EvaluateDiscreteStates);
+    return (fmi3Status)hf_fail(in, "fmi3EvaluateDiscreteStates: this FMU has no clocked partitions");
 }
 
 /* ------------------------------------------------------------------- FMI: co-simulation */
 
 fmi3Status fmi3EnterStepMode(fmi3Instance c) {
-    return not_provided(c, "fmi3EnterStepMode: this FMU has no event mode in co-simulation "
+    ENTER(c, fmi3EnterStepMode);
+    return (fmi3Status)hf_fail(in, "fmi3EnterStepMode: this FMU has no event mode in co-simulation "
                            "(hasEventMode is false): fmi3ExitInitializationMode enters step "
                            "mode");
 }
@@ -367,7 +481,7 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 current_time, fmi3Float64 step
                       fmi3Boolean *terminate_simulation, fmi3Boolean *early_return,
                       fmi3Float64 *last_successful_time) {
     HfStatus status;
-    INSTANCE(c);
+    ENTER(c, fmi3DoStep);
     (void)no_set_prior;
     if (!event_handling_needed || !terminate_simulation || !early_return
         || !last_successful_time)
@@ -390,11 +504,11 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *discrete_states
                                     fmi3Float64 *next_event_time) {
     int changed = 0;
     HfStatus status;
-    INSTANCE(c);
+    ENTER(c, fmi3UpdateDiscreteStates);
     if (!discrete_states_need_update || !terminate_simulation || !nominals_changed
         || !values_changed || !next_event_time_defined || !next_event_time)
         return (fmi3Status)hf_fail(in, "fmi3UpdateDiscreteStates: NULL argument");
-    status = hf_update_discrete_states(in, "fmi3UpdateDiscreteStates", &changed);
+    status = hf_update_discrete_states(in, &changed);
     *discrete_states_need_update = fmi3False;
     *terminate_simulation = fmi3False;
     *nominals_changed = fmi3False;
@@ -405,8 +519,8 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *discrete_states
 }
 
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) {
-    INSTANCE(c);
-    return CALL(hf_enter_continuous_time_mode, "fmi3EnterContinuousTimeMode");
+    ENTER(c, fmi3EnterContinuousTimeMode);
+    return (fmi3Status)hf_enter_continuous_time_mode(in);
 }
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean no_set_prior,
@@ -414,58 +528,58 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean no_set_prior,
                                        fmi3Boolean *terminate_simulation) {
     int event = 0;
     HfStatus status;
-    INSTANCE(c);
+    ENTER(c, fmi3CompletedIntegratorStep);
     (void)no_set_prior;
     if (!enter_event_mode || !terminate_simulation)
         return (fmi3Status)hf_fail(in, "fmi3CompletedIntegratorStep: NULL argument");
-    status = hf_completed_integrator_step(in, "fmi3CompletedIntegratorStep", &event);
+    status = hf_completed_integrator_step(in, &event);
     *enter_event_mode = event ? fmi3True : fmi3False;
     *terminate_simulation = fmi3False;
     return (fmi3Status)status;
 }
 
 fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64 time) {
-    INSTANCE(c);
+    ENTER(c, fmi3SetTime);
     return CALL(hf_set_time, "fmi3SetTime", time);
 }
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance c, const fmi3Float64 x[], size_t n) {
-    INSTANCE(c);
+    ENTER(c, fmi3SetContinuousStates);
     return CALL(hf_set_continuous_states, "fmi3SetContinuousStates", x, n);
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance c, fmi3Float64 dx[], size_t n) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetContinuousStateDerivatives);
     return CALL(hf_get_state_vector, "fmi3GetContinuousStateDerivatives", dx, n,
                 HF_DERIVATIVES);
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance c, fmi3Float64 z[], size_t n) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetEventIndicators);
     return CALL(hf_get_event_indicators, "fmi3GetEventIndicators", z, n);
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t n) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetContinuousStates);
     return CALL(hf_get_state_vector, "fmi3GetContinuousStates", x, n, HF_STATES);
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 nominals[],
                                              size_t n) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetNominalsOfContinuousStates);
     return CALL(hf_get_state_vector, "fmi3GetNominalsOfContinuousStates", nominals, n,
                 HF_NOMINALS);
 }
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t *n) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetNumberOfEventIndicators);
     if (!n) return (fmi3Status)hf_fail(in, "fmi3GetNumberOfEventIndicators: NULL argument");
     *n = HF_N_EVENT_INDICATORS;
     return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance c, size_t *n) {
-    INSTANCE(c);
+    ENTER(c, fmi3GetNumberOfContinuousStates);
     if (!n) return (fmi3Status)hf_fail(in, "fmi3GetNumberOfContinuousStates: NULL argument");
     *n = HF_HAS_ODE ? HF_N_STATES : 0;
     return fmi3OK;

@@ -143,14 +143,54 @@ static void warn(HfInstance *in, const char *format, ...) {
 }
 #endif
 
-/* Start a call: HF_ERROR (logged) if the instance has failed, else HF_OK. */
-static HfStatus hf_begin(HfInstance *in, const char *function) {
+/* The state of the standards' state machines the instance is in (one HF_S_ bit). */
+static unsigned state_of(const HfInstance *in) {
+    static const unsigned bits[] = {HF_S_INSTANTIATED, HF_S_INITIALIZATION, HF_S_STEP,
+                                    HF_S_EVENT, HF_S_CONTINUOUS, HF_S_TERMINATED};
+    return in->v.failed ? HF_S_ERROR : bits[in->v.mode];
+}
+
+static const char *state_name(unsigned state) {
+    static const char *const names[] = {"instantiated", "initialization mode", "step mode",
+                                        "event mode", "continuous-time mode", "terminated",
+                                        "error", "step in progress", "step failed",
+                                        "step canceled", "configuration mode"};
+    unsigned i;
+    for (i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (state == 1u << i) return names[i];
+    return "?";
+}
+
+int hf_allowed(HfInstance *in, const char *function, unsigned co_simulation,
+               unsigned model_exchange) {
+    unsigned allowed = in->model_exchange ? model_exchange : co_simulation;
+    unsigned state = state_of(in);
+    char where[512];
+    size_t used = 0;
+    unsigned bit;
+    if (allowed & state) {
+        if (!in->v.failed) in->status = HF_OK;
+        return 1;
+    }
+    if (!allowed) {
+        hf_fail(in, "%s: not a function of %s (this instance is a %s instance)", function,
+                in->model_exchange ? "model exchange" : "co-simulation",
+                in->model_exchange ? "model-exchange" : "co-simulation");
+        return 0;
+    }
+    where[0] = '\0';
+    for (bit = 1; bit <= HF_S_ANY && used < sizeof where; bit <<= 1)
+        if (allowed & bit)
+            used += (size_t)snprintf(where + used, sizeof where - used, "%s'%s'",
+                                     used ? ", " : "", state_name(bit));
     if (in->v.failed)
-        return hf_fail(in, "%s: the instance is in error state after an earlier error; call "
-                           "%sReset or %sFreeInstance", function, in->api->prefix,
-                       in->api->prefix);
-    in->status = HF_OK;
-    return HF_OK;
+        hf_fail(in, "%s: the instance is in error state after an earlier error; call %sReset "
+                    "or %sFreeInstance (%s is allowed in %s)", function, in->api->prefix,
+                in->api->prefix, function, where);
+    else
+        hf_fail(in, "%s called in state '%s'; it is allowed in %s", function,
+                state_name(state), where);
+    return 0;
 }
 
 static HfStatus call_status(const HfInstance *in) {
@@ -298,10 +338,20 @@ static void report_limits(HfInstance *in) {
 #endif
 }
 
+/* Whether the instance has a model to compute with; an error if not (its initialisation did
+ * not complete, or a state could not be restored). Every use of the model goes through it. */
+static int has_model(HfInstance *in) {
+    if (in->model) return 1;
+    hf_error(in, "the instance has no model: its initialisation did not complete or a saved "
+                 "state could not be restored; call %sReset", in->api->prefix);
+    return 0;
+}
+
 /* The outputs from the current state and inputs; 0 (an error logged) if any is not finite. */
 static int update_outputs(HfInstance *in) {
     double y[AT_LEAST_ONE(HF_N_OUTPUTS)];
     if (!in->v.outputs_stale) return 1;
+    if (!has_model(in)) return 0;
     model_output(in->model, in->v.x, in->v.u, y);
     if (!check_values(in, y, in->v.x, in->v.s)) return 0;
     memcpy(in->v.y, y, sizeof y);
@@ -342,13 +392,6 @@ static int check_plausible_inputs(HfInstance *in, const char *function) {
         }
     }
     return 1;
-}
-
-/* Whether the instance is in `mode`; an error naming the call and the mode it is in if not. */
-static int in_mode(HfInstance *in, const char *function, Mode mode) {
-    if (in->v.mode == mode) return 1;
-    hf_fail(in, "%s called in mode '%s'", function, MODE_NAMES[in->v.mode]);
-    return 0;
 }
 
 /* ------------------------------------------------------------------------- the instance */
@@ -405,7 +448,6 @@ HfStatus hf_set_debug_logging(HfInstance *in, const char *function, int logging_
     static const char *const known[] = {"logStatusWarning", "logStatusError", "logStatusFatal",
                                         "logAll"};
     size_t i, k;
-    if (hf_begin(in, function)) return HF_ERROR;
     if (n > 0 && !categories) return hf_fail(in, "%s: the category array is NULL", function);
     for (i = 0; i < n; i++) {
         int found = 0;
@@ -421,30 +463,26 @@ HfStatus hf_set_debug_logging(HfInstance *in, const char *function, int logging_
 }
 
 HfStatus hf_setup_experiment(HfInstance *in, const char *function, double start_time) {
-    if (hf_begin(in, function) || !in_mode(in, function, MODE_INSTANTIATED)) return HF_ERROR;
     if (!isfinite(start_time))
         return hf_fail(in, "%s: start time %g s is not finite", function, start_time);
     in->v.time = start_time;
     return HF_OK;
 }
 
-HfStatus hf_enter_initialization_mode(HfInstance *in, const char *function) {
-    if (hf_begin(in, function) || !in_mode(in, function, MODE_INSTANTIATED)) return HF_ERROR;
+HfStatus hf_enter_initialization_mode(HfInstance *in) {
     in->v.mode = MODE_INITIALIZATION;
     in->v.stale = 1;
     return HF_OK;
 }
 
 HfStatus hf_exit_initialization_mode(HfInstance *in, const char *function) {
-    if (hf_begin(in, function) || !in_mode(in, function, MODE_INITIALIZATION)) return HF_ERROR;
     if (!check_plausible_inputs(in, function)) return HF_ERROR;
     if ((in->v.stale || !in->v.initialised) && !steady_state(in)) return HF_ERROR;
     in->v.mode = in->model_exchange ? MODE_EVENT : MODE_STEP;
     return call_status(in);
 }
 
-HfStatus hf_terminate(HfInstance *in, const char *function) {
-    if (hf_begin(in, function)) return HF_ERROR;
+HfStatus hf_terminate(HfInstance *in) {
     in->v.mode = MODE_TERMINATED;
     return HF_OK;
 }
@@ -477,8 +515,7 @@ static int check_vrs(HfInstance *in, const char *function, const unsigned int vr
 }
 
 /* Make the values of the requested kinds current; 0 (an error logged) if they cannot be. */
-static int prepare_get(HfInstance *in, const char *function, const unsigned int vr[],
-                       size_t n) {
+static int prepare_get(HfInstance *in, const unsigned int vr[], size_t n) {
     size_t i;
     int computed = 0;
     for (i = 0; i < n; i++) {
@@ -488,20 +525,13 @@ static int prepare_get(HfInstance *in, const char *function, const unsigned int 
             computed = 1;
     }
     if (!computed) return 1;
-    if (in->v.mode == MODE_INSTANTIATED) {
-        hf_fail(in, "%s: value reference %u (%s) has no value before "
-                    "%sEnterInitializationMode: outputs, states and calculated parameters are "
-                    "computed from the parameters and inputs", function, (unsigned)vr[0],
-                hf_variables[vr[0]].name, in->api->prefix);
-        return 0;
-    }
     if (in->v.failed) { /* the last values, for diagnostics */
-        if (!in->v.initialised)
+        if (!in->v.initialised || !in->model)
             hf_log(in, HF_ERROR, "logStatusError", "the instance failed before it had values");
-        return in->v.initialised;
+        return in->v.initialised && in->model;
     }
     if (in->v.mode == MODE_INITIALIZATION && in->v.stale) return steady_state(in);
-    if (!in->v.initialised) return 0;
+    if (!in->v.initialised || !has_model(in)) return 0;
     return update_outputs(in);
 }
 
@@ -537,7 +567,7 @@ HfStatus hf_get_real(HfInstance *in, const char *function, const unsigned int vr
     if (!in->v.failed) in->status = HF_OK;
     if (!check_vrs(in, function, vr, n, 0)) return HF_ERROR;
     if (n > 0 && !value) return hf_fail(in, "%s: the value array is NULL", function);
-    if (!prepare_get(in, function, vr, n)) return HF_ERROR;
+    if (!prepare_get(in, vr, n)) return HF_ERROR;
     if (asks_for(vr, n, KIND_DERIVATIVE)) derivatives(in, dx);
     if (asks_for(vr, n, KIND_EVENT_INDICATOR)) event_indicators(in, z);
     for (i = 0; i < n; i++) value[i] = value_of(in, vr[i], dx, z);
@@ -555,7 +585,7 @@ HfStatus hf_get_integer(HfInstance *in, const char *function, const unsigned int
     }
     {
         int last = in->status;
-        if (!prepare_get(in, function, vr, n)) return HF_ERROR;
+        if (!prepare_get(in, vr, n)) return HF_ERROR;
         if (!in->v.failed) in->status = last > in->status ? last : in->status;
     }
     for (i = 0; i < n; i++) value[i] = (int)value_of(in, vr[i], NULL, NULL);
@@ -565,7 +595,6 @@ HfStatus hf_get_integer(HfInstance *in, const char *function, const unsigned int
 HfStatus hf_set_real(HfInstance *in, const char *function, const unsigned int vr[], size_t n,
                      const double value[]) {
     size_t i;
-    if (hf_begin(in, function)) return HF_ERROR;
     if (!check_vrs(in, function, vr, n, 0)) return HF_ERROR;
     if (n > 0 && !value) return hf_fail(in, "%s: the value array is NULL", function);
     for (i = 0; i < n; i++) {
@@ -599,7 +628,6 @@ HfStatus hf_set_real(HfInstance *in, const char *function, const unsigned int vr
 
 HfStatus hf_set_integer(HfInstance *in, const char *function, const unsigned int vr[],
                         size_t n) {
-    if (hf_begin(in, function)) return HF_ERROR;
     if (!check_vrs(in, function, vr, n, 1)) return HF_ERROR;
     if (n > 0)
         return hf_fail(in, "%s: %s cannot be set (it is computed by the FMU)", function,
@@ -608,7 +636,6 @@ HfStatus hf_set_integer(HfInstance *in, const char *function, const unsigned int
 }
 
 HfStatus hf_no_variables(HfInstance *in, const char *function, size_t n) {
-    if (hf_begin(in, function)) return HF_ERROR;
     if (n > 0) return hf_fail(in, "%s: this FMU has no variables of that type", function);
     return HF_OK;
 }
@@ -617,47 +644,112 @@ HfStatus hf_no_variables(HfInstance *in, const char *function, size_t n) {
 
 #define STATE_MAGIC "hydrofmu-state-1"
 
-HfStatus hf_get_state(HfInstance *in, const char *function, void **state) {
-    SavedState *saved;
-    if (!state) return hf_fail(in, "%s: the state pointer is NULL", function);
-    saved = (SavedState *)*state;
+/* A state's memory of n doubles, or NULL (an error logged); n = 0 gives a NULL that is no
+ * error (*ok stays 1). */
+static double *new_memory(HfInstance *in, const char *function, size_t n, int *ok) {
+    double *memory;
+    *ok = 1;
+    if (n == 0) return NULL;
+    memory = n <= (size_t)-1 / sizeof(double) ? (double *)malloc(n * sizeof(double)) : NULL;
+    if (!memory) {
+        hf_fail(in, "%s: out of memory for %zu values", function, n);
+        *ok = 0;
+    }
+    return memory;
+}
+
+/* Fill `saved` (allocated here if *state is NULL) with the values and the memory: everything
+ * is allocated before anything of a state that is reused changes, so a failure leaves it as
+ * it was (and a new one freed). */
+static HfStatus keep_state(HfInstance *in, const char *function, void **state, const Values *v,
+                           double *memory, size_t n) {
+    SavedState *saved = (SavedState *)*state;
     if (!saved) {
         saved = (SavedState *)calloc(1, sizeof *saved);
-        if (!saved) return hf_fail(in, "%s: out of memory", function);
-    }
-    saved->v = in->v;
-    free(saved->memory);
-    saved->memory = NULL;
-    saved->memory_size = in->model && in->v.initialised ? model_memory_size(in->model) : 0;
-    if (saved->memory_size) {
-        saved->memory = (double *)malloc(saved->memory_size * sizeof(double));
-        if (!saved->memory) {
-            if (!*state) free(saved);
-            return hf_fail(in, "%s: out of memory for %zu values", function,
-                           saved->memory_size);
+        if (!saved) {
+            free(memory);
+            return hf_fail(in, "%s: out of memory", function);
         }
-        model_memory_save(in->model, saved->memory);
     }
+    free(saved->memory);
+    saved->v = *v;
+    saved->memory = memory;
+    saved->memory_size = n;
     *state = saved;
     return HF_OK;
 }
 
-/* Restore values and rebuild the model from them (the model's memory from `memory`). */
+HfStatus hf_get_state(HfInstance *in, const char *function, void **state) {
+    size_t n;
+    double *memory;
+    int ok;
+    if (!state) return hf_fail(in, "%s: the state pointer is NULL", function);
+    n = in->model && in->v.initialised ? model_memory_size(in->model) : 0;
+    memory = new_memory(in, function, n, &ok);
+    if (!ok) return HF_ERROR;
+    if (memory) model_memory_save(in->model, memory);
+    return keep_state(in, function, state, &in->v, memory, n);
+}
+
+/* Restore values and rebuild the model from them (the model's memory from `memory`). An
+ * instance whose model cannot be rebuilt (the state holds a parameter out of range, memory
+ * the model refuses) is failed and uninitialised: it has no model, and nothing uses one
+ * until fmi2Reset or a state that rebuilds. */
 static HfStatus restore(HfInstance *in, const Values *v, const double *memory, size_t n) {
     in->v = *v;
     in->status = HF_OK;
     release_model(in);
     if (!in->v.initialised) return HF_OK;
-    if (build_model(in) != 0) return HF_ERROR;
-    model_restore_setpoints(in->model, in->v.s);
-    if (model_memory_load(in->model, memory, n, in) != 0) return HF_ERROR;
+    if (build_model(in) != 0 || (model_restore_setpoints(in->model, in->v.s),
+                                 model_memory_load(in->model, memory, n, in) != 0)) {
+        release_model(in);
+        in->v.initialised = 0;
+        in->v.failed = 1;
+        return HF_ERROR;
+    }
     in->v.failed = v->failed;
     return HF_OK;
+}
+
+/* Whether saved values can be those of this FMU's instance: a mode it has and its interface
+ * reaches, flags that are flags, finite time, parameters and inputs (and, unless the state
+ * was saved failed, finite outputs, states and setpoints); an error naming the first that is
+ * not. A state is checked whole before anything of it is used. */
+static int check_saved_values(HfInstance *in, const char *function, const Values *v) {
+    const char *problem = NULL;
+    int i;
+    if (!(v->mode >= MODE_INSTANTIATED && v->mode <= MODE_TERMINATED))
+        problem = "its mode is none of this FMU's";
+    else if ((v->mode == MODE_STEP && in->model_exchange)
+             || ((v->mode == MODE_EVENT || v->mode == MODE_CONTINUOUS) && !in->model_exchange))
+        problem = in->model_exchange ? "it was saved by a co-simulation instance"
+                                     : "it was saved by a model-exchange instance";
+    else if ((v->failed | v->initialised | v->stale | v->outputs_stale) & ~1)
+        problem = "its flags are not 0 or 1";
+    else if (v->reported_flag < 0 || !isfinite(v->time))
+        problem = "its limit flag or its time is not one an instance has";
+    else if ((v->mode == MODE_STEP || v->mode == MODE_EVENT || v->mode == MODE_CONTINUOUS)
+             && !v->initialised && !v->failed)
+        problem = "its mode is past initialisation, but it holds no initialised model";
+    for (i = 0; !problem && i < HF_N_PARAMETERS; i++)
+        if (!isfinite(v->p[i])) problem = "a parameter is not finite";
+    for (i = 0; !problem && i < HF_N_INPUTS; i++)
+        if (!isfinite(v->u[i])) problem = "an input is not finite";
+    if (!problem && !v->failed) {
+        double sum = 0.0;
+        for (i = 0; i < HF_N_OUTPUTS; i++) sum += v->y[i];
+        for (i = 0; i < HF_N_STATES; i++) sum += v->x[i];
+        for (i = 0; i < HF_N_SETPOINTS; i++) sum += v->s[i];
+        if (!isfinite(sum)) problem = "an output, state or setpoint is not finite";
+    }
+    if (problem) hf_fail(in, "%s: the FMU state is not one of this FMU's: %s", function, problem);
+    return problem == NULL;
 }
 
 HfStatus hf_set_state(HfInstance *in, const char *function, const void *state) {
     const SavedState *saved = (const SavedState *)state;
     if (!saved) return hf_fail(in, "%s: the state is NULL", function);
+    if (!check_saved_values(in, function, &saved->v)) return HF_ERROR;
     return restore(in, &saved->v, saved->memory, saved->memory_size);
 }
 
@@ -713,7 +805,9 @@ HfStatus hf_deserialize_state(HfInstance *in, const char *function, const unsign
     const unsigned char *at = bytes;
     size_t header = sizeof STATE_MAGIC + sizeof HF_TOKEN + sizeof(uint64_t);
     uint64_t values_size, memory_size;
-    SavedState *saved;
+    Values values;
+    double *memory;
+    int ok;
     if (!bytes || !state) return hf_fail(in, "%s: NULL argument", function);
     if (size < sizeof STATE_MAGIC || memcmp(at, STATE_MAGIC, sizeof STATE_MAGIC) != 0)
         return hf_fail(in, "%s: the %zu bytes are not a serialised state of a hydrofmu FMU",
@@ -733,25 +827,14 @@ HfStatus hf_deserialize_state(HfInstance *in, const char *function, const unsign
     if (memory_size > (size - header - sizeof(Values) - sizeof(uint64_t)) / sizeof(double)
         || size != header + sizeof(Values) + sizeof(uint64_t) + memory_size * sizeof(double))
         return hf_fail(in, "%s: %zu bytes do not match the state's size", function, size);
-    saved = (SavedState *)*state;
-    if (!saved) {
-        saved = (SavedState *)calloc(1, sizeof *saved);
-        if (!saved) return hf_fail(in, "%s: out of memory", function);
-    }
-    free(saved->memory);
-    saved->memory = NULL;
-    memcpy(&saved->v, bytes + header, sizeof saved->v);
-    saved->memory_size = (size_t)memory_size;
-    if (memory_size) {
-        saved->memory = (double *)malloc((size_t)memory_size * sizeof(double));
-        if (!saved->memory) {
-            if (!*state) free(saved);
-            return hf_fail(in, "%s: out of memory", function);
-        }
-        memcpy(saved->memory, at, (size_t)memory_size * sizeof(double));
-    }
-    *state = saved;
-    return HF_OK;
+    memcpy(&values, bytes + header, sizeof values);
+    if (!check_saved_values(in, function, &values)) return HF_ERROR;
+    if (memory_size && !values.initialised)
+        return hf_fail(in, "%s: the state holds memory but no initialised model", function);
+    memory = new_memory(in, function, (size_t)memory_size, &ok);
+    if (!ok) return HF_ERROR;
+    if (memory) memcpy(memory, at, (size_t)memory_size * sizeof(double));
+    return keep_state(in, function, state, &values, memory, (size_t)memory_size);
 }
 
 /* ------------------------------------------------------------------------- co-simulation */
@@ -760,12 +843,6 @@ HfStatus hf_deserialize_state(HfInstance *in, const char *function, const unsign
 
 HfStatus hf_do_step(HfInstance *in, const char *function, double current_time, double step) {
     double x[AT_LEAST_ONE(HF_N_STATES)];
-    if (hf_begin(in, function)) return HF_ERROR;
-    if (in->model_exchange)
-        return hf_fail(in, "%s: this instance is a model-exchange instance", function);
-    if (in->v.mode != MODE_STEP)
-        return hf_fail(in, "%s called in mode '%s'; call %sExitInitializationMode first",
-                       function, MODE_NAMES[in->v.mode], in->api->prefix);
     if (!(step > 0.0) || !isfinite(step)) {
         char text[HF_REPR_SIZE];
         hf_repr(step, text);
@@ -778,6 +855,7 @@ HfStatus hf_do_step(HfInstance *in, const char *function, double current_time, d
         return hf_fail(in, "%s: current time %s s does not match the end of the previous "
                            "step, %s s", function, now, end);
     }
+    if (!has_model(in)) return HF_ERROR;
     memcpy(x, in->v.x, sizeof x);
     if (model_advance(in->model, x, in->v.u, step, in) != 0) return HF_ERROR;
     in->v.time = current_time + step;
@@ -793,7 +871,7 @@ HfStatus hf_do_step(HfInstance *in, const char *function, double current_time, d
  * Exchange, so the others never reach these. */
 static int project_state(HfInstance *in) {
 #if HF_HAS_ODE
-    return model_limit(in->model, in->v.x, in->v.u);
+    return has_model(in) ? model_limit(in->model, in->v.x, in->v.u) : 0;
 #else
     (void)in;
     return 0;
@@ -804,7 +882,7 @@ static int would_project(HfInstance *in) {
 #if HF_HAS_ODE
     double x[AT_LEAST_ONE(HF_N_STATES)];
     memcpy(x, in->v.x, sizeof x);
-    return model_limit(in->model, x, in->v.u);
+    return has_model(in) ? model_limit(in->model, x, in->v.u) : 0;
 #else
     (void)in;
     return 0;
@@ -813,7 +891,7 @@ static int would_project(HfInstance *in) {
 
 static void derivatives(HfInstance *in, double *dx) {
 #if HF_HAS_ODE
-    model_derivatives(in->model, in->v.x, in->v.u, dx);
+    if (in->model) model_derivatives(in->model, in->v.x, in->v.u, dx);
 #else
     (void)in;
     (void)dx;
@@ -822,53 +900,31 @@ static void derivatives(HfInstance *in, double *dx) {
 
 static void event_indicators(HfInstance *in, double *z) {
 #if HF_HAS_ODE
-    model_event_indicators(in->model, in->v.x, in->v.u, z);
+    if (in->model) model_event_indicators(in->model, in->v.x, in->v.u, z);
 #else
     (void)in;
     (void)z;
 #endif
 }
 
-/* A model-exchange call: the instance has not failed and is a model-exchange instance. */
-static int model_exchange(HfInstance *in, const char *function) {
-    if (hf_begin(in, function)) return 0;
-    if (!in->model_exchange) {
-        hf_fail(in, "%s: this instance is a co-simulation instance", function);
-        return 0;
-    }
-    return 1;
-}
-
-static int in_modes(HfInstance *in, const char *function, int event, int continuous) {
-    Mode mode = in->v.mode;
-    if ((event && mode == MODE_EVENT) || (continuous && mode == MODE_CONTINUOUS)) return 1;
-    hf_fail(in, "%s called in mode '%s'", function, MODE_NAMES[mode]);
-    return 0;
-}
-
-HfStatus hf_enter_event_mode(HfInstance *in, const char *function) {
-    if (!model_exchange(in, function) || !in_modes(in, function, 1, 1)) return HF_ERROR;
+HfStatus hf_enter_event_mode(HfInstance *in) {
     in->v.mode = MODE_EVENT;
     return HF_OK;
 }
 
-HfStatus hf_update_discrete_states(HfInstance *in, const char *function, int *changed) {
-    if (!model_exchange(in, function) || !in_modes(in, function, 1, 0)) return HF_ERROR;
+HfStatus hf_update_discrete_states(HfInstance *in, int *changed) {
     *changed = project_state(in);
     in->v.outputs_stale = 1;
     if (!update_outputs(in)) return HF_ERROR;
     return call_status(in);
 }
 
-HfStatus hf_enter_continuous_time_mode(HfInstance *in, const char *function) {
-    if (!model_exchange(in, function) || !in_modes(in, function, 1, 0)) return HF_ERROR;
+HfStatus hf_enter_continuous_time_mode(HfInstance *in) {
     in->v.mode = MODE_CONTINUOUS;
     return HF_OK;
 }
 
-HfStatus hf_completed_integrator_step(HfInstance *in, const char *function,
-                                      int *enter_event_mode) {
-    if (!model_exchange(in, function) || !in_modes(in, function, 0, 1)) return HF_ERROR;
+HfStatus hf_completed_integrator_step(HfInstance *in, int *enter_event_mode) {
     if (!update_outputs(in)) return HF_ERROR; /* checks the state, reports limits */
     /* A state the projection would move (a flow solved as steady state below a small gate,
      * a gate past its limit) asks for an event, where the discrete update projects it. */
@@ -877,7 +933,6 @@ HfStatus hf_completed_integrator_step(HfInstance *in, const char *function,
 }
 
 HfStatus hf_set_time(HfInstance *in, const char *function, double time) {
-    if (!model_exchange(in, function) || !in_modes(in, function, 1, 1)) return HF_ERROR;
     if (!isfinite(time)) return hf_fail(in, "%s: time %g s is not finite", function, time);
     in->v.time = time;
     return HF_OK;
@@ -886,7 +941,6 @@ HfStatus hf_set_time(HfInstance *in, const char *function, double time) {
 HfStatus hf_set_continuous_states(HfInstance *in, const char *function, const double x[],
                                   size_t n) {
     size_t i;
-    if (!model_exchange(in, function) || !in_modes(in, function, 1, 1)) return HF_ERROR;
     if (n != HF_N_STATES || (n > 0 && !x))
         return hf_fail(in, "%s: %zu states given, the model has %d", function, n,
                        HF_N_STATES);
@@ -898,16 +952,18 @@ HfStatus hf_set_continuous_states(HfInstance *in, const char *function, const do
     return HF_OK;
 }
 
-/* Before any vector is read: the instance is past instantiation, its steady state current. */
+/* Before a vector is read: as many values asked for as the model has, and (where the vector
+ * is computed from the model) the steady state current. */
 static int ready_for_vectors(HfInstance *in, const char *function, size_t n, size_t expected,
-                             const void *values, const char *what) {
-    if (!model_exchange(in, function)) return 0;
-    if (in->v.mode == MODE_INSTANTIATED) {
-        hf_fail(in, "%s called before %sEnterInitializationMode", function, in->api->prefix);
-        return 0;
-    }
+                             const void *values, const char *what, int computed) {
     if (n != expected || (n > 0 && !values)) {
         hf_fail(in, "%s: %zu %s asked for, the model has %zu", function, n, what, expected);
+        return 0;
+    }
+    if (!computed) return 1;
+    if (in->v.failed) { /* allowed for diagnostics: the last state, if there is one */
+        if (in->v.initialised && in->model) return 1;
+        hf_log(in, HF_ERROR, "logStatusError", "the instance failed before it had values");
         return 0;
     }
     if (in->v.mode == MODE_INITIALIZATION && in->v.stale && !steady_state(in)) return 0;
@@ -916,14 +972,16 @@ static int ready_for_vectors(HfInstance *in, const char *function, size_t n, siz
                 function);
         return 0;
     }
-    return 1;
+    return has_model(in);
 }
 
 HfStatus hf_get_state_vector(HfInstance *in, const char *function, double values[], size_t n,
                              HfStateVector what) {
     double dx[AT_LEAST_ONE(HF_N_STATES)] = {0};
     size_t i;
-    if (!ready_for_vectors(in, function, n, HF_N_STATES, values, "states")) return HF_ERROR;
+    if (!ready_for_vectors(in, function, n, HF_N_STATES, values, "states",
+                           what != HF_NOMINALS))
+        return HF_ERROR;
     if (what == HF_STATES) {
         for (i = 0; i < n; i++) values[i] = in->v.x[i];
     } else if (what == HF_NOMINALS) {
@@ -943,7 +1001,7 @@ HfStatus hf_get_state_vector(HfInstance *in, const char *function, double values
 HfStatus hf_get_event_indicators(HfInstance *in, const char *function, double z[], size_t n) {
     double values[AT_LEAST_ONE(HF_N_EVENT_INDICATORS)] = {0};
     size_t i;
-    if (!ready_for_vectors(in, function, n, HF_N_EVENT_INDICATORS, z, "indicators"))
+    if (!ready_for_vectors(in, function, n, HF_N_EVENT_INDICATORS, z, "indicators", 1))
         return HF_ERROR;
     event_indicators(in, values);
     for (i = 0; i < n; i++) z[i] = values[i];
