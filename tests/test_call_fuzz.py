@@ -30,6 +30,10 @@ NATIVE = [key for key in REGISTRY if has_native(key)]
 PYTHON = ["turbine_inelastic", "governor_mechanical", "turbine_characteristics",
           "penstocks_elastic_2", "rotor_isolated"]
 SEEDS = (1, 2, 3)
+NATIVE_SEEDS = (1,)
+"""The native FMUs get one seed here: test_state_fuzz.py fuzzes them harder (statefully, with
+the standard's table as oracle, under the sanitizers); the pythonfmu ones, which it does not
+reach, all three."""
 CALLS = 3000
 
 
@@ -39,8 +43,8 @@ def _in(folder: Path) -> dict[str, str]:
     return {**os.environ, "TMPDIR": str(folder)}
 
 
-def _fuzz(path: Path, folder: Path) -> None:
-    for seed in SEEDS:
+def _fuzz(path: Path, folder: Path, seeds=SEEDS) -> None:
+    for seed in seeds:
         run = subprocess.run([sys.executable, str(HERE / "call_fuzz.py"), str(path), str(seed),
                               str(CALLS)], capture_output=True, text=True, timeout=600,
                              env=_in(folder))
@@ -50,12 +54,12 @@ def _fuzz(path: Path, folder: Path) -> None:
 
 @pytest.mark.parametrize("key", NATIVE)
 def test_random_calls_to_a_native_fmi2_fmu(fmu_paths, key, tmp_path):
-    _fuzz(fmu_paths[key], tmp_path)
+    _fuzz(fmu_paths[key], tmp_path, NATIVE_SEEDS)
 
 
 @pytest.mark.parametrize("key", NATIVE)
 def test_random_calls_to_a_native_fmi3_fmu(fmu3_paths, key, tmp_path):
-    _fuzz(fmu3_paths[key], tmp_path)
+    _fuzz(fmu3_paths[key], tmp_path, NATIVE_SEEDS)
 
 
 @pytest.mark.parametrize("key", PYTHON)

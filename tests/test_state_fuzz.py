@@ -32,7 +32,8 @@ FINDING = 500
 """The budget the fuzzer is given to find the crash it found: it stops at the first failure
 (the search alone meets it within its first 100 examples, in 4 s)."""
 SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=undefined",
-            "-fno-omit-frame-pointer", "-g", "-O1"]
+            "-fno-omit-frame-pointer", "-g", "-O0"]
+"""Unoptimised: the sanitizers see every access, and the binary compiles in half the time."""
 
 
 def _compiler() -> str:
