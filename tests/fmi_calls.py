@@ -254,9 +254,7 @@ def arguments(b: Binary, function: str, me: bool, instance) -> list:
     vr_in, vr_out = (ctypes.c_uint32 * 1)(b.input), (ctypes.c_uint32 * 1)(b.output)
     n_states, n_indicators = b.states, b.indicators
     flag = [ctypes.byref(ctypes.c_bool() if v == 3 else c_int()) for _ in range(6)]
-    if function.endswith(("SetupExperiment",)):
-        return [c_int(0), c_double(0), c_double(0.0), c_int(0), c_double(0)]
-    if function == "fmi3EnterInitializationMode":
+    if function in ("fmi2SetupExperiment", "fmi3EnterInitializationMode"):
         return [c_int(0), c_double(0), c_double(0.0), c_int(0), c_double(0)]
     if function.endswith("SetDebugLogging"):
         return [c_int(1), c_size_t(0), None]
@@ -265,8 +263,7 @@ def arguments(b: Binary, function: str, me: bool, instance) -> list:
     if function in ("fmi2SetReal", "fmi3SetFloat64"):
         value = (c_double * 1)(0.9)
         return [vr_in, c_size_t(1), value] + ([c_size_t(1)] if v == 3 else [])
-    if re.match(r"fmi[23][GS]et(Integer|Boolean|String|Float32|U?Int\d+|Boolean|String)$",
-                function):
+    if re.match(r"fmi[23][GS]et(Integer|Boolean|String|Float32|U?Int\d+)$", function):
         return [None, c_size_t(0), None] + ([c_size_t(0)] if v == 3 else [])
     if function in ("fmi3GetBinary", "fmi3SetBinary"):
         return [None, c_size_t(0), None, None, c_size_t(0)]

@@ -12,7 +12,6 @@ model (test_the_fuzzer_finds_the_crash_it_found rebuilds that and sees it).
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 import zipfile
@@ -21,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from hydrofmu.backends.native.build import has_native
+from hydrofmu.fmu.toolchain import compiler
 from hydrofmu.registry import REGISTRY
 
 HERE = Path(__file__).parent
@@ -36,13 +36,9 @@ SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=undefined",
 """Unoptimised: the sanitizers see every access, and the binary compiles in half the time."""
 
 
-def _compiler() -> str:
-    return os.environ.get("CC") or shutil.which("cc") or "gcc"
-
-
 def _runtime() -> str:
     """AddressSanitizer's runtime, preloaded into the Python that loads the binary."""
-    path = subprocess.run([_compiler(), "-print-file-name=libasan.so"], capture_output=True,
+    path = subprocess.run([compiler(), "-print-file-name=libasan.so"], capture_output=True,
                           text=True, check=True).stdout.strip()
     if not Path(path).is_file():
         pytest.fail(f"no AddressSanitizer runtime ({path}): install the compiler's libasan")
@@ -59,7 +55,7 @@ def sanitized(fmu: Path, folder: Path, change=None) -> Path:
         for path in sources.glob("*.c"):
             path.write_text(change(path.name, path.read_text()))
     binary = next((folder / "binaries").glob("*linux*/*.so"))
-    subprocess.run([_compiler(), "-shared", "-fPIC", "-std=c99", *SANITIZE, f"-I{sources}",
+    subprocess.run([compiler(), "-shared", "-fPIC", "-std=c99", *SANITIZE, f"-I{sources}",
                     *map(str, sorted(sources.glob("*.c"))), "-o", str(binary), "-lm"],
                    check=True, capture_output=True)
     return folder
@@ -92,12 +88,8 @@ def test_the_stateful_fuzzer_finds_nothing_in_a_native_fmi3_fmu(fmu3_paths, key,
 
 
 FIXES = [  # the fix of the crash, each line as it was before
-    ("    if (build_model(in) != 0 || (model_restore_setpoints(in->model, in->v.s),\n"
-     "                                 model_memory_load(in->model, memory, n, in) != 0)) {\n"
-     "        release_model(in);\n        in->v.initialised = 0;\n",
-     "    if (build_model(in) != 0 || (model_restore_setpoints(in->model, in->v.s),\n"
-     "                                 model_memory_load(in->model, memory, n, in) != 0)) {\n"
-     "        release_model(in);\n"),
+    ("    release_model(in);\n    in->v.initialised = 0;\n    in->v.failed = 1;\n",
+     "    release_model(in);\n    in->v.failed = 1;\n"),
     ("    if (in->model) model_derivatives(in->model, in->v.x, in->v.u, dx);",
      "    model_derivatives(in->model, in->v.x, in->v.u, dx);"),
     ("        return in->v.initialised && in->model;", "        return in->v.initialised;"),

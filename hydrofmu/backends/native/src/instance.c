@@ -564,7 +564,6 @@ HfStatus hf_get_real(HfInstance *in, const char *function, const unsigned int vr
     double dx[AT_LEAST_ONE(HF_N_STATES)] = {0};
     double z[AT_LEAST_ONE(HF_N_EVENT_INDICATORS)] = {0};
     size_t i;
-    if (!in->v.failed) in->status = HF_OK;
     if (!check_vrs(in, function, vr, n, 0)) return HF_ERROR;
     if (n > 0 && !value) return hf_fail(in, "%s: the value array is NULL", function);
     if (!prepare_get(in, vr, n)) return HF_ERROR;
@@ -700,15 +699,17 @@ static HfStatus restore(HfInstance *in, const Values *v, const double *memory, s
     in->status = HF_OK;
     release_model(in);
     if (!in->v.initialised) return HF_OK;
-    if (build_model(in) != 0 || (model_restore_setpoints(in->model, in->v.s),
-                                 model_memory_load(in->model, memory, n, in) != 0)) {
-        release_model(in);
-        in->v.initialised = 0;
-        in->v.failed = 1;
-        return HF_ERROR;
+    if (build_model(in) == 0) {
+        model_restore_setpoints(in->model, in->v.s);
+        if (model_memory_load(in->model, memory, n, in) == 0) {
+            in->v.failed = v->failed;
+            return HF_OK;
+        }
     }
-    in->v.failed = v->failed;
-    return HF_OK;
+    release_model(in);
+    in->v.initialised = 0;
+    in->v.failed = 1;
+    return HF_ERROR;
 }
 
 /* Whether saved values can be those of this FMU's instance: a mode it has and its interface
