@@ -138,57 +138,57 @@ def test_the_engine_is_chosen_and_the_choice_explained(fmu_paths, python_fmu_pat
 
 def test_without_a_compiler_the_fmpy_engine_runs_and_says_why(fmu_paths, tmp_path,
                                                               monkeypatch):
-    from hydrofmu.master import engine
+    from hydrofmu.master import library
 
     monkeypatch.setenv("HYDROFMU_CACHE", str(tmp_path / "cache"))
     monkeypatch.setenv("CC", "no-such-compiler")
     monkeypatch.setenv("PATH", str(tmp_path))  # no cc, no gcc
-    monkeypatch.setattr(engine, "installed_library", lambda: None)  # nor at install
-    engine.engine_library.cache_clear()
+    monkeypatch.setattr(library, "installed_library", lambda: None)  # nor at install
+    library.engine_library.cache_clear()
     try:
         with CoSimulation({"g": fmu_paths["governor_mechanical"]}) as simulation:
             assert simulation.engine == "fmpy"
             assert "no C compiler" in simulation.engine_reason
     finally:
-        engine.engine_library.cache_clear()
+        library.engine_library.cache_clear()
     assert not any(Path(tmp_path).glob("cache/*.so"))
 
 
 def test_the_install_compiled_the_engine():
-    """``pip install`` compiles the engine (setup.py) from this engine.c, and the master
+    """``pip install`` compiles the master's C (setup.py) from these sources, and the master
     loads that library, not one compiled on first use."""
-    from hydrofmu.master import engine
+    from hydrofmu.master import library
 
-    installed = engine.installed_library()
+    installed = library.installed_library()
     assert installed is not None, "the install did not compile the native engine"
-    assert engine._load(installed) is not None, \
-        f"{installed} was compiled from another engine.c: reinstall (pip install -e .)"
-    engine.engine_library.cache_clear()
-    assert Path(engine.engine_library()._name) == installed
+    assert library._load(installed) is not None, \
+        f"{installed} was compiled from other sources: reinstall (pip install -e .)"
+    library.engine_library.cache_clear()
+    assert Path(library.engine_library()._name) == installed
 
 
 def test_a_library_of_another_engine_source_is_not_loaded(tmp_path, monkeypatch):
-    """An installed library compiled from another engine.c (an editable install whose source
-    has changed) is passed over: the engine is compiled from this source into the cache."""
+    """An installed library compiled from other sources (an editable install whose C has
+    changed) is passed over: the library is compiled from these sources into the cache."""
     import importlib.machinery
     import subprocess
 
     from hydrofmu.fmu.toolchain import fmi_headers
-    from hydrofmu.master import engine
+    from hydrofmu.master import library
 
     stale = tmp_path / f"_engine{importlib.machinery.EXTENSION_SUFFIXES[0]}"
     subprocess.run(["cc", "-std=c99", "-shared", "-fPIC", f"-I{fmi_headers()}",
-                    '-DHF_ENGINE_SOURCE="0123456789abcdef"', str(engine.SOURCE), "-o",
+                    '-DHF_ENGINE_SOURCE="0123456789abcdef"', *map(str, library.SOURCES), "-o",
                     str(stale)], check=True)
-    monkeypatch.setattr(engine, "installed_library", lambda: stale)
+    monkeypatch.setattr(library, "installed_library", lambda: stale)
     monkeypatch.setenv("HYDROFMU_CACHE", str(tmp_path / "cache"))
-    assert engine._load(stale) is None
-    engine.engine_library.cache_clear()
+    assert library._load(stale) is None
+    library.engine_library.cache_clear()
     try:
-        loaded = Path(engine.engine_library()._name)
+        loaded = Path(library.engine_library()._name)
     finally:
-        engine.engine_library.cache_clear()
-    assert loaded == tmp_path / "cache" / f"hydrofmu_engine_{engine.source_hash()}.so"
+        library.engine_library.cache_clear()
+    assert loaded == tmp_path / "cache" / f"hydrofmu_engine_{library.source_hash()}.so"
 
 
 def test_the_commands_report_and_take_the_engine(fmu_dir, tmp_path, capsys, monkeypatch):

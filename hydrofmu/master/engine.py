@@ -13,51 +13,31 @@ the rows computed) and at a failure, which it reports as the fmpy engine does.
 It drives hydrofmu's native FMUs (no Python inside: the loop never waits on the interpreter).
 pythonfmu FMUs and FMUs of other tools stay with the fmpy engine, the reference.
 
-The C is compiled when hydrofmu is installed (``setup.py``: the library ``_engine`` beside this
-module). Where that was not done (no compiler at install, or the source has changed since, as in
-an editable install being worked on), it is compiled on first use with the system's C compiler
-(``CC``, else ``cc``) into hydrofmu's cache folder (``HYDROFMU_CACHE``, else
-``$XDG_CACHE_HOME/hydrofmu``, else ``~/.cache/hydrofmu``). Either library carries the hash of
-the source it was compiled from, and only one compiled from this source is loaded. Without
-either, the master uses the fmpy engine and says why (:func:`engine_library` raises
-:class:`EngineUnavailable`).
+The C is compiled with the master's other C (:mod:`~hydrofmu.master.library`, which says when
+and where); where it cannot be, the master uses the fmpy engine and says why
+(:func:`~hydrofmu.master.library.engine_library` raises
+:class:`~hydrofmu.master.library.EngineUnavailable`).
 """
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import importlib.machinery
-import importlib.metadata
-import os
-import subprocess
-import tempfile
-from functools import lru_cache
-from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
 
-from ..fmu.compile_cache import cache_folder
+from .library import engine_library
 from .results import Interrupts
 
 ENGINES = ("auto", "native", "fmpy")
 ENGINE_VARIABLE = "HYDROFMU_ENGINE"
 """the environment variable that sets the default engine (the commands' ``--engine`` sets it, so
 the processes of a local dask cluster follow it too)"""
-SOURCE = Path(__file__).resolve().parent / "c" / "engine.c"
-INSTALLED = "_engine"
-"""the name of the engine compiled at install, beside this module, without its platform's suffix
-(setup.py)"""
 CHUNK = 4096
 """steps per call into C: some milliseconds of a small plant's run, so a Ctrl-C is prompt"""
 
 CALLS = {1: "event", 2: "signal", 3: "fmi2SetReal", 4: "fmi2DoStep", 5: "fmi2GetReal",
          6: "fmi2GetInteger"}
 """the failing call, as engine.c numbers them (HF_CALL_...)"""
-
-
-class EngineUnavailable(RuntimeError):
-    """The native engine cannot be used here; the message says why."""
 
 
 class _Component(ctypes.Structure):
@@ -102,84 +82,6 @@ class Failure(ctypes.Structure):
                 ("item", ctypes.c_size_t), ("status", ctypes.c_int)]
 
 
-def source_hash() -> str:
-    """The hash of ``c/engine.c`` that a library compiled from it carries (setup.py computes
-    it the same way)."""
-    return hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:16]
-
-
-def installed_library() -> Path | None:
-    """The engine compiled at install, if the install compiled it: beside this module, else
-    in an installed distribution of hydrofmu (this module run from a source tree, as the tests
-    are)."""
-    folders = [Path(__file__).resolve().parent]
-    for distribution in importlib.metadata.distributions(name="hydrofmu"):
-        folders.append(Path(distribution.locate_file("hydrofmu/master")).resolve())
-    for folder in dict.fromkeys(folders):
-        for suffix in importlib.machinery.EXTENSION_SUFFIXES:
-            if (path := folder / f"{INSTALLED}{suffix}").exists():
-                return path
-    return None
-
-
-def _compile(library: Path) -> None:
-    """Compile the engine into ``library`` (whole or not at all, for parallel workers too)."""
-    from ..fmu.toolchain import BuildError, compiler, fmi_headers
-
-    try:
-        cc = compiler()
-    except BuildError:
-        raise EngineUnavailable("no C compiler to compile the native engine (set CC, or "
-                                "install gcc)") from None
-    try:
-        library.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=library.parent) as scratch:
-            built = Path(scratch) / library.name
-            result = subprocess.run(
-                [cc, "-std=c99", "-O2", "-ffp-contract=off", "-shared", "-fPIC", "-Wall",
-                 "-Wextra", "-Werror",  # no fused multiply-add: t0 + n h as Python rounds it
-                 f"-I{fmi_headers()}", f'-DHF_ENGINE_SOURCE="{source_hash()}"', str(SOURCE),
-                 "-o", str(built)], capture_output=True, text=True)
-            if result.returncode != 0:
-                raise EngineUnavailable(f"compiling the native engine failed: "
-                                        f"{result.stderr.strip()[:500]}")
-            os.replace(built, library)
-    except OSError as error:
-        raise EngineUnavailable(f"cannot compile the native engine into "
-                                f"{library.parent}: {error}") from None
-
-
-def _load(path: Path) -> ctypes.CDLL | None:
-    """The library at ``path`` if it was compiled from this engine.c, else None."""
-    try:
-        library = ctypes.CDLL(str(path))
-        library.hf_engine_source.restype = ctypes.c_char_p
-        if library.hf_engine_source() != source_hash().encode():
-            return None
-    except (OSError, AttributeError):  # not a library of this platform, or an older engine
-        return None
-    library.hf_engine_run.argtypes = [ctypes.POINTER(_System), ctypes.c_long, ctypes.c_long,
-                                      ctypes.POINTER(Failure)]
-    library.hf_engine_run.restype = ctypes.c_int
-    return library
-
-
-@lru_cache(maxsize=None)
-def engine_library() -> ctypes.CDLL:
-    """The compiled engine: the one compiled at install if it is of this source, else the
-    cache's, compiled on first use (:class:`EngineUnavailable` if it cannot be)."""
-    installed = installed_library()
-    if installed is not None and (library := _load(installed)) is not None:
-        return library
-    cached = cache_folder() / f"hydrofmu_engine_{source_hash()}.so"
-    if not cached.exists():
-        _compile(cached)
-    library = _load(cached)
-    if library is None:
-        raise EngineUnavailable(f"{cached}: not a native engine of this hydrofmu (remove it)")
-    return library
-
-
 def _address(fmu, name: str) -> int:
     return ctypes.cast(getattr(fmu.dll, name), ctypes.c_void_p).value
 
@@ -198,6 +100,9 @@ class NativeLoop:
                  signals: Sequence[tuple[int, int]], signal_values: np.ndarray, data: np.ndarray,
                  start_time: float, step: float, tolerance: float):
         self._library = engine_library()
+        self._library.hf_engine_run.argtypes = [ctypes.POINTER(_System), ctypes.c_long,
+                                                ctypes.c_long, ctypes.POINTER(Failure)]
+        self._library.hf_engine_run.restype = ctypes.c_int
         self._keep: list = []  # every array the C structure points into
         index = {id(c): i for i, c in enumerate(components)}
         records = (_Component * len(components))()

@@ -2,6 +2,7 @@
 :func:`~hydrofmu.exchange.atomic.atomic_path`)."""
 from __future__ import annotations
 
+import ctypes
 import signal
 import threading
 from contextlib import contextmanager
@@ -12,13 +13,39 @@ from typing import Iterator
 import numpy as np
 
 from ..exchange.atomic import atomic_path
+from .library import EngineUnavailable, engine_library
+
+ROWS_PER_WRITE = 4096
+"""rows formatted per call into the compiled writer (a buffer of some MB for a wide result)"""
 
 
 def shortest(value: float) -> str:
     """The shortest decimal text that reads back as exactly ``value`` (``repr``); whole
-    numbers without ``.0`` (``0``, ``1``), as ``%g`` wrote them."""
+    numbers without ``.0`` (``0``, ``1``), as ``%g`` wrote them. The reference of the compiled
+    writer of :func:`write_rows`."""
     text = repr(float(value))
     return text[:-2] if text.endswith(".0") else text
+
+
+def write_rows(stream, data: np.ndarray) -> None:
+    """The rows of ``data`` as CSV lines on the binary ``stream``, each value as
+    :func:`shortest` writes it: by the master's compiled writer (c/shortest.c, some 20 times
+    faster), or by :func:`shortest` where the compiled library cannot be had (no compiler),
+    to the same bytes."""
+    try:
+        library = engine_library()
+    except EngineUnavailable:
+        for row in data.tolist():
+            stream.write((",".join(map(shortest, row)) + "\n").encode("ascii"))
+        return
+    data = np.ascontiguousarray(data, dtype=np.float64)
+    rows, columns = data.shape
+    buffer = ctypes.create_string_buffer(ROWS_PER_WRITE * columns * library.hf_shortest_max())
+    text = memoryview(buffer)
+    for first in range(0, rows, ROWS_PER_WRITE):
+        chunk = data[first:first + ROWS_PER_WRITE]
+        stream.write(text[:library.hf_shortest_rows(chunk.ctypes.data, len(chunk), columns,
+                                                     buffer)])
 
 
 @dataclass
@@ -49,10 +76,9 @@ class Result:
                 np.savetxt(temp, self.data, delimiter=",", header=",".join(self.names),
                            comments="", fmt=f"%.{digits}g")
             else:
-                with open(temp, "w") as stream:
-                    stream.write(",".join(self.names) + "\n")
-                    for row in self.data.tolist():
-                        stream.write(",".join(map(shortest, row)) + "\n")
+                with open(temp, "wb") as stream:
+                    stream.write((",".join(self.names) + "\n").encode())
+                    write_rows(stream, self.data)
         return Path(path)
 
     @classmethod

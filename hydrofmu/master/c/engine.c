@@ -19,15 +19,16 @@
  * fmpy engine. hf_engine_run runs the steps [first, last) and returns, so that Python can keep
  * the progress and a Ctrl-C between two calls.
  *
- * HF_ENGINE_SOURCE, the hash of this file, is compiled in (by setup.py at install, or by
- * engine.py on first use): a library built from another version of it is never loaded.
+ * HF_ENGINE_SOURCE, the hash of this file and shortest.c (compiled into the same library), is
+ * compiled in (by setup.py at install, or by hydrofmu/master/library.py on first use): a library
+ * built from another version of them is never loaded.
  */
 #include <stddef.h>
 
 #include "fmi2Functions.h"
 
 #ifndef HF_ENGINE_SOURCE
-#error "HF_ENGINE_SOURCE (the hash of engine.c, as hydrofmu/master/engine.py computes it) must be defined"
+#error "HF_ENGINE_SOURCE (the hash of the sources, as hydrofmu/master/library.py computes it) must be defined"
 #endif
 
 typedef struct {
@@ -113,7 +114,7 @@ static fmi2Status read_outputs(HfComponent *c, int *call) {
     return status;
 }
 
-/* The hash of the source this library was compiled from. */
+/* The hash of the sources this library was compiled from. */
 const char *hf_engine_source(void) { return HF_ENGINE_SOURCE; }
 
 /* Steps first .. last - 1; 0 when done, 1 at a failure (described in *failure). */
