@@ -5,10 +5,10 @@ import argparse
 import os
 import sys
 
-from .backends.build import BackendMissing
-from .master.engine import ENGINE_VARIABLE, ENGINES
-from .master.wiring import WiringError
-from .params import ParameterError, parameter_table
+# Light on purpose: the arguments are parsed first, and each command imports what it needs
+# (numpy, fmpy, the models it names, matplotlib only to plot); tests/test_cli_startup.py
+# holds --help and the parser to these.
+from .master.engine_names import ENGINE_VARIABLE, ENGINES
 from .registry import REGISTRY, entry
 
 
@@ -180,6 +180,8 @@ def _list_fmus(folder: str) -> int:
 
 
 def _doc(args: argparse.Namespace) -> int:
+    from .params import parameter_table
+
     e = entry(args.model)
     model = e.model
     print(f"{e.key}: {e.summary}\nreference: {model.figure}; FMU: {e.identifier}.fmu\n")
@@ -312,6 +314,7 @@ def _dyr(args: argparse.Namespace) -> int:
     from .backends.build import build_named
     from .exchange.dyr import (fmu_names, read_dyr_file, read_records, skipped_text, write_dyr,
                                write_records)
+    from .params import ParameterError
 
     source = Path(args.file)
     if source.suffix.lower() == ".toml":  # records written by --write
@@ -523,6 +526,10 @@ def main(argv: list[str] | None = None) -> int:
         command.epilog = EXIT_CODES
         command.formatter_class = argparse.RawDescriptionHelpFormatter
     args = parser.parse_args(argv)
+    from .fmu.toolchain import BackendMissing
+    from .master.wiring import WiringError
+    from .params import ParameterError
+
     if getattr(args, "engine", None):
         os.environ[ENGINE_VARIABLE] = args.engine  # the local dask workers follow it too
     try:

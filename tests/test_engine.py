@@ -195,7 +195,7 @@ def test_the_commands_report_and_take_the_engine(fmu_dir, tmp_path, capsys, monk
     """``simulate`` says which engine ran; ``--engine fmpy`` runs the other one, and the two
     CSVs are the same file."""
     from hydrofmu.cli import main
-    from hydrofmu.master.engine import ENGINE_VARIABLE
+    from hydrofmu.master.engine_names import ENGINE_VARIABLE
 
     monkeypatch.delenv(ENGINE_VARIABLE, raising=False)
     written = []

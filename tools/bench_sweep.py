@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from hydrofmu.backends.build import build
-from hydrofmu.master.engine import ENGINE_VARIABLE
+from hydrofmu.master.engine_names import ENGINE_VARIABLE
 from hydrofmu.exchange.atomic import atomic_path
 from hydrofmu.sweep import runner
 from hydrofmu.sweep.study import load_study

@@ -25,15 +25,11 @@ from pathlib import Path
 from typing import Iterable, Iterator, Mapping
 
 from ..fmu.packing import fmu_path
-from ..fmu.toolchain import BuildError
+from ..fmu.toolchain import BackendMissing, BuildError
 from ..registry import REGISTRY
 from .native.build import build_native_fmu, has_native
 
 BACKENDS = ("auto", "native", "python")
-
-
-class BackendMissing(BuildError):
-    """A backend whose optional dependency is not installed (the message names the extra)."""
 
 
 def _python_builder():

@@ -19,6 +19,10 @@ class BuildError(RuntimeError):
     """An FMU could not be built (the message says which and why)."""
 
 
+class BackendMissing(BuildError):
+    """A backend whose optional dependency is not installed (the message names the extra)."""
+
+
 def fmi_headers() -> Path:
     """The folder of the FMI 2.0.1 and 3.0 standard headers."""
     return FMI_HEADERS

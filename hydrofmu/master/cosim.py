@@ -40,7 +40,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
 
-from .engine import CALLS, ENGINE_VARIABLE, ENGINES, Failure, NativeLoop
+from .engine import CALLS, Failure, NativeLoop
+from .engine_names import ENGINE_VARIABLE, ENGINES
 from .library import EngineUnavailable, engine_library
 from .results import Interrupts, Result
 from .scenario import Event

@@ -28,10 +28,6 @@ import numpy as np
 from .library import engine_library
 from .results import Interrupts
 
-ENGINES = ("auto", "native", "fmpy")
-ENGINE_VARIABLE = "HYDROFMU_ENGINE"
-"""the environment variable that sets the default engine (the commands' ``--engine`` sets it, so
-the processes of a local dask cluster follow it too)"""
 CHUNK = 4096
 """steps per call into C: some milliseconds of a small plant's run, so a Ctrl-C is prompt"""
 
