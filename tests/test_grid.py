@@ -54,6 +54,20 @@ def test_hydrofmu_hygov_in_the_loop_equals_andes_own_hygov(grid_fmus):
     assert np.all(coupled["hygov3.hygov.limit_flag"] == 0)  # no limit bound: the mapping holds
 
 
+def test_the_units_step_together_on_the_native_engine_as_on_fmpy(grid_fmus, monkeypatch):
+    """The units, stepped by the grid in one call into the native engine per step (a Batch),
+    give the fmpy engine's run to the bit: the trip at 1 s and 2 s after it."""
+    from hydrofmu.master.engine_names import ENGINE_VARIABLE
+
+    study = dataclasses.replace(load_grid_study("kundur_hygov_andes"), stop_time=3.0)
+    results = {}
+    for engine in ("fmpy", "native"):
+        monkeypatch.setenv(ENGINE_VARIABLE, engine)
+        results[engine] = run_grid(study, grid_fmus)
+    assert results["fmpy"].data.tobytes() == results["native"].data.tobytes()
+    assert np.ptp(speeds(results["fmpy"])) > 1e-3
+
+
 def test_the_mapping_matters_andes_parameters_taken_as_they_are_disagree(grid_fmus):
     """ANDES's HYGOV parameters given to PSS/E's HYGOV unchanged (Tr, Tw, Dt as ANDES reads
     them) give another response: the check above can fail."""

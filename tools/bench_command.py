@@ -15,16 +15,16 @@
    its ``repr``; what hydrofmu wrote with before the compiled writer) and the compiled one
    (c/shortest.c), each into a new file, and their ratio.
 
-``--baseline DIR`` times a second checkout's command (``PYTHONPATH=DIR``, e.g. a worktree of
-an earlier commit) in the same repeats, alternating with this one's, so that before and after
-see the same machine. Figures are medians over ``--repeats``; the processes of one repeat run
-one after the other. Writes the figures as JSON (atomically).
+``--baseline DIR`` times a second checkout's command (its ``hydrofmu`` package ahead of any
+installed one, e.g. a worktree of an earlier commit) in the same repeats, alternating with this
+one's, so that before and after see the same machine. Figures are medians over
+``--repeats``; the processes of one repeat run one after the other. Writes the figures as JSON
+(atomically).
 """
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import re
 import statistics
 import subprocess
@@ -56,12 +56,21 @@ def scenario_file(folder: Path, stop_time: float) -> Path:
     return path
 
 
-def wall(command: list[str], pythonpath: str | None = None) -> float:
-    environment = dict(os.environ)
-    if pythonpath:
-        environment["PYTHONPATH"] = pythonpath
+FROM_CHECKOUT = ("import sys\n"
+                 "sys.meta_path = [f for f in sys.meta_path if 'editable' not in repr(f)]\n"
+                 "sys.path.insert(0, sys.argv.pop(1))\n"
+                 "from hydrofmu.cli import main\n"
+                 "sys.exit(main(sys.argv[1:]))")
+"""``python -c FROM_CHECKOUT DIR ARGUMENTS``: the command of the checkout DIR, not of the
+installed hydrofmu (an editable install's finder would otherwise come first)"""
+
+
+def wall(command: list[str], checkout: str | None = None) -> float:
+    """The wall time of ``hydrofmu COMMAND``: the installed one, or the checkout's."""
+    launcher = ([sys.executable, "-c", FROM_CHECKOUT, checkout] if checkout
+                else [sys.executable, "-m", "hydrofmu"])
     start = time.perf_counter()
-    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, env=environment)
+    subprocess.run(launcher + command, check=True, stdout=subprocess.DEVNULL)
     return time.perf_counter() - start
 
 
@@ -126,21 +135,20 @@ def main() -> None:
     with TemporaryDirectory() as scratch:
         folder = Path(scratch)
         files = {stop: scenario_file(folder, stop) for stop in (SHORT, LONG)}
-        hydrofmu = [sys.executable, "-m", "hydrofmu"]
-        cases = {"help": hydrofmu + ["--help"]}
+        cases = {"help": ["--help"]}
         for stop, path in files.items():
             for plot in (False, True):
                 cases[f"simulate {stop:g} s" + ("" if plot else " --no-plot")] = \
-                    hydrofmu + ["simulate", str(path), "--fmu-dir", str(args.fmu_dir),
-                                "--out", str(folder / "out")] + ([] if plot else ["--no-plot"])
+                    ["simulate", str(path), "--fmu-dir", str(args.fmu_dir), "--out",
+                     str(folder / "out")] + ([] if plot else ["--no-plot"])
         times = {(c, k): [] for c in checkouts for k in cases}
-        for checkout, pythonpath in checkouts.items():  # a first run of each: caches warm
+        for checkout, directory in checkouts.items():  # a first run of each: caches warm
             for command in cases.values():
-                wall(command, pythonpath)
+                wall(command, directory)
         for _ in range(args.repeats):
             for case, command in cases.items():
-                for checkout, pythonpath in checkouts.items():
-                    times[checkout, case].append(wall(command, pythonpath))
+                for checkout, directory in checkouts.items():
+                    times[checkout, case].append(wall(command, directory))
         medians = {key: statistics.median(value) for key, value in times.items()}
         engine = engine_runs(args.fmu_dir, args.repeats)
         writer = writer_times(engine.pop("result"), folder, args.repeats)

@@ -25,6 +25,7 @@ from typing import Callable
 import numpy as np
 
 from ..fmu.packing import fmu_path
+from ..master.batch import Batch
 from ..master.cosim import CoSimulation, SimulationError
 from ..master.results import Result
 from ..params import ParameterError
@@ -110,6 +111,7 @@ def _run(study: GridStudy, case: GridCase, units: list[_CoupledUnit],
     data = np.full((n_steps + 1, len(names)), np.nan)
     for u in units:
         u.simulation.start(0.0, study.stop_time)
+    batch = Batch([u.simulation for u in units])  # on the native engine: one call a step
 
     def record(row: int, t: float) -> None:
         values = [case.speeds(), *(u.simulation.outputs() for u in units)]
@@ -126,8 +128,8 @@ def _run(study: GridStudy, case: GridCase, units: list[_CoupledUnit],
                                           u.simulation.output(u.power_output)
                                           * u.machine_to_system)
             case.advance(per_step)
-            for u, speed in zip(units, speeds):
-                u.simulation.step(t, study.step, {name: speed for name in u.speed_inputs})
+            batch.step(t, study.step, [{name: speed for name in u.speed_inputs}
+                                       for u, speed in zip(units, speeds)])
             record(n + 1, t_next)
             if progress is not None:
                 progress((n + 1) / n_steps)

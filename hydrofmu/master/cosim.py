@@ -40,7 +40,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
 
-from .engine import CALLS, Failure, NativeLoop
+from .engine import CALLS, ExternalSteps, Failure, NativeLoop, StepInputs
 from .engine_names import ENGINE_VARIABLE, ENGINES
 from .library import EngineUnavailable, engine_library
 from .results import Interrupts, Result
@@ -153,6 +153,7 @@ class CoSimulation:
         self._components: dict[str, _Component] = {}
         self._parameters = {k: dict(v) for k, v in (parameters or {}).items()}
         self._unzip_root = None if unzip_root is None else str(unzip_root)
+        self._external: NativeLoop | None = None  # a system stepped from outside (start)
         try:
             for name, path in fmus.items():
                 self._components[name] = self._load(name, Path(path), debug_logging)
@@ -461,38 +462,59 @@ class CoSimulation:
         loop = NativeLoop(components, plan, scheduled, signals, signal_values, data, start_time,
                           step, tolerance)
 
-        def failed(failure: Failure) -> None:
-            t = start_time + failure.step * step
-            component = components[failure.component]
-            call = CALLS[failure.call]
-            if call == "event":
+        def item(failure: Failure) -> tuple[str, float]:
+            if CALLS[failure.call] == "event":
                 event = pending[failure.item]
-                what, function = f"setting {event.input} = {event.value!r}", "fmi2SetReal"
-            elif call == "signal":
-                value = float(signal_values[failure.step, failure.item])
-                what, function = f"setting {driven[failure.item][1]} = {value!r}", "fmi2SetReal"
-            elif call in ("fmi2GetReal", "fmi2GetInteger"):
-                what, function, t = "fmi2GetReal", call, t + step
-            else:
-                what = function = call
-            raise SimulationError(f"{component.name}: {what} failed at t = {t:.9g} s "
-                                  f"({FMICallException(function, failure.status)})"
-                                  + self._recent_messages())
+                return event.input, event.value
+            return driven[failure.item][1], float(signal_values[failure.step, failure.item])
 
-        loop.run(n_steps, failed)
+        loop.run(n_steps, lambda failure: self._native_failure(
+            failure, start_time + failure.step * step, step, item))
+
+    def _native_failure(self, failure: Failure, t: float, step: float,
+                        item: Callable[[Failure], tuple[str, float]]) -> None:
+        """Raise the error of the native engine's failed call, in the fmpy engine's words;
+        ``item`` names the input and value that an event, signal or input call was setting."""
+        component = list(self._components.values())[failure.component]
+        call = CALLS[failure.call]
+        if call in ("event", "signal", "input"):
+            port, value = item(failure)
+            what, function = f"setting {port} = {value!r}", "fmi2SetReal"
+        elif call in ("fmi2GetReal", "fmi2GetInteger"):
+            what, function, t = "fmi2GetReal", call, t + step
+        else:
+            what = function = call
+        _raise_ctrl_c_from_log()  # Ctrl-C while the FMU said why: the user's, not its
+        raise SimulationError(f"{component.name}: {what} failed at t = {t:.9g} s "
+                              f"({FMICallException(function, failure.status)})"
+                              + self._recent_messages())
 
     # ------------------------------------------------ stepped by another master
     def start(self, start_time: float, stop_time: float) -> None:
         """Initialise for a run that another master steps (:meth:`step`), coupling these FMUs
         to a simulator of its own: parameters set and connections settled in initialisation
         mode, as :meth:`run` does. Inputs that no connection drives keep their start values
-        (or the values given with the parameters) until :meth:`step` sets them."""
+        (or the values given with the parameters) until :meth:`step` sets them. On the
+        native engine, each step is then one call into C (and :class:`~hydrofmu.master.batch.
+        Batch` steps several co-simulations in one)."""
         self._plan = self._plan_transfers()
         self._initialize(start_time, stop_time, self._plan, settle=True)
+        self._external = (NativeLoop.external(list(self._components.values()), self._plan)
+                          if self.engine == "native" else None)
+        self._step_inputs: dict[tuple[str, ...], tuple[StepInputs, ExternalSteps]] = {}
 
     def step(self, t: float, step: float, inputs: Mapping[str, float]) -> None:
         """One communication step from ``t``: set ``inputs`` ({"component.input": value}),
-        exchange along the connections, fmi2DoStep every FMU, read every output."""
+        exchange along the connections, fmi2DoStep every FMU, read every output. The same
+        calls with the same arguments on either engine, so the same outputs to the bit."""
+        if self._external is not None:
+            step_inputs, steps = self._external_inputs(tuple(inputs))
+            step_inputs.set(inputs.values())
+            failure = steps.step(t, step)
+            if failure is not None:
+                self._step_failure(failure, t, step, inputs)
+            _raise_ctrl_c_from_log()
+            return
         for name, value in inputs.items():
             component, _, port = name.partition(".")
             self._set(self._component(component), port, value, time=t)
@@ -501,6 +523,35 @@ class CoSimulation:
             self._call(c, "fmi2DoStep", c.fmu.fmi2DoStep, c.fmu.component, t, step, 1, time=t)
         for c in self._components.values():
             self._call(c, "fmi2GetReal", self._read_outputs, c, time=t + step)
+
+    def _external_inputs(self, names: tuple[str, ...]) -> tuple[StepInputs, ExternalSteps]:
+        """The native step of these inputs, resolved once per set of names (the errors of
+        an unknown component or input as :meth:`_set` words them)."""
+        found = self._step_inputs.get(names)
+        if found is None:
+            index = {name: i for i, name in enumerate(self._components)}
+            targets = []
+            for name in names:
+                component, _, port = name.partition(".")
+                c = self._component(component)
+                vr = c.inputs.get(port, c.parameters.get(port))
+                if vr is None:
+                    raise SimulationError(f"{component}: no input or parameter {port!r}")
+                targets.append((index[component], vr))
+            step_inputs = StepInputs(targets)
+            found = self._step_inputs[names] = (
+                step_inputs, ExternalSteps([self._external], [step_inputs]))
+        return found
+
+    def _step_failure(self, failure: Failure, t: float, step: float,
+                      inputs: Mapping[str, float]) -> None:
+        items = list(inputs.items())
+
+        def item(failure: Failure) -> tuple[str, float]:
+            name, value = items[failure.item]
+            return name.partition(".")[2], value
+
+        self._native_failure(failure, t, step, item)
 
     def outputs(self) -> np.ndarray:
         """Every output now, in the order of :attr:`output_names`."""

@@ -32,7 +32,7 @@ CHUNK = 4096
 """steps per call into C: some milliseconds of a small plant's run, so a Ctrl-C is prompt"""
 
 CALLS = {1: "event", 2: "signal", 3: "fmi2SetReal", 4: "fmi2DoStep", 5: "fmi2GetReal",
-         6: "fmi2GetInteger"}
+         6: "fmi2GetInteger", 7: "input"}
 """the failing call, as engine.c numbers them (HF_CALL_...)"""
 
 
@@ -70,12 +70,34 @@ class _System(ctypes.Structure):
                 ("n_columns", ctypes.c_size_t)]
 
 
+class Inputs(ctypes.Structure):
+    """The inputs another master sets before a step: ``n`` of them, each the index of its
+    component in the system, its value reference and its value (engine.c's HfInputs)."""
+
+    _fields_ = [("n", ctypes.c_size_t), ("component", ctypes.POINTER(ctypes.c_size_t)),
+                ("input", ctypes.POINTER(ctypes.c_uint)),
+                ("values", ctypes.POINTER(ctypes.c_double))]
+
+
 class Failure(ctypes.Structure):
     """Where the loop stopped: step ``step``, component index ``component``, the call
     (:data:`CALLS`), the event's or signal's index ``item`` and the FMI status."""
 
     _fields_ = [("step", ctypes.c_long), ("component", ctypes.c_size_t), ("call", ctypes.c_int),
                 ("item", ctypes.c_size_t), ("status", ctypes.c_int)]
+
+
+def _typed(library: ctypes.CDLL) -> ctypes.CDLL:
+    """The library with the engine's argument types declared (without them, ctypes would pass
+    the step numbers as C ints)."""
+    library.hf_engine_run.argtypes = [ctypes.POINTER(_System), ctypes.c_long, ctypes.c_long,
+                                      ctypes.POINTER(Failure)]
+    library.hf_engine_run.restype = ctypes.c_int
+    library.hf_engine_step.argtypes = [ctypes.POINTER(ctypes.POINTER(_System)),
+                                       ctypes.POINTER(Inputs), ctypes.c_size_t, ctypes.c_double,
+                                       ctypes.c_double, ctypes.POINTER(Failure)]
+    library.hf_engine_step.restype = ctypes.c_int
+    return library
 
 
 def _address(fmu, name: str) -> int:
@@ -90,15 +112,14 @@ def _array(kind, values):
 class NativeLoop:
     """One run's stepping loop in C, over the components and transfer plan of a
     :class:`~hydrofmu.master.cosim.CoSimulation` (its private ``_Component`` records and
-    ``_plan_transfers()``): built after initialisation, stepped by :meth:`run`."""
+    ``_plan_transfers()``): built after initialisation, stepped by :meth:`run`, or, for a
+    system that another master steps, by :func:`step_systems` (then with no events, signals
+    or rows: :meth:`external`)."""
 
     def __init__(self, components: Sequence, plan, events: Sequence[tuple[float, int, int, float]],
                  signals: Sequence[tuple[int, int]], signal_values: np.ndarray, data: np.ndarray,
                  start_time: float, step: float, tolerance: float):
-        self._library = engine_library()
-        self._library.hf_engine_run.argtypes = [ctypes.POINTER(_System), ctypes.c_long,
-                                                ctypes.c_long, ctypes.POINTER(Failure)]
-        self._library.hf_engine_run.restype = ctypes.c_int
+        self._library = _typed(engine_library())
         self._keep: list = []  # every array the C structure points into
         index = {id(c): i for i, c in enumerate(components)}
         records = (_Component * len(components))()
@@ -141,6 +162,11 @@ class NativeLoop:
             signal_values.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), start_time, step,
             tolerance, data.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), data.shape[1])
 
+    @classmethod
+    def external(cls, components: Sequence, plan) -> "NativeLoop":
+        """The system of a plant stepped from outside: its components and connections."""
+        return cls(components, plan, [], [], np.empty((0, 0)), np.empty((1, 1)), 0.0, 0.0, 0.0)
+
     def run(self, n_steps: int, on_failure: Callable[[Failure], None]) -> None:
         """Steps 0 .. n_steps - 1, :data:`CHUNK` at a time; ``on_failure`` raises the error of
         a failed call."""
@@ -152,3 +178,40 @@ class NativeLoop:
                                                ctypes.byref(failure)):
                     on_failure(failure)
                 interrupts.check()
+
+
+class StepInputs:
+    """The inputs of one system for :func:`step_systems`, by name resolved once: ``targets``
+    are (component index, value reference) pairs; :meth:`set` writes this step's values."""
+
+    def __init__(self, targets: Sequence[tuple[int, int]]):
+        self.component = _array(ctypes.c_size_t, [c for c, _ in targets])
+        self.input = _array(ctypes.c_uint, [vr for _, vr in targets])
+        self.values = (ctypes.c_double * max(1, len(targets)))()
+        self.record = Inputs(len(targets), self.component, self.input, self.values)
+
+    def set(self, values) -> None:
+        for i, value in enumerate(values):
+            self.values[i] = value
+
+
+class ExternalSteps:
+    """Systems that another master steps, together: :meth:`step` is one call into C for all
+    of them (hf_engine_step), each with its :class:`StepInputs` set first."""
+
+    def __init__(self, loops: Sequence[NativeLoop], inputs: Sequence[StepInputs]):
+        self._library = loops[0]._library
+        self._loops, self._inputs = list(loops), list(inputs)  # kept: C points into them
+        self._systems = (ctypes.POINTER(_System) * len(loops))(
+            *(ctypes.pointer(loop._system) for loop in loops))
+        self._records = (Inputs * len(loops))(*(i.record for i in inputs))
+        self._failure = Failure()
+
+    def step(self, t: float, step: float) -> Failure | None:
+        """One communication step from ``t`` over ``step`` of each system, in order; the
+        failure (``failure.step``: the index of the system that failed, the ones after it
+        not stepped) or None."""
+        if self._library.hf_engine_step(self._systems, self._records, len(self._loops), t,
+                                        step, ctypes.byref(self._failure)):
+            return self._failure
+        return None

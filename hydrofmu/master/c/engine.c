@@ -19,6 +19,12 @@
  * fmpy engine. hf_engine_run runs the steps [first, last) and returns, so that Python can keep
  * the progress and a Ctrl-C between two calls.
  *
+ * hf_engine_step is CoSimulation.step in C, for a plant stepped by another master (the grid
+ * coupling, any Python master): one communication step from a given t over a given h of each
+ * of several independent systems, one after the other, each with its inputs set first (one
+ * fmi2SetReal each, in order), then steps 3 to 5 above; nothing is recorded (the outputs are
+ * in each component's buffer, which Python reads).
+ *
  * HF_ENGINE_SOURCE, the hash of this file and shortest.c (compiled into the same library), is
  * compiled in (by setup.py at install, or by hydrofmu/master/library.py on first use): a library
  * built from another version of them is never loaded.
@@ -80,14 +86,22 @@ typedef struct {
     size_t n_columns;
 } HfSystem;
 
+/* The inputs that another master sets before a step (CoSimulation.step's mapping). */
+typedef struct {
+    size_t n;
+    const size_t *component;
+    const fmi2ValueReference *input;
+    const double *values;
+} HfInputs;
+
 enum { HF_CALL_EVENT = 1, HF_CALL_SIGNAL, HF_CALL_TRANSFER, HF_CALL_DO_STEP, HF_CALL_GET_REAL,
-       HF_CALL_GET_INTEGER };
+       HF_CALL_GET_INTEGER, HF_CALL_INPUT };
 
 typedef struct {
-    long step;                 /* the step n that failed */
+    long step;                 /* the step n that failed (hf_engine_step: the system's index) */
     size_t component;
     int call;                  /* HF_CALL_... */
-    size_t item;               /* the event's or the signal's index */
+    size_t item;               /* the event's, the signal's or the input's index */
     int status;
 } HfFailure;
 
@@ -117,6 +131,34 @@ static fmi2Status read_outputs(HfComponent *c, int *call) {
 /* The hash of the sources this library was compiled from. */
 const char *hf_engine_source(void) { return HF_ENGINE_SOURCE; }
 
+/* Steps 3 to 5 of the communication step n from t over h: the exchange, fmi2DoStep of every
+ * component, its outputs read. */
+static int exchange_and_step(HfSystem *s, long n, double t, double h, HfFailure *failure) {
+    size_t i, k;
+    fmi2Status status;
+    for (k = 0; k < s->n_transfers; k++) {
+        HfTransfer *transfer = &s->transfers[k];
+        HfComponent *target = &s->components[transfer->target];
+        for (i = 0; i < transfer->n; i++)
+            transfer->values[i] = s->components[transfer->source[i]].outputs[transfer->index[i]];
+        status = target->set_real(target->component, transfer->inputs, transfer->n,
+                                  transfer->values);
+        if (status > fmi2Warning)
+            return failed(failure, n, transfer->target, HF_CALL_TRANSFER, k, status);
+    }
+    for (i = 0; i < s->n_components; i++) {
+        HfComponent *c = &s->components[i];
+        status = c->do_step(c->component, t, h, fmi2True);
+        if (status > fmi2Warning) return failed(failure, n, i, HF_CALL_DO_STEP, 0, status);
+    }
+    for (i = 0; i < s->n_components; i++) {
+        int call;
+        status = read_outputs(&s->components[i], &call);
+        if (status > fmi2Warning) return failed(failure, n, i, call, 0, status);
+    }
+    return 0;
+}
+
 /* Steps first .. last - 1; 0 when done, 1 at a failure (described in *failure). */
 int hf_engine_run(HfSystem *s, long first, long last, HfFailure *failure) {
     long n;
@@ -141,26 +183,7 @@ int hf_engine_run(HfSystem *s, long first, long last, HfFailure *failure) {
             if (status > fmi2Warning)
                 return failed(failure, n, s->signal_component[k], HF_CALL_SIGNAL, k, status);
         }
-        for (k = 0; k < s->n_transfers; k++) {
-            HfTransfer *transfer = &s->transfers[k];
-            HfComponent *target = &s->components[transfer->target];
-            for (i = 0; i < transfer->n; i++)
-                transfer->values[i] = s->components[transfer->source[i]].outputs[transfer->index[i]];
-            status = target->set_real(target->component, transfer->inputs, transfer->n,
-                                      transfer->values);
-            if (status > fmi2Warning)
-                return failed(failure, n, transfer->target, HF_CALL_TRANSFER, k, status);
-        }
-        for (i = 0; i < s->n_components; i++) {
-            HfComponent *c = &s->components[i];
-            status = c->do_step(c->component, t, s->step, fmi2True);
-            if (status > fmi2Warning) return failed(failure, n, i, HF_CALL_DO_STEP, 0, status);
-        }
-        for (i = 0; i < s->n_components; i++) {
-            int call;
-            status = read_outputs(&s->components[i], &call);
-            if (status > fmi2Warning) return failed(failure, n, i, call, 0, status);
-        }
+        if (exchange_and_step(s, n, t, s->step, failure)) return 1;
         row = s->data + (size_t)(n + 1) * s->n_columns;
         column = 1;
         for (i = 0; i < s->n_components; i++) {
@@ -168,6 +191,26 @@ int hf_engine_run(HfSystem *s, long first, long last, HfFailure *failure) {
             for (k = 0; k < c->n_real + c->n_integer; k++) row[column++] = c->outputs[k];
         }
         row[0] = s->start_time + (n + 1) * s->step;
+    }
+    return 0;
+}
+
+/* One communication step from t over h of each of the n_systems systems, in order, each with
+ * its inputs set first; 0 when all are done, 1 at the first failure (failure->step is the
+ * index of the system that failed; the systems after it are not stepped). */
+int hf_engine_step(HfSystem *const *systems, const HfInputs *inputs, size_t n_systems,
+                   double t, double h, HfFailure *failure) {
+    size_t k, i;
+    for (k = 0; k < n_systems; k++) {
+        HfSystem *s = systems[k];
+        const HfInputs *in = &inputs[k];
+        for (i = 0; i < in->n; i++) {
+            HfComponent *c = &s->components[in->component[i]];
+            fmi2Status status = c->set_real(c->component, &in->input[i], 1, &in->values[i]);
+            if (status > fmi2Warning)
+                return failed(failure, (long)k, in->component[i], HF_CALL_INPUT, i, status);
+        }
+        if (exchange_and_step(s, (long)k, t, h, failure)) return 1;
     }
     return 0;
 }
