@@ -13,6 +13,11 @@
    arithmetic, under 1 us per step).
 2. The long lattice study: the Appendix plant by the method of characteristics in the same
    closed loop, 400 simulated seconds at 10 ms, on both engines.
+3. External stepping (``CoSimulation.start``/``step``, as the grid coupling and any Python
+   master drive a plant): the closed loop stepped from Python, its load set at every step, on
+   the fmpy engine and on the native engine, and :data:`BATCH` such plants in one
+   ``Batch.step`` per communication step against the same plants each stepped alone on the
+   fmpy engine: microseconds per communication step and plant, and their ratios.
 
 The runs of one repeat alternate, so they see the same machine; each figure is the median over
 ``--repeats``, each ratio the median of the per-repeat ratios. Both engines' results are
@@ -53,6 +58,8 @@ LOOPS = {"closed loop": {"governor": "governor_mechanical", "turbine": "turbine_
          "long lattice": {"governor": "governor_mechanical", "turbine": "turbine_characteristics",
                           "rotor": "rotor_isolated"}}
 START_VALUES = {"governor": {"gate_0": GATE_0}}
+BATCH = 10
+"""plants stepped together in part 3"""
 
 
 def step_loop(folder: Path) -> ctypes.CDLL:
@@ -130,13 +137,65 @@ def long_lattice(fmus, repeats: int) -> dict:
             "identical": identical}
 
 
+def stepped_from_outside(simulations, seconds: float, batch: bool) -> tuple[float, list]:
+    """(wall seconds per step and plant, every plant's outputs at the end): each started and
+    stepped ``seconds / STEP`` times from Python, its load set at every step."""
+    from hydrofmu.master.batch import Batch
+
+    for s in simulations:
+        s.start(0.0, seconds)
+    together = Batch(simulations)
+    steps = int(round(seconds / STEP))
+    begin = time.perf_counter()
+    for n in range(steps):
+        load = {"rotor.load_change": 0.1 if n * STEP >= 1.0 else 0.0}
+        if batch:
+            together.step(n * STEP, STEP, [load] * len(simulations))
+        else:
+            for s in simulations:
+                s.step(n * STEP, STEP, load)
+    wall = time.perf_counter() - begin
+    return wall / steps / len(simulations), [s.outputs().tobytes() for s in simulations]
+
+
+def external_stepping(fmus, seconds: float, repeats: int) -> dict:
+    """Part 3: one plant on each engine, and BATCH plants together or one by one."""
+    times: dict[str, list[float]] = {"fmpy": [], "native": [], "fmpy_each": [],
+                                     "native_batch": []}
+    identical = True
+    runs = {"fmpy": ("fmpy", 1, False), "native": ("native", 1, False),
+            "fmpy_each": ("fmpy", BATCH, False), "native_batch": ("native", BATCH, True)}
+    for _ in range(repeats):
+        outputs = {}
+        for name, (engine, count, batch) in runs.items():
+            simulations = [CoSimulation(fmus, START_VALUES, engine=engine)
+                           for _ in range(count)]
+            try:
+                wall, outputs[name] = stepped_from_outside(simulations, seconds, batch)
+            finally:
+                for s in simulations:
+                    s.close()
+            times[name].append(wall)
+        identical &= outputs["fmpy"] == outputs["native"] and \
+            outputs["fmpy_each"] == outputs["native_batch"]
+    return {"simulated_s": seconds, "plants_in_batch": BATCH,
+            **{f"{name}_us_per_step_and_plant": statistics.median(t) * 1e6
+               for name, t in times.items()},
+            "fmpy_to_native": statistics.median(
+                a / b for a, b in zip(times["fmpy"], times["native"])),
+            "fmpy_each_to_native_batch": statistics.median(
+                a / b for a, b in zip(times["fmpy_each"], times["native_batch"])),
+            "identical": identical}
+
+
 def measure(fmu_dir: Path, folder: Path, seconds: float, repeats: int) -> dict:
     """Both parts, with the native FMUs of ``fmu_dir`` (built by ``hydrofmu build``)."""
     fmus = {label: {name: fmu_path(key, fmu_dir) for name, key in loop.items()}
             for label, loop in LOOPS.items()}
     loop = step_loop(folder)
     return {"closed_loop": closed_loop(fmus["closed loop"], seconds, repeats, loop),
-            "long_lattice": long_lattice(fmus["long lattice"], max(1, repeats // 2))}
+            "long_lattice": long_lattice(fmus["long lattice"], max(1, repeats // 2)),
+            "external_stepping": external_stepping(fmus["closed loop"], seconds, repeats)}
 
 
 def print_figures(figures: dict, repeats: int) -> None:
@@ -156,6 +215,16 @@ def print_figures(figures: dict, repeats: int) -> None:
           f"{lattice['fmpy_to_native']:6.1f}x, "
           f"{lattice['native_simulated_s_per_wall_s']:.0f} simulated s per wall s")
     print(f"  results identical to the bit: {lattice['identical']}")
+    outside = figures["external_stepping"]
+    print(f"closed loop stepped from outside (CoSimulation.step), {outside['simulated_s']:g} s, "
+          "per step and plant:")
+    print(f"  fmpy engine     {outside['fmpy_us_per_step_and_plant']:8.2f} us")
+    print(f"  native engine   {outside['native_us_per_step_and_plant']:8.2f} us   fmpy / native "
+          f"{outside['fmpy_to_native']:6.1f}x")
+    print(f"  {BATCH} plants, fmpy one by one {outside['fmpy_each_us_per_step_and_plant']:8.2f} us,"
+          f" native Batch {outside['native_batch_us_per_step_and_plant']:.2f} us   "
+          f"{outside['fmpy_each_to_native_batch']:.1f}x")
+    print(f"  results identical to the bit: {outside['identical']}")
 
 
 def main() -> int:
