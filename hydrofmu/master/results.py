@@ -44,8 +44,11 @@ def write_rows(stream, data: np.ndarray) -> None:
     text = memoryview(buffer)
     for first in range(0, rows, ROWS_PER_WRITE):
         chunk = data[first:first + ROWS_PER_WRITE]
-        stream.write(text[:library.hf_shortest_rows(chunk.ctypes.data, len(chunk), columns,
-                                                     buffer)])
+        written = library.hf_shortest_rows(chunk.ctypes.data, len(chunk), columns, buffer)
+        if written == 0 and columns:  # its tables not set: never loaded by library._load
+            raise RuntimeError("the compiled CSV writer has no tables (load it with "
+                               "hydrofmu.master.library.engine_library)")
+        stream.write(text[:written])
 
 
 @dataclass

@@ -11,7 +11,7 @@
  * interval's integer parts are exact; digits are then removed while the interval still holds
  * one number with fewer digits, and the last kept digit is rounded to the nearest (ties to even,
  * as Python's correctly rounded repr). The powers of five it needs are computed by Python with
- * exact integers (engine.py: shortest_tables) and handed over once with hf_shortest_tables.
+ * exact integers (library.py: shortest_tables) and handed over once with hf_shortest_tables.
  */
 #include <stddef.h>
 #include <stdint.h>
@@ -39,14 +39,14 @@ int hf_shortest_tables(const uint64_t *powers, size_t n_powers, const uint64_t *
 }
 
 /* The tables' sizes, for Python to compute them. */
-size_t hf_shortest_counts(size_t *n_powers, size_t *n_inverses, unsigned *bits) {
+void hf_shortest_counts(size_t *n_powers, size_t *n_inverses, unsigned *bits) {
     *n_powers = POW5_COUNT;
     *n_inverses = POW5_INV_COUNT;
     *bits = POW5_BITS;
-    return 1;
 }
 
-/* ceil(log2(5^e)) for 0 <= e <= 3528 (1217359 / 2^19 = log2 5 to 7 digits) */
+/* the length in bits of 5^e, floor(e log2 5) + 1, for 0 <= e <= 3528 (1217359 / 2^19 is
+ * log2 5 to 7 digits) */
 static int pow5_bits(int e) { return (int)(((uint32_t)e * 1217359u) >> 19) + 1; }
 /* floor(log10(2^e)) for 0 <= e <= 1650 */
 static int log10_pow2(int e) { return (int)(((uint32_t)e * 78913u) >> 18); }
