@@ -101,6 +101,8 @@ def test_hygov_record_builds_an_fmu_with_the_models_response(tmp_path):
 
 
 PSID = Path(__file__).parent / "data" / "psid"
+WECC240 = Path(__file__).parent.parent / "hydrofmu" / "grid" / "cases" / "wecc240"
+"""the reduced WECC case, shipped with its grid studies (the same licence as PSID's)"""
 DEFAULT_WPIDHY_PM_0 = WpidhyParameters().Pm_0
 """PSS/E cases of PowerSimulationsDynamics.jl (see its README)."""
 
@@ -109,7 +111,7 @@ def test_other_models_are_skipped_once_per_model():
     """The 240-bus WECC case: hundreds of machine, exciter and stabiliser records, one warning
     per model naming the lines; its 25 HYGOV records read (comma-separated fields)."""
     with pytest.warns(DyrWarning) as warned:
-        records = read_dyr(PSID / "240busWECC_2018_PSS.dyr")
+        records = read_dyr(WECC240 / "240busWECC_2018_PSS.dyr")
     assert len(records) == 25 and {r.model for r in records} == {"HYGOV"}
     models = [str(w.message).split("skipped ")[1].split(",")[0] for w in warned]
     assert len(models) == len(set(models)) and "GENROU" in models and "IEEEST" in models
@@ -295,7 +297,7 @@ def _round_trip_records(tmp_path):
         return read_dyr(DYR) + read_dyr(tmp_path / "ieeeg2.dyr") + read_dyr(
             tmp_path / "wehgov.dyr") + read_dyr(tmp_path / "hygov4.dyr") + [
             r for name in PIDGOV_CASES for r in read_dyr(PSID / name)] + read_dyr(
-            PSID / "240busWECC_2018_PSS.dyr") + read_dyr(PSID / "ThreeBus_WPIDHY.dyr")
+            WECC240 / "240busWECC_2018_PSS.dyr") + read_dyr(PSID / "ThreeBus_WPIDHY.dyr")
 
 
 def test_records_round_trip_through_toml_and_dyr_exactly(tmp_path):

@@ -37,7 +37,8 @@ def andes_alone(study, hygov: bool = True) -> float:
     """One TDS.run of ANDES with its own HYGOV on the unit's generator (or the case's own
     TGOV1): seconds of wall time."""
     unit = study.units[0]
-    case = (GridCase(study, [unit.generator], governors=[coupling.andes_hygov_device(unit)])
+    case = (GridCase(study, [unit.generator], governors=lambda k_of: [
+        coupling.andes_hygov_device(unit, coupling.andes_of(unit, k_of(unit.generator)))])
             if hygov else GridCase(study, []))
     start = time.perf_counter()
     case.advance(int(round(study.stop_time / study.step)))

@@ -7,12 +7,12 @@ from __future__ import annotations
 import logging
 import tempfile
 import warnings
-from typing import Any, Iterable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
 from ..params import ParameterError
-from .study import GridStudy
+from .study import GridStudy, Machine
 
 ANDES_MISSING = ("hydrofmu grid needs ANDES, the power-system simulator: pip install "
                  "\"hydrofmu[grid]\" (or pip install andes)")
@@ -38,20 +38,57 @@ def import_andes():
     return andes
 
 
-def _case_path(andes, case: str, where: str) -> str:
+def shipped_file(name: str, where: str) -> str:
+    """A case file: a path, or a file shipped with ANDES (``kundur/kundur_full.xlsx``,
+    ``ieee14/ieee14.raw``); ANDES is imported only for the latter."""
     from pathlib import Path
 
-    if Path(case).exists():
-        return case
+    if Path(name).is_file():
+        return name
+    andes = import_andes()
     try:
-        path = andes.get_case(case)
+        path = andes.get_case(name)
     except (FileNotFoundError, ValueError):
         path = None
-    if path is None or not Path(path).exists():
-        raise ParameterError(f"{where}: case = {case!r}: no such file, and no case of that name "
+    if path is None or not Path(path).is_file():
+        raise ParameterError(f"{where} = {name!r}: no such file, and no case of that name "
                              f"shipped with ANDES (e.g. kundur/kundur_full.xlsx, "
-                             f"ieee14/ieee14_full.xlsx)")
+                             f"ieee14/ieee14.raw)")
     return str(path)
+
+
+def _read_case(andes, study: GridStudy, where: str):
+    """The case as ANDES reads it (not set up), its path, and a note per model of the .dyr
+    whose records ANDES leaves out (it reads only the models it has)."""
+    from ..exchange.dyr import read_dyr_file, skipped_text
+
+    key = "raw" if study.dyr else "case"
+    path = shipped_file(study.case, f"{where}: {key}")
+    dyr = shipped_file(study.dyr, f"{where}: dyr") if study.dyr else None
+    try:
+        source = andes.load(path, addfile=dyr, setup=False, no_output=True,
+                            default_config=True)
+    except Exception as error:  # ANDES's readers raise what their parsers meet
+        raise ParameterError(f"{where}: {key} {path}: ANDES could not read it ({error})") \
+            from None
+    if source is None:
+        raise ParameterError(f"{where}: {key} {path}: ANDES could not read it")
+    notes = []
+    if dyr:
+        file = read_dyr_file(dyr)
+        by_model: dict[str, list] = {m: list(w) for m, w in file.skipped.items()}
+        for record in file.records:
+            by_model.setdefault(record.model, []).append((record.line, record.bus,
+                                                          record.machine))
+        for model, where_ in by_model.items():
+            read = source.models[model].n if model in source.models else 0
+            if read < len(where_):
+                notes.append(f"{dyr}: ANDES does not read {model}, {skipped_text(where_)}: "
+                             "left out of the grid" + (" (hydrofmu's units take the place of "
+                                                       "those they name)"
+                                                       if model in {r.model for r in
+                                                                    file.records} else ""))
+    return source, path, notes
 
 
 class GridCase:
@@ -60,36 +97,38 @@ class GridCase:
     ``replaced`` are the generators whose turbine-governors are left out (their mechanical
     power is then set with :meth:`set_mechanical_power`, or by a governor of ``governors``:
     ANDES devices added before setup, ``(model, fields)``, as the reference run adds ANDES's
-    own HYGOV).
+    own HYGOV; ``governors`` is called with a function giving a generator's Sn / Sb).
     """
 
-    def __init__(self, study: GridStudy, replaced: Iterable[int | str],
-                 governors: Iterable[tuple[str, Mapping[str, Any]]] = (), step: float = None):
+    def __init__(self, study: GridStudy, replaced: Iterable[int | str | Machine],
+                 governors: Callable[[Callable], Iterable[tuple[str, Mapping[str, Any]]]]
+                 = lambda k_of: (), step: float = None):
         andes = import_andes()
         where = study.source or study.name
-        path = _case_path(andes, study.case, where)
-        source = andes.load(path, setup=False, no_output=True, default_config=True)
-        if source is None:
-            raise ParameterError(f"{where}: case {path}: ANDES could not read it")
-        replaced = list(replaced)
+        source, path, self.notes = _read_case(andes, study, where)
         generators = self._generators(source)
-        for idx in replaced:
-            if idx not in generators:
-                raise ParameterError(f"{where}: generator {idx!r}: no synchronous generator "
-                                     f"of that idx in {path}; generators: "
-                                     f"{', '.join(map(repr, generators))}")
+        self._machines = self._machines_of(source)
+        self.replaced = [self._resolve(idx, generators, path, where) for idx in replaced]
+        """the ANDES idx of each replaced generator, in the order given"""
         left_out = set(study.remove)
         for model, idx in study.remove:
             if model not in source.models or idx not in list(source.models[model].idx.v):
                 raise ParameterError(f"{where}: remove {{ device = {model!r}, idx = {idx!r} }}:"
                                      f" no such device in {path}")
+        for model in study.remove_models:
+            if model not in source.models or not source.models[model].n:
+                present = sorted(m for m, d in source.models.items() if d.n)
+                raise ParameterError(f"{where}: remove_models: {model!r}: no device of that "
+                                     f"model in {path}; its models: {', '.join(present)}")
+            left_out.update((model, idx) for idx in source.models[model].idx.v)
         self.removed_governors = []
         for model in source.groups["TurbineGov"].models.values():
             for idx, syn in zip(model.idx.v, model.syn.v):
-                if syn in replaced:
+                if syn in self.replaced:
                     left_out.add((model.class_name, idx))
                     self.removed_governors.append((model.class_name, idx, syn))
         system = andes.System(no_output=True, default_config=True)
+        system.config.mva, system.config.freq = source.config.mva, source.config.freq
         for name, model in source.models.items():
             if not model.n:
                 continue
@@ -98,9 +137,21 @@ class GridCase:
                     system.add(name, row)
         for i, event in enumerate(study.events):
             fields = {k: v for k, v in event.items() if k != "device"}
+            if study.dyr and isinstance(fields.get("dev"), str) and " " in fields["dev"]:
+                from .study import _machine  # a generator of a PSS/E case by "BUS ID"
+
+                fields["dev"] = self._resolve(_machine(f"{where}: events[{i}]: dev",
+                                                       fields["dev"]), generators, path, where)
             self._add(system, event["device"], fields, f"{where}: events[{i}]")
-        for model, fields in governors:
-            self._add(system, model, fields, where)
+        def k_of(generator) -> float:  # Sn / Sb from the case as read, before its setup
+            idx = self.idx(generator)
+            for model in source.groups["SynGen"].models.values():
+                if idx in model.idx.v:
+                    return float(model.Sn.v[model.idx.v.index(idx)]) / float(source.config.mva)
+            raise KeyError(idx)
+
+        for model, fields in governors(k_of):
+            self._add(system, model, {**fields, "syn": self.idx(fields["syn"])}, where)
         if not system.setup():
             raise ParameterError(f"{where}: ANDES could not set up the case {path} with the "
                                  "study's changes (see the devices named above)")
@@ -118,6 +169,36 @@ class GridCase:
             raise GridError(f"{where}: ANDES could not initialise the time-domain simulation")
         self.generators = generators
         self._models = {idx: system.SynGen.idx2model(idx) for idx in generators}
+
+    @staticmethod
+    def _machines_of(source) -> dict[Machine, int | str]:
+        """Each synchronous generator of a PSS/E case by (bus, machine id): its static
+        generator's (the power flow's) bus and id."""
+        static = {}
+        for model in source.groups["StaticGen"].models.values():
+            ids = getattr(model, "subidx", None)
+            if ids is None:
+                continue
+            for idx, bus, machine in zip(model.idx.v, model.bus.v, ids.v):
+                static[idx] = Machine(int(bus), str(machine).strip())
+        return {static[gen]: idx for model in source.groups["SynGen"].models.values()
+                for idx, gen in zip(model.idx.v, model.gen.v) if gen in static}
+
+    def _resolve(self, generator, generators, path, where) -> int | str:
+        if isinstance(generator, Machine):
+            if generator not in self._machines:
+                raise ParameterError(f"{where}: generator {str(generator)!r}: no synchronous "
+                                     f"generator of that bus and machine id in {path}")
+            return self._machines[generator]
+        if generator not in generators:
+            raise ParameterError(f"{where}: generator {generator!r}: no synchronous generator "
+                                 f"of that idx in {path}; generators: "
+                                 f"{', '.join(map(repr, generators))}")
+        return generator
+
+    def idx(self, generator: int | str | Machine) -> int | str:
+        """The ANDES idx of a unit's generator (a machine of a PSS/E case, or an idx)."""
+        return self._machines[generator] if isinstance(generator, Machine) else generator
 
     @staticmethod
     def _generators(system) -> list[int | str]:
@@ -142,6 +223,10 @@ class GridCase:
 
     def speeds(self) -> np.ndarray:
         return np.array([self.speed(idx) for idx in self.generators])
+
+    def rating(self, generator) -> float:
+        """The generator's rating Sn [MVA] (PSS/E's MBASE)."""
+        return float(self._models[generator].get("Sn", generator, "v"))
 
     def machine_to_system(self, generator) -> float:
         """k = Sn / Sb: a power on the machine base times k is on the system base."""

@@ -23,6 +23,12 @@ hydrofmu's) HYGOV with::
 (for a generator rated at the system base, k = 1, only ``Tr = 1 / r`` differs). The limits do
 not map: ANDES holds the integrator state z within GMIN..GMAX and limits its rate by VELM minus
 x / r, where PSS/E limits the desired gate c and its rate; they are carried over as they are.
+
+The other way round (:func:`andes_parameters`), a PSS/E HYGOV record is ANDES's HYGOV with
+``Tw = TW / k`` and ``Dt = Dturb / k`` if its Tr is k / r; ANDES has no Tr to take any other. A
+PSS/E case's large aggregated machines make k large (12,613 MVA on a 100 MVA base in the
+reduced WECC case): read as they are, ANDES's HYGOVs act with water time constants of 15 k s
+(1,900 s), outside any conduit; given TW / k, they act as the records' own, with only Tr set.
 """
 from __future__ import annotations
 
@@ -43,3 +49,15 @@ def pss_e_parameters(andes: dict[str, float], machine_to_system: float) -> dict[
     return {"R": p["R"], "r": p["r"], "Tr": k / p["r"], "Tf": p["Tf"], "Tg": p["Tg"],
             "VELM": p["VELM"], "GMAX": p["GMAX"], "GMIN": p["GMIN"], "TW": k * p["Tw"],
             "At": p["At"], "Dturb": k * p["Dt"], "qNL": p["qNL"]}
+
+
+def andes_parameters(pss_e: dict[str, float], machine_to_system: float) -> dict[str, float]:
+    """ANDES HYGOV parameters under which ANDES's HYGOV, on a generator of
+    ``machine_to_system`` = Sn / Sb, has the equations of PSS/E's HYGOV with the parameters
+    ``pss_e`` but for Tr, which is then k / r (:func:`pss_e_parameters` of them gives those
+    parameters back, with that Tr)."""
+    k = machine_to_system
+    p = pss_e
+    return {"R": p["R"], "r": p["r"], "Tr": k / p["r"], "Tf": p["Tf"], "Tg": p["Tg"],
+            "VELM": p["VELM"], "GMAX": p["GMAX"], "GMIN": p["GMIN"], "Tw": p["TW"] / k,
+            "At": p["At"], "Dt": p["Dturb"] / k, "qNL": p["qNL"]}

@@ -17,6 +17,7 @@ power-flow powers, :mod:`hydrofmu.grid.operating_point`) and stay there.
 """
 from __future__ import annotations
 
+import dataclasses
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,7 +32,7 @@ from ..master.results import Result
 from ..params import ParameterError
 from ..registry import REGISTRY
 from .andes_case import GridCase, GridError
-from .andes_hygov import ANDES_DEFAULTS, pss_e_parameters
+from .andes_hygov import ANDES_DEFAULTS, andes_parameters, pss_e_parameters
 from .operating_point import unit_start_values
 from .study import GridStudy, HydroUnit
 
@@ -39,6 +40,8 @@ from .study import GridStudy, HydroUnit
 @dataclass
 class _CoupledUnit:
     unit: HydroUnit
+    generator: int | str
+    """its generator's ANDES idx"""
     simulation: CoSimulation
     speed_inputs: list[str]
     power_output: str
@@ -56,21 +59,41 @@ def _power_output(unit: HydroUnit) -> str:
     return f"{name}.mech_power"
 
 
-def andes_hygov_device(unit: HydroUnit) -> tuple[str, dict]:
-    """ANDES's own HYGOV on the unit's generator, with the unit's parameters."""
-    return "HYGOV", {**ANDES_DEFAULTS, **unit.andes_hygov, "syn": unit.generator,
+def andes_of(unit: HydroUnit, machine_to_system: float) -> dict[str, float] | None:
+    """The ANDES HYGOV parameters a unit is compared with on its machine, if any."""
+    if unit.hygov_record is not None:
+        return andes_parameters(unit.hygov_record, machine_to_system)
+    return unit.andes_hygov
+
+
+def andes_hygov_device(unit: HydroUnit, parameters: dict[str, float]) -> tuple[str, dict]:
+    """ANDES's own HYGOV on the unit's generator, with these parameters."""
+    return "HYGOV", {**ANDES_DEFAULTS, **parameters, "syn": unit.generator,
                      "idx": f"hydrofmu_{unit.name}", "name": unit.name}
+
+
+def _fmu_parameters(unit: HydroUnit, machine_to_system: float) -> HydroUnit:
+    """The unit with the parameters its FMU takes on its machine: under which it has the
+    equations of the ANDES HYGOV it is compared with, where it is to have them."""
+    if unit.hygov_record is not None or (unit.andes_hygov is not None and
+                                         unit.hygov_from_andes):
+        andes = andes_of(unit, machine_to_system)
+        return dataclasses.replace(
+            unit, parameters={"hygov": pss_e_parameters(andes, machine_to_system)})
+    return unit
 
 
 def run_grid(study: GridStudy, fmu_dir: str | Path = "fmus", andes_models: bool = False,
              andes_step: float | None = None,
-             progress: Callable[[float], None] | None = None) -> Result:
+             progress: Callable[[float], None] | None = None,
+             report: Callable[[str], None] | None = None) -> Result:
     """Run a grid study. Columns: ``time``, ``omega_<idx>`` per generator (speed, pu), and each
     unit's FMU outputs as ``<unit>.<component>.<output>``.
 
     ``andes_models``: the units given as ``andes_hygov`` run as ANDES's own HYGOV inside ANDES
     instead of as FMUs (the reference run). ``andes_step``: ANDES's fixed time step if not the
-    communication step (a divisor of it). ``progress`` is called with the fraction done.
+    communication step (a divisor of it). ``progress`` is called with the fraction done,
+    ``report`` with each note on the case (records of its .dyr that ANDES does not read).
 
     An FMU's or ANDES's failure, and Ctrl-C, raise with ``partial``: the rows computed so far.
     """
@@ -79,24 +102,32 @@ def run_grid(study: GridStudy, fmu_dir: str | Path = "fmus", andes_models: bool 
             <= 1e-12 * study.step):
         raise ParameterError(f"ANDES step {andes_step!r} s: expected a divisor of the "
                              f"communication step {study.step:g} s")
-    inside = [u for u in study.units if andes_models and u.andes_hygov is not None]
+    inside = [u for u in study.units if andes_models and andes_of(u, 1.0) is not None]
     coupled_units = [u for u in study.units if u not in inside]
     case = GridCase(study, [u.generator for u in study.units],
-                    governors=[andes_hygov_device(u) for u in inside], step=andes_step)
+                    governors=lambda k_of: [andes_hygov_device(u, andes_of(u, k_of(u.generator)))
+                                            for u in inside], step=andes_step)
+    for note in case.notes if report is not None else ():
+        report(note)
     with ExitStack() as stack:
         units = []
         for unit in coupled_units:
-            k = case.machine_to_system(unit.generator)
-            power = case.mechanical_power(unit.generator) / k
-            if unit.andes_hygov is not None:
-                unit = HydroUnit(unit.name, unit.generator, unit.components,
-                                 {"hygov": pss_e_parameters(unit.andes_hygov, k)},
-                                 unit.andes_hygov)
-            where = f"{study.source or study.name}: unit {unit.name} (generator {unit.generator})"
+            generator = case.idx(unit.generator)
+            k = case.machine_to_system(generator)
+            power = case.mechanical_power(generator) / k
+            unit = _fmu_parameters(unit, k)
+            where = (f"{study.source or study.name}: unit {unit.name} (generator "
+                     f"{unit.generator}" + (f", {unit.record}" if unit.record else "") + ")")
+            start_values = unit_start_values(unit, power, case.rating(generator), where)
+            for name, key in unit.components.items():  # refused here, in the unit's words
+                try:
+                    REGISTRY[key].model.Parameters(**start_values.get(name, {}))
+                except (ParameterError, TypeError) as error:
+                    raise ParameterError(f"{where}: {name}: {error}") from None
             simulation = stack.enter_context(CoSimulation(
                 {name: fmu_path(key, fmu_dir) for name, key in unit.components.items()},
-                unit_start_values(unit, power, where)))
-            units.append(_CoupledUnit(unit, simulation, _speed_inputs(unit),
+                start_values))
+            units.append(_CoupledUnit(unit, generator, simulation, _speed_inputs(unit),
                                       _power_output(unit), k))
         return _run(study, case, units, progress)
 
@@ -122,9 +153,9 @@ def _run(study: GridStudy, case: GridCase, units: list[_CoupledUnit],
         record(0, 0.0)
         for n in range(n_steps):
             t, t_next = n * study.step, (n + 1) * study.step
-            speeds = [case.speed(u.unit.generator) for u in units]
+            speeds = [case.speed(u.generator) for u in units]
             for u in units:
-                case.set_mechanical_power(u.unit.generator,
+                case.set_mechanical_power(u.generator,
                                           u.simulation.output(u.power_output)
                                           * u.machine_to_system)
             case.advance(per_step)

@@ -24,14 +24,17 @@ def _roles(unit: HydroUnit) -> tuple[str | None, str]:
     return (governors[0] if governors else None), turbine
 
 
-def unit_start_values(unit: HydroUnit, power: float, where: str
+def unit_start_values(unit: HydroUnit, power: float, rating: float, where: str
                       ) -> dict[str, dict[str, float]]:
     """Parameter start values (the unit's, and the operating point) for ``power`` [pu,
-    machine base] at rated speed."""
+    machine base] at rated speed, on a generator rated ``rating`` [MVA]."""
     values = {name: dict(unit.parameters.get(name, {})) for name in unit.components}
     governor, turbine = _roles(unit)
     model = REGISTRY[unit.components[turbine]].model
-    if "Pm_0" in {f.name for f, _ in model.Parameters.fields()}:  # HYGOV takes the power
+    fields = {f.name for f, _ in model.Parameters.fields()}
+    if "MBASE" in fields:  # HYGOV4: the machine base of its power
+        values[turbine]["MBASE"] = rating
+    if "Pm_0" in fields:  # HYGOV and the other governor-turbines take the power
         values[turbine]["Pm_0"] = power
         return values
     if governor is None:

@@ -48,6 +48,10 @@ class ProgressBar:
         self.stream.flush()
 
 
+LEGEND_LINES = 12
+"""a panel with more lines than this names them in the CSV only"""
+
+
 def plot_grid(result: Result, path: str | Path, title: str = "") -> Path:
     """Speeds of every generator in one panel; one panel per unit signal kind."""
     import matplotlib
@@ -55,7 +59,8 @@ def plot_grid(result: Result, path: str | Path, title: str = "") -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    speeds = [n for n in result.names if n.startswith("omega_")]
+    speeds = [n for n in result.names if n.startswith("omega_")
+              and result[n][0] > 0]  # a generator out of service has no speed
     panels = [("generator speed [pu]", speeds)]
     for signal in UNIT_SIGNALS:
         members = [n for n in result.names if n.endswith(f".{signal}")]
@@ -68,7 +73,10 @@ def plot_grid(result: Result, path: str | Path, title: str = "") -> Path:
             axis.plot(result.time, result[name], label=name.replace("omega_", "generator "))
         axis.set_ylabel(label)
         axis.grid(True, alpha=0.3)
-        axis.legend(fontsize=7, loc="best")
+        if len(members) <= LEGEND_LINES:
+            axis.legend(fontsize=7, loc="best")
+        else:  # a legend of a case's every generator would cover the panel
+            axis.set_title(f"{len(members)} series (named in the CSV)", fontsize=7, loc="left")
     axes[-1, 0].set_xlabel("time [s]")
     if title:
         figure.suptitle("\n".join(textwrap.wrap(" ".join(title.split()), 110)), fontsize=8)
@@ -87,7 +95,8 @@ def run_grid_study(study: GridStudy, fmu_dir: str | Path = "fmus",
     out_dir = Path(out_dir)
     bar = ProgressBar(study.stop_time) if progress else None
     with partial_results_kept(out_dir / f"{study.name}.partial.csv"):
-        result = run_grid(study, fmu_dir, andes_models=andes_models, progress=bar)
+        result = run_grid(study, fmu_dir, andes_models=andes_models, progress=bar,
+                          report=lambda note: print(f"note: {note}", file=sys.stderr))
     csv = result.to_csv(out_dir / f"{study.name}.csv")
     png = plot_grid(result, out_dir / f"{study.name}.png", study.description) if plot else None
     return GridOutput(result, csv, png)

@@ -23,6 +23,25 @@ replaces, each plant's FMUs and parameters, ANDES's own disturbances and the run
     dev = 2
     t = 1.0
 
+A PSS/E case is named by its files instead of ``case``: ``raw = "case.raw"`` (the power flow)
+and ``dyr = "case.dyr"`` (its dynamic records), beside the study or shipped with ANDES, which
+reads them. ``dyr_units`` makes hydro units of the ``.dyr``'s own records, each the FMU that
+``hydrofmu dyr`` builds from the same record, CON for CON, started at its generator's
+power-flow power on its machine base::
+
+    dyr_units = "all-hydro"          # every hydro record hydrofmu reads; or a list of
+                                     # machines ["1232 H", ...] (bus and machine id), or
+                                     # { models = ["HYGOV"] }
+    hygov_as = "pss/e"               # or "andes": see below
+    remove_models = ["REGCA1"]       # every device of these ANDES models left out
+
+A ``[[units]]`` table naming the generator of one of those records (``generator = "1232 H"``)
+takes its place: a detailed plant started at that generator's power. ``hygov_as = "andes"``
+pairs each HYGOV record's FMU with an ANDES HYGOV of the same equations for ``--andes-models``:
+ANDES's HYGOV has no Tr and runs Tw and Dt on the system base, so ANDES is given Tw and Dt
+divided by Sn/Sb and the FMU the record's parameters with Tr = (Sn/Sb) / r
+(:mod:`hydrofmu.grid.andes_hygov`): a validation of the FMUs on the same case.
+
 A unit is a governor and a turbine-conduit model (wired by port name: ``gate``), or one
 governor-turbine model (``hygov``); ``plant = "FILE"`` takes the components and parameters
 of a plant file (its rotor is ANDES's generator and is left out). ``andes_hygov = { R = ...,
@@ -43,8 +62,9 @@ from ..registry import REGISTRY
 GRID_STUDY_DIR = Path(__file__).resolve().parent / "studies"
 """The shipped grid studies (``hydrofmu grid NAME``)."""
 
-OPERATING_POINT = ("gate_0", "Pm_0")
-"""Parameters a unit takes from the power flow (the governor's initial gate, HYGOV's power)."""
+FROM_CASE = ("gate_0", "Pm_0", "MBASE")
+"""Parameters a unit takes from the case: the governor's initial gate or the governor-turbine's
+initial power, from the power flow, and HYGOV4's machine base, the generator's rating."""
 
 EVENT_DEVICES = ("Toggle", "Alter", "Fault")
 """ANDES's event devices: a generator or line trip (Toggle), a changed value such as a load
@@ -52,16 +72,38 @@ EVENT_DEVICES = ("Toggle", "Alter", "Fault")
 
 
 @dataclass(frozen=True)
+class Machine:
+    """A generator of a PSS/E case by its bus number and machine id (ANDES names its devices
+    itself): ``"1232 H"`` in a study."""
+    bus: int
+    id: str
+
+    def __str__(self) -> str:
+        return f"{self.bus} {self.id}"
+
+
+@dataclass(frozen=True)
 class HydroUnit:
     """A hydrofmu plant driving one generator's mechanical power."""
     name: str
-    generator: int | str
-    """the ANDES idx of the synchronous generator"""
+    generator: int | str | Machine
+    """the ANDES idx of the synchronous generator, or its machine in a PSS/E case"""
     components: dict[str, str]
     """component name -> model key (wired by port name)"""
     parameters: dict[str, dict[str, float]] = field(default_factory=dict)
     andes_hygov: dict[str, float] | None = None
-    """the ANDES HYGOV parameters (machine base) this unit stands for, if it is one"""
+    """the ANDES HYGOV parameters (machine base) this unit is compared with, if any: with
+    ``--andes-models`` ANDES's own HYGOV with these runs in its place"""
+    hygov_from_andes: bool = True
+    """with ``andes_hygov``: the FMU takes the parameters under which it has ANDES's equations
+    (not ``parameters``)"""
+    hygov_record: dict[str, float] | None = None
+    """a HYGOV record's parameters (PSS/E's meaning) that ANDES's HYGOV is made to have on this
+    unit's machine (``hygov_as = "andes"``): with ``--andes-models`` ANDES's HYGOV with
+    :func:`~hydrofmu.grid.andes_hygov.andes_parameters` of them runs in the unit's place, and
+    the FMU takes those parameters with Tr = k / r, as ANDES's HYGOV has it"""
+    record: str = ""
+    """the .dyr record it comes from (``HYGOV at line 55``), if any"""
 
 
 @dataclass(frozen=True)
@@ -69,7 +111,7 @@ class GridStudy:
     name: str
     description: str
     case: str
-    """an ANDES case: a path, or a name under ANDES's ``cases`` folder"""
+    """an ANDES case: a path, or a name under ANDES's ``cases`` folder (a PSS/E case: its .raw)"""
     stop_time: float
     step: float
     units: tuple[HydroUnit, ...]
@@ -78,6 +120,10 @@ class GridStudy:
     remove: tuple[tuple[str, int | str], ...] = ()
     """(ANDES model, idx) of the case's devices to leave out"""
     source: str = ""
+    dyr: str = ""
+    """a PSS/E case's dynamic records (.dyr), read by ANDES with the .raw of ``case``"""
+    remove_models: tuple[str, ...] = ()
+    """ANDES models whose every device is left out"""
 
 
 def find_grid_study(name_or_path: str | Path) -> Path:
@@ -98,6 +144,20 @@ def _idx(where: str, value) -> int | str:
         raise ParameterError(f"{where} = {value!r}: expected an ANDES idx (a whole number or "
                              "a name, as in the case file)")
     return value
+
+
+def _machine(where: str, value) -> Machine:
+    """``"1232 H"``: a bus number and a machine id."""
+    parts = value.split() if isinstance(value, str) else []
+    if len(parts) != 2 or not parts[0].isdigit():
+        raise ParameterError(f"{where} = {value!r}: expected a machine of the .dyr as "
+                             "\"BUS ID\" (its bus number and machine id, e.g. \"1232 H\")")
+    return Machine(int(parts[0]), parts[1])
+
+
+def _generator(where: str, value, psse: bool) -> int | str | Machine:
+    """A unit's generator: in a PSS/E case a machine ``"BUS ID"``, else an ANDES idx."""
+    return _machine(where, value) if psse else _idx(where, value)
 
 
 def _components(where: str, entry: Mapping[str, Any], source: Path
@@ -145,12 +205,12 @@ def _components(where: str, entry: Mapping[str, Any], source: Path
                 f"{where}: parameters.{name}.{key}", value)
     for name, table in parameters.items():
         cls = REGISTRY[components[name]].model.Parameters
-        fixed = sorted(set(table) & set(OPERATING_POINT))
+        fixed = sorted(set(table) & set(FROM_CASE))
         if fixed and "plant" not in entry:
             raise ParameterError(f"{where}: parameters.{name}.{fixed[0]}: the operating point "
                                  "comes from the power flow (the generator's power); leave it "
                                  "out")
-        table = {k: v for k, v in table.items() if k not in OPERATING_POINT}
+        table = {k: v for k, v in table.items() if k not in FROM_CASE}
         parameters[name] = table
         # checked at a gate the governor can hold; the power flow sets the real one at run
         point = {"gate_0": table.get("GMIN", cls().GMIN)} if "gate_0" in _fields(cls) else {}
@@ -180,7 +240,7 @@ def _check_unit_ports(where: str, components: Mapping[str, str]) -> None:
                                  "generator in the grid is the unit's rotor; leave it out")
 
 
-def _unit(where: str, entry, source: Path, names: set[str]) -> HydroUnit:
+def _unit(where: str, entry, source: Path, names: set[str], psse: bool) -> HydroUnit:
     from .andes_hygov import ANDES_HYGOV_PARAMETERS
 
     if not isinstance(entry, dict):
@@ -194,7 +254,7 @@ def _unit(where: str, entry, source: Path, names: set[str]) -> HydroUnit:
     if not name.isidentifier() or name in names:
         raise ParameterError(f"{where}: name = {entry['name']!r}: expected a new name made of "
                              "letters, digits and _ (it prefixes the unit's columns)")
-    generator = _idx(f"{where}: generator", entry["generator"])
+    generator = _generator(f"{where}: generator", entry["generator"], psse)
     if "andes_hygov" in entry:
         if set(entry) & {"components", "plant", "parameters"}:
             raise ParameterError(f"{where}: andes_hygov is a whole unit: give it without "
@@ -231,31 +291,82 @@ def _event(where: str, entry, stop_time: float) -> dict[str, Any]:
     return dict(entry)
 
 
+def _case_files(path: Path, table: Mapping[str, Any]) -> tuple[str, str]:
+    """(case, dyr): an ANDES case, or a PSS/E case's .raw and .dyr; a file beside the study,
+    or one shipped with ANDES (checked when the study runs)."""
+    def beside(name: str) -> str:
+        there = path.parent / name
+        return str(there) if there.exists() else name
+
+    given = [key for key in ("case", "raw") if key in table]
+    if len(given) != 1:
+        raise ParameterError(f"{path}: expected case = \"FILE\" (an ANDES case) or raw = "
+                             "\"FILE.raw\" with dyr = \"FILE.dyr\" (a PSS/E case)"
+                             + (", not both" if len(given) > 1 else ""))
+    if "dyr" in table and "raw" not in table:
+        raise ParameterError(f"{path}: dyr goes with raw (a PSS/E case), not with case")
+    case = beside(str(table[given[0]]))
+    return case, beside(str(table["dyr"])) if "dyr" in table else ""
+
+
+def _dyr_units(path: Path, table: Mapping[str, Any], dyr: str) -> list[HydroUnit]:
+    from ..exchange.dyr import read_dyr_file
+    from .andes_case import shipped_file
+    from .dyr_units import HYGOV_AS, record_unit, select_records
+
+    hygov_as = table.get("hygov_as", "pss/e")
+    if hygov_as not in HYGOV_AS:
+        raise ParameterError(f"{path}: hygov_as = {hygov_as!r}: expected one of "
+                             f"{', '.join(HYGOV_AS)}")
+    if "dyr_units" not in table:
+        if "hygov_as" in table:
+            raise ParameterError(f"{path}: hygov_as without dyr_units: it says how the .dyr's "
+                                 "HYGOV records become units")
+        return []
+    if not dyr:
+        raise ParameterError(f"{path}: dyr_units needs a PSS/E case: raw = \"FILE.raw\" and "
+                             "dyr = \"FILE.dyr\"")
+    dyr_path = Path(shipped_file(dyr, f"{path}: dyr"))
+    records = select_records(f"{path}", dyr_path, read_dyr_file(dyr_path), table["dyr_units"])
+    if not records:
+        raise ParameterError(f"{path}: dyr_units = {table['dyr_units']!r}: no hydro record of "
+                             f"{dyr_path} is chosen")
+    return [record_unit(record, hygov_as) for record in records]
+
+
 def load_grid_study(name_or_path: str | Path) -> GridStudy:
     """Read and check a grid study; errors name the file and the key. ANDES is not needed
-    here: the case and the devices are checked when the study runs."""
+    here (but to find a case file shipped with it): the case and the devices are checked when
+    the study runs."""
     path = find_grid_study(name_or_path)
     table = read_toml(path, "grid study")
-    reject_unknown_keys(table, {"name", "description", "case", "stop_time", "step", "units",
-                                "events", "remove"}, str(path))
-    for key in ("case", "stop_time", "step", "units"):
+    reject_unknown_keys(table, {"name", "description", "case", "raw", "dyr", "dyr_units",
+                                "hygov_as", "stop_time", "step", "units", "events", "remove",
+                                "remove_models"}, str(path))
+    for key in ("stop_time", "step"):
         if key not in table:
             raise ParameterError(f"{path}: missing key {key}")
+    case, dyr = _case_files(path, table)
     stop_time = _number(f"{path}: stop_time", table["stop_time"], positive=True)
     step = _number(f"{path}: step", table["step"], positive=True)
     if abs(round(stop_time / step) * step - stop_time) > 1e-9 * stop_time:
         raise ParameterError(f"{path}: stop_time = {stop_time:g} s is not a whole number of "
                              f"steps of {step:g} s")
-    listed = table["units"]
-    if not isinstance(listed, list) or not listed:
-        raise ParameterError(f"{path}: units: expected one or more [[units]] tables")
+    from_records = _dyr_units(path, table, dyr)
+    listed = table.get("units", [])
+    if not isinstance(listed, list) or not (listed or from_records):
+        raise ParameterError(f"{path}: units: expected one or more [[units]] tables"
+                             + (", or dyr_units" if dyr else ""))
     units: list[HydroUnit] = []
     for i, entry in enumerate(listed):
-        units.append(_unit(f"{path}: units[{i}]", entry, path, {u.name for u in units}))
+        units.append(_unit(f"{path}: units[{i}]", entry, path,
+                           {u.name for u in units + from_records}, psse="raw" in table))
     generators = [u.generator for u in units]
     if len(set(generators)) != len(generators):
         raise ParameterError(f"{path}: units: a generator is named twice: "
                              f"{', '.join(map(str, generators))}")
+    # a [[units]] table on the generator of a record takes that record's place (a detailed plant)
+    units = [u for u in from_records if u.generator not in generators] + units
     events = table.get("events", [])
     if not isinstance(events, list):
         raise ParameterError(f"{path}: events: expected [[events]] tables")
@@ -265,11 +376,13 @@ def load_grid_study(name_or_path: str | Path) -> GridStudy:
         if not isinstance(entry, dict) or set(entry) != {"device", "idx"}:
             raise ParameterError(f"{where}: expected {{ device = \"ANDES model\", idx = ... }}")
         remove.append((str(entry["device"]), _idx(f"{where}: idx", entry["idx"])))
-    case = str(table["case"])
-    beside = path.parent / case
+    remove_models = table.get("remove_models", [])
+    if not isinstance(remove_models, list) or not all(isinstance(m, str) for m in remove_models):
+        raise ParameterError(f"{path}: remove_models = {remove_models!r}: expected a list of "
+                             "ANDES model names")
     return GridStudy(
         name=str(table.get("name", path.stem)), description=str(table.get("description", "")),
-        case=str(beside) if beside.exists() else case, stop_time=stop_time, step=step,
-        units=tuple(units), remove=tuple(remove), source=str(path),
+        case=case, stop_time=stop_time, step=step, units=tuple(units), remove=tuple(remove),
+        source=str(path), dyr=dyr, remove_models=tuple(remove_models),
         events=tuple(_event(f"{path}: events[{i}]", e, stop_time)
                      for i, e in enumerate(events)))

@@ -25,6 +25,10 @@ SERVO_TIME = {"ge": 0.001, "le": 100.0}
 """s: a pilot, servo, filter or derivative time constant (0.01 to 1 s in practice)."""
 RESET_TIME = {"ge": 0.01, "le": 1000.0}
 """s: a dashpot (reset) time constant (2 to 20 s in practice)."""
+PI_RESET_TIME = {"ge": 0.01, "le": 1e4}
+"""s: HYGOV's Tr, its PI's integral gain 1 / (r Tr): up to 10,000 s a PI that barely integrates.
+ANDES's HYGOV, which has no Tr, acts on a machine of k times the system base as Tr = k / r:
+1,700 s for the largest hydro machine of the reduced WECC case (12.6 GVA on 100 MVA)."""
 DROOP = {"ge": 0.0, "le": 10.0}
 """pu: a permanent or transient droop (0.02 to 1 in practice)."""
 TEMPORARY_DROOP = {"ge": 0.001, "le": 10.0}

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from ...params import ParameterError, Parameters, parameter
 from ...plant import PlantDataSheet, appendix_plant, per_unit
 from ..base import PLAUSIBLE_SPEED, Model, Port, State
-from ..ranges import (DAMPING, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, RESET_TIME,
+from ..ranges import (DAMPING, DROOP, GATE_LIMIT, GATE_MAXIMUM, OPENING_RATE, PI_RESET_TIME,
                      SERVO_TIME, TEMPORARY_DROOP, TURBINE_GAIN, WATER_STARTING_TIME)
 from ..governors.mechanical import MechanicalHydraulicGovernorParameters, check_gate_limits
 from ..limits import GOVERNOR_FLAGS, GOVERNOR_FLAG_PORT, demand_flag, reversal_on_limit
@@ -63,7 +63,7 @@ class HygovParameters(Parameters):
     R: float = parameter(_APPENDIX["R"], unit="pu", **DROOP, description="permanent droop")
     r: float = parameter(_APPENDIX["r"], unit="pu", **TEMPORARY_DROOP,
                          description="temporary droop")
-    Tr: float = parameter(_APPENDIX["Tr"], unit="s", **RESET_TIME,
+    Tr: float = parameter(_APPENDIX["Tr"], unit="s", **PI_RESET_TIME,
                           description="governor (dashpot) time constant")
     Tf: float = parameter(0.05, unit="s", **SERVO_TIME, description="filter time constant")
     Tg: float = parameter(_APPENDIX["Tg"], unit="s", **SERVO_TIME,

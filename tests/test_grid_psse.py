@@ -1,0 +1,163 @@
+"""PSS/E cases in grid studies: a .raw and a .dyr read by ANDES, every hydro record of the .dyr
+as its hydrofmu FMU (``dyr_units``), a detailed plant in the place of one, and the shipped
+reduced 240-bus WECC study validated against ANDES's own HYGOVs on the same case; errors of
+each kind as one line naming the file and key (exit 2)."""
+from __future__ import annotations
+
+import dataclasses
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("andes")
+
+from hydrofmu.cli import main  # noqa: E402
+from hydrofmu.exchange.dyr import read_dyr_file  # noqa: E402
+from hydrofmu.grid.coupling import run_grid  # noqa: E402
+from hydrofmu.grid.study import Machine, load_grid_study  # noqa: E402
+from hydrofmu.master.results import Result  # noqa: E402
+
+PSID = Path(__file__).parent / "data" / "psid"
+THREE_BUS = """name = "three_bus_hygov"
+description = "ThreeBusMulti, its HYGOV record as hydrofmu's HYGOV FMU"
+raw = "ThreeBusMulti.raw"
+dyr = "ThreeBus_HYGOV.dyr"
+dyr_units = "all-hydro"
+stop_time = 2.0
+step = 0.01
+"""
+
+
+def speeds(result: Result) -> np.ndarray:
+    return np.column_stack([result[n] for n in result.names if n.startswith("omega_")])
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory) -> Path:
+    from hydrofmu.backends.build import build_fmu
+
+    folder = tmp_path_factory.mktemp("psse_fmus")
+    for key in ("hygov", "governor_mechanical", "turbine_surge_tank"):
+        build_fmu(key, folder)
+    return folder
+
+
+def three_bus(folder: Path, extra: str = "", replace: tuple[str, str] = ("", "")) -> Path:
+    for name in ("ThreeBusMulti.raw", "ThreeBus_HYGOV.dyr"):
+        shutil.copy(PSID / name, folder / name)
+    path = folder / "three_bus.toml"
+    path.write_text(THREE_BUS.replace(*replace) + extra)
+    return path
+
+
+def test_the_wecc_study_has_every_hygov_record_as_its_unit():
+    study = load_grid_study("wecc240_hygov_andes")
+    records = [r for r in read_dyr_file(study.dyr).records if r.model == "HYGOV"]
+    assert len(study.units) == len(records) == 25
+    for unit, record in zip(study.units, records):
+        assert unit.name == f"HYGOV_{record.bus}_{record.machine}"
+        assert unit.generator == Machine(record.bus, record.machine)
+        assert unit.components == {"hygov": "hygov"}
+        assert unit.hygov_record == {k: v for k, v in
+                                     record.parameter_sets[0].parameters.as_dict().items()
+                                     if k != "Pm_0"}
+        assert unit.record == f"HYGOV at line {record.line}"
+
+
+def test_wecc240_hydrofmu_hygovs_equal_andes_own_hygovs(fmus):
+    """The shipped validation: 20 s at 5 ms, the 3.65 GW steam unit at bus 5032 tripped at
+    1 s; once with the 25 HYGOV FMUs in the loop, once with ANDES's own HYGOVs given the same
+    equations. Tolerance 1e-4 pu (the issue's): the runs differ by the coupling's zero-order
+    hold of one 5 ms step and by the two integrators (ANDES's trapezoid, the FMU's RK4
+    sub-steps); 1.5e-5 pu here."""
+    study = load_grid_study("wecc240_hygov_andes")
+    coupled = run_grid(study, fmus)
+    reference = run_grid(study, fmus, andes_models=True)
+    assert coupled.names[:110] == reference.names[:110]
+    online = reference.data[0, 1:110] > 0.5  # 6 of the 109 machines are out of service
+    omega, omega_ref = speeds(coupled)[:, online], speeds(reference)[:, online]
+    assert np.abs(omega - omega_ref).max() < 1e-4
+    assert 1 - omega_ref.min() > 0.005  # a real dip (0.0084 pu): not two flat lines
+    powers = [n for n in coupled.names if n.endswith(".hygov.mech_power")]
+    assert len(powers) == 25
+    assert max(np.ptp(coupled[n]) for n in powers) > 1e-3  # the hydro units took up the loss
+
+
+def test_wecc240_starts_flat(fmus):
+    """20 s without the trip: every generator's speed within 1e-6 of rated."""
+    study = dataclasses.replace(load_grid_study("wecc240_hygov_andes"), events=())
+    result = run_grid(study, fmus)
+    online = result.data[0, 1:110] > 0.5
+    assert np.abs(speeds(result)[:, online] - 1).max() < 1e-6
+
+
+def test_a_three_bus_case_with_its_hygov_record_runs_flat(fmus, tmp_path):
+    """The record's CONs, as they are, in the FMU (PSS/E's meaning), started at the
+    generator's power-flow power (100 MW on its 100 MVA)."""
+    study = load_grid_study(three_bus(tmp_path))
+    unit, = study.units
+    record, = read_dyr_file(PSID / "ThreeBus_HYGOV.dyr").records
+    assert unit.parameters["hygov"] == {k: v for k, v in record.cons.items()}
+    assert unit.andes_hygov["Tw"] == record.cons["TW"] and unit.hygov_record is None
+    assert main(["grid", str(tmp_path / "three_bus.toml"), "--fmu-dir", str(fmus), "--out",
+                 str(tmp_path / "out"), "--no-plot"]) == 0
+    result = Result.from_csv(tmp_path / "out" / "three_bus_hygov.csv")
+    assert result["HYGOV_102_1.hygov.mech_power"][0] == pytest.approx(1.0, abs=1e-9)
+    assert np.abs(speeds(result) - 1).max() < 1e-9
+
+
+def test_a_detailed_plant_takes_the_place_of_a_record(fmus, tmp_path):
+    """A [[units]] table on the record's machine: Fig. 13's governor and Fig. 5's surge tank
+    turbine instead of the HYGOV, at the generator's power (1 pu: the Appendix turbine, which
+    gives at most 0.95 pu, with a larger At)."""
+    plant = ('\n[[units]]\nname = "surge102"\ngenerator = "102 1"\ncomponents = { governor = '
+             '"governor_mechanical", turbine = "turbine_surge_tank" }\n'
+             '[units.parameters.turbine]\nAt = 1.3\n')
+    study = load_grid_study(three_bus(tmp_path, plant))
+    unit, = study.units
+    assert unit.name == "surge102" and unit.generator == Machine(102, "1")
+    result = run_grid(study, fmus)
+    assert result["surge102.turbine.mech_power"][0] == pytest.approx(1.0, abs=1e-6)
+    assert np.abs(speeds(result) - 1).max() < 1e-6
+
+
+@pytest.mark.parametrize("extra, replace, message", [
+    ('case = "x.xlsx"\n', ("", ""), "expected case = \"FILE\""),
+    ("", ('raw = "ThreeBusMulti.raw"\n', 'case = "ThreeBusMulti.raw"\n'),
+     "dyr goes with raw"),
+    ("", ('dyr_units = "all-hydro"', 'dyr_units = ["102 9"]'),
+     "dyr_units[0] = '102 9': no hydro record of that machine"),
+    ("", ('dyr_units = "all-hydro"', 'dyr_units = { models = ["HYGOVX"] }'),
+     "'HYGOVX' is not a hydro model hydrofmu reads"),
+    ('hygov_as = "psse"\n', ("", ""), "hygov_as = 'psse': expected one of pss/e, andes"),
+    ('\n[[units]]\nname = "u"\ngenerator = 102\ncomponents = { hygov = "hygov" }\n', ("", ""),
+     "expected a machine of the .dyr as \"BUS ID\""),
+    ('\n[[units]]\nname = "u"\ngenerator = "103 1"\ncomponents = { hygov = "hygov" }\n',
+     ("", ""), "generator '103 1': no synchronous generator of that bus and machine id"),
+    ('remove_models = ["REGCA1"]\n', ("", ""), "remove_models: 'REGCA1': no device of that "
+     "model"),
+])
+def test_a_bad_pss_e_study_is_one_line_naming_file_and_key(fmus, tmp_path, capsys, extra,
+                                                           replace, message):
+    path = three_bus(tmp_path, extra, replace)
+    code = main(["grid", str(path), "--fmu-dir", str(fmus), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err, err
+    assert str(path) in err, err
+    assert not (tmp_path / "out" / "three_bus_hygov.csv").exists()
+
+
+def test_a_record_hydrofmu_cannot_map_and_a_raw_andes_cannot_read(fmus, tmp_path, capsys):
+    path = three_bus(tmp_path)
+    dyr = tmp_path / "ThreeBus_HYGOV.dyr"
+    dyr.write_text(dyr.read_text().replace("15.000", "500.00"))  # TW = 500 s
+    assert main(["grid", str(path), "--fmu-dir", str(fmus), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{dyr}:6" in err and "TW" in err and "Traceback" not in err, err
+    three_bus(tmp_path)
+    (tmp_path / "ThreeBusMulti.raw").write_text("not a raw file\n")
+    assert main(["grid", str(path), "--fmu-dir", str(fmus), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "ThreeBusMulti.raw" in err and "Traceback" not in err, err
