@@ -111,10 +111,16 @@ def _scenarios() -> list[list[str]]:
 
 
 def _studies() -> list[list[str]]:
+    from .grid.sweep import is_grid_sweep, load_grid_sweep
     from .sweep.study import STUDY_DIR, load_study
 
     rows = [["study", "runs", "scenario", "what it varies"]]
     for path in sorted(STUDY_DIR.glob("*.toml")):
+        if is_grid_sweep(path):
+            sweep = load_grid_sweep(path)
+            rows.append([path.stem, str(len(sweep.cases)), f"grid {sweep.study.name}",
+                         _one_line(sweep.description)])
+            continue
         study = load_study(path)
         rows.append([path.stem, str(len(study.cases)), study.scenario.name,
                      _one_line(study.description)])
@@ -279,10 +285,15 @@ def _positive_whole_number(text: str) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from .exchange.toml import find_shipped
+    from .grid.sweep import grid_sweep, is_grid_sweep
     from .sweep import sweep
+    from .sweep.study import STUDY_DIR
 
-    output = sweep(args.study, args.fmu_dir, args.out, scheduler=args.scheduler,
-                   workers=args.workers, serial=args.serial)
+    path = find_shipped(args.study, STUDY_DIR, "study", "studies")
+    run = grid_sweep if is_grid_sweep(path) else sweep  # a grid study over many cases
+    output = run(path, args.fmu_dir, args.out, scheduler=args.scheduler, workers=args.workers,
+                 serial=args.serial)
     runs, failed = len(output.rows), sum(bool(row["error"]) for row in output.rows)
     engines = sorted({row["engine"] for row in output.rows if row.get("engine")})
     print(f"wrote {output.table} ({runs} run{'s' if runs != 1 else ''}, {failed} failed) and "
@@ -291,7 +302,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _grid(args: argparse.Namespace) -> int:
-    from .grid.andes_case import import_andes
+    from .grid.andes_files import import_andes
     from .grid.output import run_grid_study
     from .grid.study import load_grid_study
 

@@ -39,13 +39,15 @@ LAYERS = (
     ("backends",),
     ("master",),
     ("analysis",),
-    ("sweep", "grid"),
+    ("sweep",),
+    ("grid",),
     ("cli",),
     ("__main__",),
 )
 """The package's layers, lowest first (as the README's "How it is built" draws them): a module
 imports only from its own part or from a lower layer, never from its own layer's other parts
-(``exchange`` and ``fmu``, ``sweep`` and ``grid`` know nothing of each other). The package's
+(``exchange`` and ``fmu`` know nothing of each other; ``grid`` runs its studies over many
+cases with ``sweep``'s runner and table). The package's
 ``__init__`` (its version) is below them all."""
 
 SUBLAYERS = {

@@ -43,8 +43,16 @@ def test_list_names_every_shipped_scenario_study_and_figure_by_the_name_the_comm
         assert load_scenario(name).name
     studies = first_column(output(capsys, "list", "studies"))
     assert studies == sorted(p.stem for p in STUDY_DIR.glob("*.toml"))
-    assert [str(len(load_study(name).cases)) for name in studies] == [
+    from hydrofmu.grid.sweep import is_grid_sweep, load_grid_sweep
+
+    def runs(name: str) -> str:  # a scenario study, or a grid study over many cases
+        path = STUDY_DIR / f"{name}.toml"
+        return str(len((load_grid_sweep(path) if is_grid_sweep(path) else
+                        load_study(name)).cases))
+
+    assert [runs(name) for name in studies] == [
         line.split()[1] for line in output(capsys, "list", "studies")[1:]]
+    assert "kundur_trips" in studies
     assert first_column(output(capsys, "list", "figures")) == list(FIGURES)
     assert first_column(output(capsys, "list", "grids")) == sorted(
         p.stem for p in GRID_STUDY_DIR.glob("*.toml"))

@@ -118,6 +118,7 @@ def test_every_shipped_grid_study_starts_in_steady_state(grid_fmus, name):
     study = load_grid_study(name)
     short = dataclasses.replace(study, stop_time=0.5, events=())
     omega = speeds(run_grid(short, grid_fmus))
+    omega = omega[:, omega[0] > 0]  # a generator out of service has no speed
     assert np.abs(omega - 1).max() < 1e-7
 
 

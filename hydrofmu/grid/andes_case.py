@@ -4,57 +4,18 @@ communication steps. Only ANDES's public API is used (``andes.load``, ``System.a
 ``setup``, ``PFlow.run``, ``TDS.init``/``run``, ``Model.get``/``set``)."""
 from __future__ import annotations
 
-import logging
-import tempfile
-import warnings
 from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
 from ..params import ParameterError
-from .study import GridStudy, Machine
-
-ANDES_MISSING = ("hydrofmu grid needs ANDES, the power-system simulator: pip install "
-                 "\"hydrofmu[grid]\" (or pip install andes)")
+from .andes_files import import_andes, shipped_file
+from .study import GridStudy
+from .units import Machine, parse_machine
 
 
 class GridError(RuntimeError):
     """ANDES failed while running (power flow, initialisation, a time step)."""
-
-
-def import_andes():
-    """The andes module, or a ParameterError saying what to install."""
-    try:
-        import andes
-    except ImportError:
-        raise ParameterError(ANDES_MISSING) from None
-    # ANDES's own deprecation notices (pandas 3 warns about its case reader) are for ANDES's
-    # developers, not for a user of hydrofmu grid
-    warnings.filterwarnings("ignore", module=r"andes(\.|$)")
-    # ANDES reports every step otherwise; no log file, and a log folder named, so that it makes
-    # none in the temporary directory (one per call, left there)
-    andes.config_logger(stream_level=logging.ERROR, file=False, log_path=tempfile.gettempdir())
-    logging.getLogger("andes").setLevel(logging.ERROR)  # and formats each debug message
-    return andes
-
-
-def shipped_file(name: str, where: str) -> str:
-    """A case file: a path, or a file shipped with ANDES (``kundur/kundur_full.xlsx``,
-    ``ieee14/ieee14.raw``); ANDES is imported only for the latter."""
-    from pathlib import Path
-
-    if Path(name).is_file():
-        return name
-    andes = import_andes()
-    try:
-        path = andes.get_case(name)
-    except (FileNotFoundError, ValueError):
-        path = None
-    if path is None or not Path(path).is_file():
-        raise ParameterError(f"{where} = {name!r}: no such file, and no case of that name "
-                             f"shipped with ANDES (e.g. kundur/kundur_full.xlsx, "
-                             f"ieee14/ieee14.raw)")
-    return str(path)
 
 
 def _read_case(andes, study: GridStudy, where: str):
@@ -138,9 +99,8 @@ class GridCase:
         for i, event in enumerate(study.events):
             fields = {k: v for k, v in event.items() if k != "device"}
             if study.dyr and isinstance(fields.get("dev"), str) and " " in fields["dev"]:
-                from .study import _machine  # a generator of a PSS/E case by "BUS ID"
-
-                fields["dev"] = self._resolve(_machine(f"{where}: events[{i}]: dev",
+                # a generator of a PSS/E case by "BUS ID"
+                fields["dev"] = self._resolve(parse_machine(f"{where}: events[{i}]: dev",
                                                        fields["dev"]), generators, path, where)
             self._add(system, event["device"], fields, f"{where}: events[{i}]")
         def k_of(generator) -> float:  # Sn / Sb from the case as read, before its setup

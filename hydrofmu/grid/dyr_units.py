@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..exchange.dyr import RECORD_CONS, DyrFile, DyrRecord, fmu_names
 from ..params import ParameterError
-from .study import FROM_CASE, HydroUnit, Machine
+from .units import FROM_CASE, HydroUnit, Machine, parse_machine
 
 HYGOV_AS = ("pss/e", "andes")
 """how a HYGOV record becomes hydrofmu's HYGOV: PSS/E's meaning, or ANDES's"""
@@ -32,8 +32,6 @@ def machine_of(record: DyrRecord) -> Machine:
 def select_records(where: str, dyr_path: Path, dyr: DyrFile, selection) -> list[DyrRecord]:
     """The records ``dyr_units`` names: ``"all-hydro"``, a list of machines ``"BUS ID"``, or
     ``{ models = [...] }``."""
-    from .study import _machine
-
     records = dyr.records
     if selection == "all-hydro":
         return list(records)
@@ -50,7 +48,7 @@ def select_records(where: str, dyr_path: Path, dyr: DyrFile, selection) -> list[
         by_machine = {machine_of(r): r for r in records}
         chosen = []
         for i, entry in enumerate(selection):
-            machine = _machine(f"{where}: dyr_units[{i}]", entry)
+            machine = parse_machine(f"{where}: dyr_units[{i}]", entry)
             if machine not in by_machine:
                 known = ", ".join(f"{m} ({r.model})" for m, r in by_machine.items())
                 raise ParameterError(f"{where}: dyr_units[{i}] = {entry!r}: no hydro record "

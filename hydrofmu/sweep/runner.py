@@ -190,28 +190,30 @@ class Interrupted(KeyboardInterrupt):
         self.rows = rows
 
 
-def run_serial(pack: Package, progress: Callable[[dict], None] | None = None) -> list[dict]:
-    """The cases one after the other in this process, in order; the FMUs are unloaded at
-    the end."""
+def run_serial(pack, progress: Callable[[dict], None] | None = None, run=run_case,
+               unload: Callable[[], None] = unload_all) -> list[dict]:
+    """The cases of ``pack.study`` one after the other in this process, in order, each by
+    ``run(case, pack)`` (a scenario study's :func:`run_case`, or another kind's); ``unload``
+    frees what the runs loaded, at the end."""
     rows = []
     try:
         for case in pack.study.cases:
-            rows.append(run_case(case, pack))
+            rows.append(run(case, pack))
             if progress:
                 progress(rows[-1])
     except KeyboardInterrupt:
         raise Interrupted(rows) from None  # the case running is dropped, not a failure
     finally:
-        unload_all()
+        unload()
     return rows
 
 
-def _completed(client, pack: Package) -> Iterator[dict]:
+def _completed(client, pack, run_batch) -> Iterator[dict]:
     from distributed import as_completed
 
     shared = client.scatter(pack, broadcast=True)
     workers = len(client.scheduler_info().get("workers", ())) or 1
-    futures = [client.submit(run_cases, batch, shared, pure=False)
+    futures = [client.submit(run_batch, batch, shared, pure=False)
                for batch in batches(list(pack.study.cases), workers)]
     try:
         for future in as_completed(futures):
@@ -235,10 +237,13 @@ def _workers_ignore_ctrl_c():
         signal.signal(signal.SIGINT, previous)
 
 
-def run_dask(pack: Package, scheduler: str | None = None, workers: int = 2,
-             progress: Callable[[dict], None] | None = None) -> list[dict]:
+def run_dask(pack, scheduler: str | None = None, workers: int = 2,
+             progress: Callable[[dict], None] | None = None, run_batch=run_cases,
+             unload: Callable[[], None] = unload_all) -> list[dict]:
     """The cases on dask: the scheduler at ``scheduler`` (``tcp://host:8786``), or a local
-    cluster of ``workers`` single-threaded processes. Rows come back in case order."""
+    cluster of ``workers`` single-threaded processes, a batch of them per task by
+    ``run_batch(cases, pack)``; ``unload`` runs on every worker at the end. Rows come back in
+    case order."""
     import dask
     from distributed import Client, LocalCluster
 
@@ -255,7 +260,7 @@ def run_dask(pack: Package, scheduler: str | None = None, workers: int = 2,
         clients = [cluster, Client(cluster)]
     rows = []
     try:
-        for row in _completed(clients[-1], pack):
+        for row in _completed(clients[-1], pack, run_batch):
             rows.append(row)
             if progress:
                 progress(row)
@@ -263,7 +268,7 @@ def run_dask(pack: Package, scheduler: str | None = None, workers: int = 2,
         raise Interrupted(sorted(rows, key=lambda row: row["run"])) from None
     finally:
         try:
-            clients[-1].run(unload_all)  # each worker's extracted FMUs, before it stops
+            clients[-1].run(unload)  # each worker's extracted FMUs, before it stops
         except Exception:  # a worker already gone takes nothing with it but its folder
             pass
         finally:

@@ -9,8 +9,7 @@ import numpy as np
 
 from ..exchange.atomic import atomic_path
 from ..master.results import shortest
-from .measures import MEASURES
-from .study import Study, unit_of
+from .study import Study
 
 
 def columns(study: Study) -> list[str]:
@@ -37,7 +36,8 @@ def _cell(value) -> str:
 
 
 def read_table(path: str | Path) -> list[dict]:
-    """The rows of a study table: numbers as float (empty: NaN), run as int, error as str."""
+    """The rows of a study table: numbers as float (empty: NaN), run as int, error and other
+    text as str."""
     rows = []
     with open(path, newline="") as stream:
         for record in csv.DictReader(stream):
@@ -47,8 +47,13 @@ def read_table(path: str | Path) -> list[dict]:
                     row[name] = int(text)
                 elif name == "error":
                     row[name] = text
-                else:
-                    row[name] = float(text) if text else math.nan
+                elif not text:
+                    row[name] = math.nan
+                else:  # a number, or a case's name (a grid sweep's contingency)
+                    try:
+                        row[name] = float(text)
+                    except ValueError:
+                        row[name] = text
             rows.append(row)
     return rows
 
@@ -85,8 +90,9 @@ def _worst(statuses) -> str:
 
 
 def axis_label(study: Study, key: str) -> str:
-    """``component.name [unit]``, in the unit the study's values are in (:func:`unit_of`)."""
-    return f"{key} [{unit_of(study.scenario, key)}]"
+    """``component.name [unit]``, in the unit the study's values are in
+    (:meth:`Study.unit_of`)."""
+    return f"{key} [{study.unit_of(key)}]"
 
 
 def plot_study(study: Study, rows: list[dict], path: str | Path) -> Path:
@@ -118,7 +124,7 @@ def study_figure(study: Study, rows: list[dict]):
     figure_name = study.plot.get("figure", study.figures[0])
     x = study.plot.get("x", study.parameters[0])
     y = study.plot.get("y", study.parameters[1] if len(study.parameters) > 1 else None)
-    label = f"{figure_name} [{MEASURES[figure_name].unit}]"
+    label = f"{figure_name} [{study.measures[figure_name].unit}]"
     values = np.array([row[figure_name] for row in rows], dtype=float)
     statuses = np.array([run_status(row) for row in rows], dtype=object)
     xs = np.array([row[x] for row in rows], dtype=float)
