@@ -123,6 +123,26 @@ def test_a_detailed_plant_takes_the_place_of_a_record(fmus, tmp_path):
     assert np.abs(speeds(result) - 1).max() < 1e-6
 
 
+def test_a_record_andes_does_not_read_is_named_and_its_fmu_runs(fmus, tmp_path, capsys):
+    """ANDES reads no PIDGOV: the command says so, once, and the record's PIDGOV FMU drives
+    the generator, started at its power-flow power (70 MW on 100 MVA)."""
+    from hydrofmu.backends.build import build_fmu
+
+    build_fmu("pidgov", fmus)
+    for name in ("ThreeBusMulti_PIDGOV.raw", "ThreeBus_PIDGOV_GateFlag.dyr"):
+        shutil.copy(PSID / name, tmp_path / name)
+    path = tmp_path / "pidgov.toml"
+    path.write_text(THREE_BUS.replace("ThreeBusMulti.raw", "ThreeBusMulti_PIDGOV.raw")
+                    .replace("ThreeBus_HYGOV.dyr", "ThreeBus_PIDGOV_GateFlag.dyr"))
+    assert main(["grid", str(path), "--fmu-dir", str(fmus), "--out", str(tmp_path / "out"),
+                 "--no-plot"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("ANDES does not read PIDGOV, 1 record (line ") == 1, err
+    result = Result.from_csv(tmp_path / "out" / "three_bus_hygov.csv")
+    assert result["PIDGOV_102_1.pidgov.mech_power"][0] == pytest.approx(0.7, abs=1e-9)
+    assert np.abs(speeds(result) - 1).max() < 1e-6
+
+
 @pytest.mark.parametrize("extra, replace, message", [
     ('case = "x.xlsx"\n', ("", ""), "expected case = \"FILE\""),
     ("", ('raw = "ThreeBusMulti.raw"\n', 'case = "ThreeBusMulti.raw"\n'),

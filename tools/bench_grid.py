@@ -21,7 +21,8 @@ both at 5 ms), shortened to ``--seconds``, these ways in one run:
 Each is timed ``--repeats`` times (the best counts; set-up of the case and the power flow
 excluded, as it is the same in all); it prints wall time per simulated second, each ratio to
 ANDES alone, and the FMU side's cost per unit and step: (coupled - ANDES stepped with the
-powers held) / (units x steps): the FMUs stepped, their outputs read and recorded.
+powers held) / (units x steps): the FMUs stepped, their outputs read and recorded; within it,
+the time spent in ``Batch.step`` alone (measured inside the coupled runs).
 """
 from __future__ import annotations
 
@@ -33,9 +34,11 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from unittest import mock
 
 from hydrofmu.backends.build import build_fmu
 from hydrofmu.grid import coupling
+from hydrofmu.master.batch import Batch
 from hydrofmu.grid.andes_case import GridCase
 from hydrofmu.grid.study import load_grid_study
 from hydrofmu.exchange.atomic import atomic_path
@@ -69,15 +72,27 @@ def andes_held(study) -> float:
     return time.perf_counter() - start
 
 
-def timed_loop(study, fmu_dir, andes_models: bool) -> float:
-    """hydrofmu's coupling loop, its stepping timed (set-up excluded through ``progress``)."""
+def timed_loop(study, fmu_dir, andes_models: bool, stepping: list | None = None) -> float:
+    """hydrofmu's coupling loop, its stepping timed (set-up excluded through ``progress``);
+    ``stepping`` gets the wall time spent in the units' ``Batch.step`` calls."""
     marks = []
 
     def progress(fraction):
         marks.append(time.perf_counter())
 
-    coupling.run_grid(study, fmu_dir, andes_models=andes_models, progress=progress)
+    real_step = Batch.step
+
+    def timed_step(batch, *arguments):
+        start = time.perf_counter()
+        real_step(batch, *arguments)
+        spent.append(time.perf_counter() - start)
+
+    spent: list[float] = []
+    with mock.patch.object(Batch, "step", timed_step):
+        coupling.run_grid(study, fmu_dir, andes_models=andes_models, progress=progress)
     n = len(marks)  # from the end of the first step to the end of the last: n - 1 steps
+    if stepping is not None:
+        stepping.append(sum(spent[1:]))  # the same steps
     return (marks[-1] - marks[0]) * n / (n - 1)
 
 
@@ -90,6 +105,7 @@ def main() -> int:
     parser.add_argument("--json", type=Path, default=Path("out/bench_grid.json"))
     args = parser.parse_args()
     study = dataclasses.replace(load_grid_study(args.study), stop_time=args.seconds)
+    stepping: list[float] = []
     with tempfile.TemporaryDirectory(prefix="hydrofmu_bench_grid_") as fmu_dir:
         build_fmu("hygov", fmu_dir)
         best = {"ANDES alone (one TDS.run)": min(andes_alone(study)
@@ -100,12 +116,13 @@ def main() -> int:
                                                  for _ in range(args.repeats)),
                 "ANDES stepped, powers held": min(andes_held(study)
                                                   for _ in range(args.repeats)),
-                "coupled (HYGOV FMUs)": min(timed_loop(study, fmu_dir, False)
+                "coupled (HYGOV FMUs)": min(timed_loop(study, fmu_dir, False, stepping)
                                             for _ in range(args.repeats))}
     alone = best["ANDES alone (one TDS.run)"]
     steps = int(round(study.stop_time / study.step))
     units = len(study.units)
     per_unit = (best["coupled (HYGOV FMUs)"] - best["ANDES stepped, powers held"]) / (units * steps)
+    in_batch = min(stepping) / (units * steps)
     print(f"{args.study}, {units} units, {args.seconds:g} s at {study.step * 1e3:g} ms "
           f"({steps} steps), best of {args.repeats}")
     print(f"{'run':28s} {'s per simulated s':>18s} {'ms per step':>12s} {'vs ANDES alone':>15s}")
@@ -113,10 +130,12 @@ def main() -> int:
         print(f"{name:28s} {seconds / args.seconds:18.3f} {seconds / steps * 1e3:12.3f} "
               f"{seconds / alone:15.3f}")
     print(f"FMU side: {per_unit * 1e6:.1f} us per unit and step (coupled - ANDES stepped with "
-          "the powers held)")
+          f"the powers held); of it the FMUs' stepping (Batch.step, one call into the native "
+          f"engine a step for all units): {in_batch * 1e6:.2f} us per unit and step")
     record = {"study": args.study, "seconds": args.seconds, "step": study.step,
               "units": units, "repeats": args.repeats, "wall_seconds": best,
               "fmu_side_us_per_unit_and_step": per_unit * 1e6,
+              "batch_step_us_per_unit_and_step": in_batch * 1e6,
               "machine": platform.platform(), "python": sys.version.split()[0],
               "command": " ".join(sys.argv)}
     with atomic_path(args.json) as temp:

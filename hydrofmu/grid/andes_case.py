@@ -127,8 +127,8 @@ class GridCase:
         system.TDS.init()
         if not system.TDS.initialized:
             raise GridError(f"{where}: ANDES could not initialise the time-domain simulation")
-        self.generators = generators
-        self._models = {idx: system.SynGen.idx2model(idx) for idx in generators}
+        self.generators = self._generators(system)  # those left in the case, in its order
+        self._models = {idx: system.SynGen.idx2model(idx) for idx in self.generators}
 
     @staticmethod
     def _machines_of(source) -> dict[Machine, int | str]:
@@ -182,7 +182,10 @@ class GridCase:
         return float(self._models[generator].get("omega", generator, "v"))
 
     def speeds(self) -> np.ndarray:
-        return np.array([self.speed(idx) for idx in self.generators])
+        """Every generator's speed [pu], in the order of :attr:`generators` (which lists them
+        model by model, in each model's order): each model's speeds in one read."""
+        return np.concatenate([np.asarray(model.omega.v, dtype=float) for model in
+                               self.system.groups["SynGen"].models.values() if model.n])
 
     def rating(self, generator) -> float:
         """The generator's rating Sn [MVA] (PSS/E's MBASE)."""
