@@ -18,6 +18,7 @@ from hydrofmu.exchange.dyr import read_dyr_file  # noqa: E402
 from hydrofmu.grid.coupling import run_grid  # noqa: E402
 from hydrofmu.grid.study import Machine, load_grid_study  # noqa: E402
 from hydrofmu.master.results import Result  # noqa: E402
+from hydrofmu.params import ParameterError  # noqa: E402
 
 PSID = Path(__file__).parent / "data" / "psid"
 THREE_BUS = """name = "three_bus_hygov"
@@ -60,9 +61,9 @@ def test_the_wecc_study_has_every_hygov_record_as_its_unit():
         assert unit.name == f"HYGOV_{record.bus}_{record.machine}"
         assert unit.generator == Machine(record.bus, record.machine)
         assert unit.components == {"hygov": "hygov"}
-        assert unit.hygov_record == {k: v for k, v in
-                                     record.parameter_sets[0].parameters.as_dict().items()
-                                     if k != "Pm_0"}
+        cons = record.parameter_sets[0].parameters.as_dict()
+        assert unit.matched_model == "HYGOV"
+        assert unit.matched_record == {k: v for k, v in cons.items() if k != "Pm_0"}
         assert unit.record == f"HYGOV at line {record.line}"
 
 
@@ -100,7 +101,7 @@ def test_a_three_bus_case_with_its_hygov_record_runs_flat(fmus, tmp_path):
     unit, = study.units
     record, = read_dyr_file(PSID / "ThreeBus_HYGOV.dyr").records
     assert unit.parameters["hygov"] == {k: v for k, v in record.cons.items()}
-    assert unit.andes_hygov["Tw"] == record.cons["TW"] and unit.hygov_record is None
+    assert unit.andes_hygov["Tw"] == record.cons["TW"] and unit.matched_record is None
     assert main(["grid", str(tmp_path / "three_bus.toml"), "--fmu-dir", str(fmus), "--out",
                  str(tmp_path / "out"), "--no-plot"]) == 0
     result = Result.from_csv(tmp_path / "out" / "three_bus_hygov.csv")
@@ -121,6 +122,52 @@ def test_a_detailed_plant_takes_the_place_of_a_record(fmus, tmp_path):
     result = run_grid(study, fmus)
     assert result["surge102.turbine.mech_power"][0] == pytest.approx(1.0, abs=1e-6)
     assert np.abs(speeds(result) - 1).max() < 1e-6
+
+
+def hygov4_record(bus: int, machine: str, **changes: float) -> str:
+    """A HYGOV4 record (PSLF's CON order) with hydrofmu's defaults: the simple curve, no dead
+    band, Trate 0 (the machine's base); ``changes`` in place."""
+    from hydrofmu.exchange.dyr import HYGOV4_CONS
+    from hydrofmu.registry import REGISTRY
+
+    cons = REGISTRY["hygov4"].model.Parameters().as_dict() | {"Trate": 0.0, **changes}
+    return f"{bus} 'HYGOV4' {machine} " + " ".join(repr(cons[c]) for c in HYGOV4_CONS) + " /\n"
+
+
+def test_a_hygov4_record_against_andes_own_hygov4(fmus, tmp_path, capsys):
+    """A HYGOV4 record (which ANDES's .dyr reader does not take) on the 3-bus case's
+    generator, made a 250 MVA machine on the 100 MVA base (k = 2.5): its FMU against ANDES's
+    HYGOV4 with Tg, Tw, Hdam and Dturb divided by k, through a 50 ms fault at bus 103. Tolerance
+    1e-4 pu, as for HYGOV: the coupling's zero-order hold and the two integrators."""
+    from hydrofmu.backends.build import build_fmu
+
+    build_fmu("hygov4", fmus)
+    raw = (PSID / "ThreeBusMulti.raw").read_text().replace(
+        "   102,'1 ',   100.000,    -3.247,   100.000,  -100.000,1.02000,     0,   100.000,",
+        "   102,'1 ',   100.000,    -3.247,   100.000,  -100.000,1.02000,     0,   250.000,")
+    assert "250.000" in raw
+    (tmp_path / "ThreeBusMulti.raw").write_text(raw)
+    dyr = (PSID / "ThreeBus_HYGOV.dyr").read_text()
+    machines = dyr[:dyr.index("    102 'HYGOV'")]  # the GENCLS, GENROU and SEXS records
+    (tmp_path / "ThreeBus_HYGOV.dyr").write_text(machines + hygov4_record(102, "1"))
+    path = tmp_path / "hygov4.toml"
+    path.write_text(THREE_BUS.replace("stop_time = 2.0", "stop_time = 10.0")
+                    + 'hygov_as = "andes"\n\n[[events]]\ndevice = "Fault"\nbus = 103\n'
+                      'tf = 1.0\ntc = 1.05\nxf = 0.1\n')
+    study = load_grid_study(path)
+    unit, = study.units
+    assert unit.matched_model == "HYGOV4"
+    coupled = run_grid(study, fmus, report=print)
+    assert "ANDES does not read HYGOV4" in capsys.readouterr().out
+    reference = run_grid(study, fmus, andes_models=True)
+    assert "HYGOV4_102_1.hygov4.mech_power" in coupled.names
+    assert "HYGOV4_102_1.hygov4.mech_power" not in reference.names  # ANDES's own ran there
+    omega, omega_ref = speeds(coupled), speeds(reference)
+    assert np.abs(omega - omega_ref).max() < 1e-4
+    assert np.ptp(omega_ref) > 1e-3  # the fault moved the speeds
+    (tmp_path / "ThreeBus_HYGOV.dyr").write_text(machines + hygov4_record(102, "1", db1=0.02))
+    with pytest.raises(ParameterError, match="ANDES's HYGOV4 has no db1"):  # no twin
+        run_grid(load_grid_study(path), fmus, andes_models=True)
 
 
 def test_a_record_andes_does_not_read_is_named_and_its_fmu_runs(fmus, tmp_path, capsys):

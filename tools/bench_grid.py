@@ -48,8 +48,8 @@ def andes_alone(study, hygov: bool = True) -> float:
     """One TDS.run of ANDES with its own HYGOVs on the units' generators (or the case's own
     governors): seconds of wall time."""
     units = study.units
-    case = (GridCase(study, [u.generator for u in units], governors=lambda k_of: [
-        coupling.andes_hygov_device(u, coupling.andes_of(u, k_of(u.generator)))
+    case = (GridCase(study, [u.generator for u in units], governors=lambda machine_of: [
+        coupling.andes_device(u, coupling.andes_of(u, *machine_of(u.generator)))
         for u in units]) if hygov else GridCase(study, []))
     start = time.perf_counter()
     case.advance(int(round(study.stop_time / study.step)))

@@ -58,12 +58,12 @@ class GridCase:
     ``replaced`` are the generators whose turbine-governors are left out (their mechanical
     power is then set with :meth:`set_mechanical_power`, or by a governor of ``governors``:
     ANDES devices added before setup, ``(model, fields)``, as the reference run adds ANDES's
-    own HYGOV; ``governors`` is called with a function giving a generator's Sn / Sb).
+    own HYGOV; ``governors`` is called with a function giving a generator's Sn / Sb and Sn).
     """
 
     def __init__(self, study: GridStudy, replaced: Iterable[int | str | Machine],
                  governors: Callable[[Callable], Iterable[tuple[str, Mapping[str, Any]]]]
-                 = lambda k_of: (), step: float = None):
+                 = lambda machine_of: (), step: float = None):
         andes = import_andes()
         where = study.source or study.name
         source, path, self.notes = _read_case(andes, study, where)
@@ -103,14 +103,15 @@ class GridCase:
                 fields["dev"] = self._resolve(parse_machine(f"{where}: events[{i}]: dev",
                                                        fields["dev"]), generators, path, where)
             self._add(system, event["device"], fields, f"{where}: events[{i}]")
-        def k_of(generator) -> float:  # Sn / Sb from the case as read, before its setup
+        def machine_of(generator) -> tuple[float, float]:  # (Sn / Sb, Sn), before setup
             idx = self.idx(generator)
             for model in source.groups["SynGen"].models.values():
                 if idx in model.idx.v:
-                    return float(model.Sn.v[model.idx.v.index(idx)]) / float(source.config.mva)
+                    rating = float(model.Sn.v[model.idx.v.index(idx)])
+                    return rating / float(source.config.mva), rating
             raise KeyError(idx)
 
-        for model, fields in governors(k_of):
+        for model, fields in governors(machine_of):
             self._add(system, model, {**fields, "syn": self.idx(fields["syn"])}, where)
         if not system.setup():
             raise ParameterError(f"{where}: ANDES could not set up the case {path} with the "

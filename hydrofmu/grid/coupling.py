@@ -33,6 +33,7 @@ from ..params import ParameterError
 from ..registry import REGISTRY
 from .andes_case import GridCase, GridError
 from .andes_hygov import ANDES_DEFAULTS, andes_parameters, pss_e_parameters
+from .andes_hygov4 import andes_hygov4_parameters
 from .operating_point import unit_start_values
 from .study import GridStudy, HydroUnit
 
@@ -59,25 +60,32 @@ def _power_output(unit: HydroUnit) -> str:
     return f"{name}.mech_power"
 
 
-def andes_of(unit: HydroUnit, machine_to_system: float) -> dict[str, float] | None:
-    """The ANDES HYGOV parameters a unit is compared with on its machine, if any."""
-    if unit.hygov_record is not None:
-        return andes_parameters(unit.hygov_record, machine_to_system)
-    return unit.andes_hygov
+def andes_of(unit: HydroUnit, machine_to_system: float, rating: float, where: str = ""
+             ) -> tuple[str, dict[str, float]] | None:
+    """The ANDES model and parameters a unit is compared with on its machine, if any."""
+    if unit.matched_model == "HYGOV":
+        return "HYGOV", andes_parameters(unit.matched_record, machine_to_system)
+    if unit.matched_model == "HYGOV4":
+        return "HYGOV4", andes_hygov4_parameters(unit.matched_record, machine_to_system,
+                                                 rating, where or unit.name)
+    return None if unit.andes_hygov is None else ("HYGOV", {**ANDES_DEFAULTS,
+                                                            **unit.andes_hygov})
 
 
-def andes_hygov_device(unit: HydroUnit, parameters: dict[str, float]) -> tuple[str, dict]:
-    """ANDES's own HYGOV on the unit's generator, with these parameters."""
-    return "HYGOV", {**ANDES_DEFAULTS, **parameters, "syn": unit.generator,
-                     "idx": f"hydrofmu_{unit.name}", "name": unit.name}
+def andes_device(unit: HydroUnit, twin: tuple[str, dict[str, float]]) -> tuple[str, dict]:
+    """ANDES's own model on the unit's generator, with these parameters."""
+    model, parameters = twin
+    return model, {**parameters, "syn": unit.generator, "idx": f"hydrofmu_{unit.name}",
+                   "name": unit.name}
 
 
 def _fmu_parameters(unit: HydroUnit, machine_to_system: float) -> HydroUnit:
     """The unit with the parameters its FMU takes on its machine: under which it has the
-    equations of the ANDES HYGOV it is compared with, where it is to have them."""
-    if unit.hygov_record is not None or (unit.andes_hygov is not None and
+    equations of the ANDES HYGOV it is compared with, where it is to have them (a HYGOV4's
+    are its own: ANDES's HYGOV4 takes them all)."""
+    if unit.matched_model == "HYGOV" or (unit.andes_hygov is not None and
                                          unit.hygov_from_andes):
-        andes = andes_of(unit, machine_to_system)
+        _, andes = andes_of(unit, machine_to_system, 0.0)
         return dataclasses.replace(
             unit, parameters={"hygov": pss_e_parameters(andes, machine_to_system)})
     return unit
@@ -102,11 +110,18 @@ def run_grid(study: GridStudy, fmu_dir: str | Path = "fmus", andes_models: bool 
             <= 1e-12 * study.step):
         raise ParameterError(f"ANDES step {andes_step!r} s: expected a divisor of the "
                              f"communication step {study.step:g} s")
-    inside = [u for u in study.units if andes_models and andes_of(u, 1.0) is not None]
+    inside = [u for u in study.units if andes_models and
+              (u.matched_model or u.andes_hygov is not None)]
     coupled_units = [u for u in study.units if u not in inside]
-    case = GridCase(study, [u.generator for u in study.units],
-                    governors=lambda k_of: [andes_hygov_device(u, andes_of(u, k_of(u.generator)))
-                                            for u in inside], step=andes_step)
+    where = study.source or study.name
+
+    def twins(machine_of):  # ANDES's own models in the places of the units inside
+        return [andes_device(u, andes_of(u, *machine_of(u.generator),
+                                         f"{where}: unit {u.name} ({u.record})"))
+                for u in inside]
+
+    case = GridCase(study, [u.generator for u in study.units], governors=twins,
+                    step=andes_step)
     for note in case.notes if report is not None else ():
         report(note)
     with ExitStack() as stack:

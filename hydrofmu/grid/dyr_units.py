@@ -7,7 +7,9 @@ A HYGOV record also gives the parameters of ANDES's HYGOV reading the same recor
 ``.dyr`` reader takes R, r, Tr, Tf, Tg, VELM, GMAX, GMIN, TW as Tw, At, Dturb as Dt and qNL),
 which ``--andes-models`` runs in the unit's place; with ``hygov_as = "andes"``, ANDES's HYGOV
 and the FMU are given the parameters under which both have the same equations
-(:func:`hydrofmu.grid.andes_hygov.andes_parameters`: the record's, but for Tr)."""
+(:func:`hydrofmu.grid.andes_hygov.andes_parameters`: the record's, but for Tr), and a HYGOV4
+record (which ANDES does not read) is paired with ANDES's HYGOV4 in the same way
+(:func:`hydrofmu.grid.andes_hygov4.andes_hygov4_parameters`: the record's as they are)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -23,6 +25,8 @@ ANDES_READS = {"HYGOV": {"R": "R", "r": "r", "Tr": "Tr", "Tf": "Tf", "Tg": "Tg",
                          "VELM": "VELM", "GMAX": "GMAX", "GMIN": "GMIN", "Tw": "TW",
                          "At": "At", "Dt": "Dturb", "qNL": "qNL"}}
 """the hydro records ANDES's .dyr reader takes: each ANDES parameter and the CON it reads"""
+ANDES_TWINS = ("HYGOV", "HYGOV4")
+"""the hydro records ANDES has a model of, which ``hygov_as = "andes"`` pairs with it"""
 
 
 def machine_of(record: DyrRecord) -> Machine:
@@ -68,11 +72,12 @@ def record_unit(record: DyrRecord, hygov_as: str) -> HydroUnit:
     values = {k: v for k, v in parameter_set.parameters.as_dict().items()
               if k not in FROM_CASE}
     reads = ANDES_READS.get(record.model)
-    matched = reads is not None and hygov_as == "andes"
+    matched = record.model in ANDES_TWINS and hygov_as == "andes"
     return HydroUnit(
         name=fmu_names(record)[0].removesuffix(".fmu"), generator=machine_of(record),
         components={key: key}, parameters={key: values},
         andes_hygov=({name: record.cons[con] for name, con in reads.items()}
                      if reads and not matched else None),
-        hygov_from_andes=False, hygov_record=values if matched else None,
+        hygov_from_andes=False, matched_record=values if matched else None,
+        matched_model=record.model if matched else "",
         record=f"{record.model} at line {record.line}")

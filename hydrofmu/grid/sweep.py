@@ -152,7 +152,7 @@ def _swept(path: Path, study: GridStudy, table: dict) -> tuple[tuple[str, ...], 
             raise ParameterError(f"{where}: expected UNIT.COMPONENT.PARAMETER of a unit of "
                                  f"{study.name} with components ({', '.join(units)})")
         unit = units[parts[0]]
-        if unit.andes_hygov is not None or unit.hygov_record is not None:
+        if unit.andes_hygov is not None or unit.matched_record is not None:
             raise ParameterError(f"{where}: unit {unit.name} takes its parameters from ANDES's "
                                  "HYGOV; sweep a unit given by components or a plant")
         model = REGISTRY[unit.components[parts[1]]].model

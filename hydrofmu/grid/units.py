@@ -37,11 +37,13 @@ class HydroUnit:
     hygov_from_andes: bool = True
     """with ``andes_hygov``: the FMU takes the parameters under which it has ANDES's equations
     (not ``parameters``)"""
-    hygov_record: dict[str, float] | None = None
-    """a HYGOV record's parameters (PSS/E's meaning) that ANDES's HYGOV is made to have on this
-    unit's machine (``hygov_as = "andes"``): with ``--andes-models`` ANDES's HYGOV with
-    :func:`~hydrofmu.grid.andes_hygov.andes_parameters` of them runs in the unit's place, and
-    the FMU takes those parameters with Tr = k / r, as ANDES's HYGOV has it"""
+    matched_record: dict[str, float] | None = None
+    """a record's parameters (its model's meaning) that ANDES's model of the same name is made
+    to have on this unit's machine (``hygov_as = "andes"``): with ``--andes-models`` ANDES's
+    model runs in the unit's place with the parameters under which both have the same
+    equations (:mod:`~hydrofmu.grid.andes_hygov`, :mod:`~hydrofmu.grid.andes_hygov4`)"""
+    matched_model: str = ""
+    """the ANDES model of ``matched_record``: HYGOV or HYGOV4"""
     record: str = ""
     """the .dyr record it comes from (``HYGOV at line 55``), if any"""
 
