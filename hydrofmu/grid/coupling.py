@@ -98,10 +98,12 @@ def run_grid(study: GridStudy, fmu_dir: str | Path = "fmus", andes_models: bool 
     """Run a grid study. Columns: ``time``, ``omega_<idx>`` per generator (speed, pu), and each
     unit's FMU outputs as ``<unit>.<component>.<output>``.
 
-    ``andes_models``: the units given as ``andes_hygov`` run as ANDES's own HYGOV inside ANDES
-    instead of as FMUs (the reference run). ``andes_step``: ANDES's fixed time step if not the
-    communication step (a divisor of it). ``progress`` is called with the fraction done,
-    ``report`` with each note on the case (records of its .dyr that ANDES does not read).
+    ``andes_models``: the units paired with an ANDES model (``andes_hygov``; a HYGOV record of
+    a .dyr, as ANDES reads it; a HYGOV or HYGOV4 record with ``hygov_as = "andes"``) run as
+    ANDES's own model inside ANDES instead of as FMUs (the reference run). ``andes_step``:
+    ANDES's fixed time step if not the communication step (a divisor of it). ``progress`` is
+    called with the fraction done, ``report`` with each note on the case (records of its .dyr
+    that ANDES does not read).
 
     An FMU's or ANDES's failure, and Ctrl-C, raise with ``partial``: the rows computed so far.
     """
@@ -131,14 +133,14 @@ def run_grid(study: GridStudy, fmu_dir: str | Path = "fmus", andes_models: bool 
             k = case.machine_to_system(generator)
             power = case.mechanical_power(generator) / k
             unit = _fmu_parameters(unit, k)
-            where = (f"{study.source or study.name}: unit {unit.name} (generator "
-                     f"{unit.generator}" + (f", {unit.record}" if unit.record else "") + ")")
-            start_values = unit_start_values(unit, power, case.rating(generator), where)
+            named = (f"{where}: unit {unit.name} (generator {unit.generator}"
+                     + (f", {unit.record}" if unit.record else "") + ")")
+            start_values = unit_start_values(unit, power, case.rating(generator), named)
             for name, key in unit.components.items():  # refused here, in the unit's words
                 try:
                     REGISTRY[key].model.Parameters(**start_values.get(name, {}))
                 except (ParameterError, TypeError) as error:
-                    raise ParameterError(f"{where}: {name}: {error}") from None
+                    raise ParameterError(f"{named}: {name}: {error}") from None
             simulation = stack.enter_context(CoSimulation(
                 {name: fmu_path(key, fmu_dir) for name, key in unit.components.items()},
                 start_values))
