@@ -40,7 +40,8 @@ takes its place: a detailed plant started at that generator's power. ``hygov_as 
 pairs each HYGOV record's FMU with an ANDES HYGOV of the same equations for ``--andes-models``:
 ANDES's HYGOV has no Tr and runs Tw and Dt on the system base, so ANDES is given Tw and Dt
 divided by Sn/Sb and the FMU the record's parameters with Tr = (Sn/Sb) / r
-(:mod:`hydrofmu.grid.andes_hygov`): a validation of the FMUs on the same case.
+(:mod:`hydrofmu.grid.andes_hygov`): a validation of the FMUs on the same case. A HYGOV4
+record is paired with ANDES's HYGOV4 so too (:mod:`hydrofmu.grid.andes_hygov4`).
 
 A unit is a governor and a turbine-conduit model (wired by port name: ``gate``), or one
 governor-turbine model (``hygov``); ``plant = "FILE"`` takes the components and parameters
@@ -274,7 +275,7 @@ def _dyr_units(path: Path, table: Mapping[str, Any], dyr: str) -> list[HydroUnit
     if "dyr_units" not in table:
         if "hygov_as" in table:
             raise ParameterError(f"{path}: hygov_as without dyr_units: it says how the .dyr's "
-                                 "HYGOV records become units")
+                                 "HYGOV and HYGOV4 records become units")
         return []
     if not dyr:
         raise ParameterError(f"{path}: dyr_units needs a PSS/E case: raw = \"FILE.raw\" and "
