@@ -109,6 +109,15 @@ def test_a_three_bus_case_with_its_hygov_record_runs_flat(fmus, tmp_path):
     assert np.abs(speeds(result) - 1).max() < 1e-9
 
 
+@pytest.mark.parametrize("selection", ['["102 1"]', '{ models = ["HYGOV"] }'])
+def test_the_records_are_chosen_by_machine_or_by_model(tmp_path, selection):
+    study = load_grid_study(three_bus(tmp_path, replace=('"all-hydro"', selection)))
+    assert [u.name for u in study.units] == ["HYGOV_102_1"]
+    none = three_bus(tmp_path, replace=('"all-hydro"', '{ models = ["PIDGOV"] }'))
+    with pytest.raises(ParameterError, match="no hydro record of .* is chosen"):
+        load_grid_study(none)
+
+
 def test_a_detailed_plant_takes_the_place_of_a_record(fmus, tmp_path):
     """A [[units]] table on the record's machine: Fig. 13's governor and Fig. 5's surge tank
     turbine instead of the HYGOV, at the generator's power (1 pu: the Appendix turbine, which
