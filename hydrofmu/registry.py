@@ -16,7 +16,7 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class ModelRef:
-    """A model class by where it is: ``name`` in ``hydrofmu.models.<module>``, or, with
+    """A model class by where it is: ``name`` in the package's ``models.<module>``, or, with
     ``arguments``, what the factory ``name`` makes of them (a family of models)."""
 
     module: str
@@ -29,7 +29,8 @@ class ModelRef:
 
 @lru_cache(maxsize=None)
 def _load(ref: ModelRef) -> type[Model]:
-    found = getattr(importlib.import_module(f"hydrofmu.models.{ref.module}"), ref.name)
+    # relative: the package travels into FMUs under another name
+    found = getattr(importlib.import_module(f".models.{ref.module}", __package__), ref.name)
     return found(*ref.arguments) if ref.arguments else found
 
 

@@ -99,6 +99,11 @@ def arithmetic(fmus, seconds: float, loop: ctypes.CDLL) -> float:
     return total
 
 
+def median_ratio(times: dict[str, list[float]], over: str, under: str) -> float:
+    """The median of the per-repeat ratios times[over] / times[under]."""
+    return statistics.median(a / b for a, b in zip(times[over], times[under]))
+
+
 def closed_loop(fmus, seconds: float, repeats: int, loop: ctypes.CDLL) -> dict:
     times: dict[str, list[float]] = {"fmpy": [], "native": [], "arithmetic": []}
     identical = True
@@ -113,10 +118,8 @@ def closed_loop(fmus, seconds: float, repeats: int, loop: ctypes.CDLL) -> dict:
     return {"simulated_s": seconds, "steps": steps,
             **{f"{name}_us_per_step": statistics.median(t) / steps * 1e6
                for name, t in times.items()},
-            "fmpy_to_native": statistics.median(
-                a / b for a, b in zip(times["fmpy"], times["native"])),
-            "native_to_arithmetic": statistics.median(
-                a / b for a, b in zip(times["native"], times["arithmetic"])),
+            "fmpy_to_native": median_ratio(times, "fmpy", "native"),
+            "native_to_arithmetic": median_ratio(times, "native", "arithmetic"),
             "identical": identical}
 
 
@@ -132,8 +135,7 @@ def long_lattice(fmus, repeats: int) -> dict:
     return {"simulated_s": LONG_SECONDS,
             **{f"{name}_wall_s": statistics.median(t) for name, t in times.items()},
             "native_simulated_s_per_wall_s": LONG_SECONDS / statistics.median(times["native"]),
-            "fmpy_to_native": statistics.median(
-                a / b for a, b in zip(times["fmpy"], times["native"])),
+            "fmpy_to_native": median_ratio(times, "fmpy", "native"),
             "identical": identical}
 
 
@@ -181,15 +183,13 @@ def external_stepping(fmus, seconds: float, repeats: int) -> dict:
     return {"simulated_s": seconds, "plants_in_batch": BATCH,
             **{f"{name}_us_per_step_and_plant": statistics.median(t) * 1e6
                for name, t in times.items()},
-            "fmpy_to_native": statistics.median(
-                a / b for a, b in zip(times["fmpy"], times["native"])),
-            "fmpy_each_to_native_batch": statistics.median(
-                a / b for a, b in zip(times["fmpy_each"], times["native_batch"])),
+            "fmpy_to_native": median_ratio(times, "fmpy", "native"),
+            "fmpy_each_to_native_batch": median_ratio(times, "fmpy_each", "native_batch"),
             "identical": identical}
 
 
 def measure(fmu_dir: Path, folder: Path, seconds: float, repeats: int) -> dict:
-    """Both parts, with the native FMUs of ``fmu_dir`` (built by ``hydrofmu build``)."""
+    """The three parts, with the native FMUs of ``fmu_dir`` (built by ``hydrofmu build``)."""
     fmus = {label: {name: fmu_path(key, fmu_dir) for name, key in loop.items()}
             for label, loop in LOOPS.items()}
     loop = step_loop(folder)

@@ -113,21 +113,6 @@ class GridSweep:
     cases: tuple[GridSweepCase, ...]
     figures: tuple[str, ...]
 
-    @property
-    def measures(self) -> dict[str, Measure]:
-        return GRID_MEASURES
-
-    def unit_of(self, key: str) -> str:
-        if key == "contingency":
-            return "-"
-        unit, component, name = key.split(".")
-        model = REGISTRY[self._units[unit].components[component]].model
-        return {f.name: info.unit for f, info in model.Parameters.fields()}[name]
-
-    @property
-    def _units(self):
-        return {u.name: u for u in self.study.units}
-
     def case_study(self, case: GridSweepCase) -> GridStudy:
         """The grid study of one run: the case's events and unit parameters in place."""
         units = []

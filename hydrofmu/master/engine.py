@@ -113,7 +113,7 @@ class NativeLoop:
     """One run's stepping loop in C, over the components and transfer plan of a
     :class:`~hydrofmu.master.cosim.CoSimulation` (its private ``_Component`` records and
     ``_plan_transfers()``): built after initialisation, stepped by :meth:`run`, or, for a
-    system that another master steps, by :func:`step_systems` (then with no events, signals
+    system that another master steps, by :class:`ExternalSteps` (then with no events, signals
     or rows: :meth:`external`)."""
 
     def __init__(self, components: Sequence, plan, events: Sequence[tuple[float, int, int, float]],
@@ -181,7 +181,7 @@ class NativeLoop:
 
 
 class StepInputs:
-    """The inputs of one system for :func:`step_systems`, by name resolved once: ``targets``
+    """The inputs of one system for :class:`ExternalSteps`, by name resolved once: ``targets``
     are (component index, value reference) pairs; :meth:`set` writes this step's values."""
 
     def __init__(self, targets: Sequence[tuple[int, int]]):

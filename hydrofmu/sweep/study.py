@@ -72,15 +72,6 @@ class Study:
     """"grid" or "random" """
     plot: dict[str, str]
 
-    @property
-    def measures(self) -> dict:
-        """the figures it can report (a grid sweep has its own)"""
-        return MEASURES
-
-    def unit_of(self, key: str) -> str:
-        """The unit of a swept ``component.name``, in which the study's values are."""
-        return unit_of(self.scenario, key)
-
     def start_values(self, case: Case) -> dict[str, dict[str, float]]:
         """The scenario's start values with the case's values in place."""
         values = {name: dict(v) for name, v in self.scenario.start_values().items()}

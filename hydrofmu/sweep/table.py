@@ -9,7 +9,8 @@ import numpy as np
 
 from ..exchange.atomic import atomic_path
 from ..master.results import shortest
-from .study import Study
+from .measures import MEASURES
+from .study import Study, unit_of
 
 
 def columns(study: Study) -> list[str]:
@@ -90,9 +91,8 @@ def _worst(statuses) -> str:
 
 
 def axis_label(study: Study, key: str) -> str:
-    """``component.name [unit]``, in the unit the study's values are in
-    (:meth:`Study.unit_of`)."""
-    return f"{key} [{study.unit_of(key)}]"
+    """``component.name [unit]``, in the unit the study's values are in (:func:`unit_of`)."""
+    return f"{key} [{unit_of(study.scenario, key)}]"
 
 
 def plot_study(study: Study, rows: list[dict], path: str | Path) -> Path:
@@ -124,7 +124,7 @@ def study_figure(study: Study, rows: list[dict]):
     figure_name = study.plot.get("figure", study.figures[0])
     x = study.plot.get("x", study.parameters[0])
     y = study.plot.get("y", study.parameters[1] if len(study.parameters) > 1 else None)
-    label = f"{figure_name} [{study.measures[figure_name].unit}]"
+    label = f"{figure_name} [{MEASURES[figure_name].unit}]"
     values = np.array([row[figure_name] for row in rows], dtype=float)
     statuses = np.array([run_status(row) for row in rows], dtype=object)
     xs = np.array([row[x] for row in rows], dtype=float)
