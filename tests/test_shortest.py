@@ -36,7 +36,7 @@ def compiled_text(library, data: np.ndarray) -> bytes:
 
 
 def drawn_doubles(seed: int) -> np.ndarray:
-    """Some 2.4 million doubles, of the kinds whose shortest text is hard to get right."""
+    """Some 1.9 million doubles, of the kinds whose shortest text is hard to get right."""
     rng = np.random.default_rng(seed)
     kinds = [
         rng.integers(0, 2 ** 64, 600_000, dtype=np.uint64).view(np.float64),  # any bit pattern
