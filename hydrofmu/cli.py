@@ -301,6 +301,22 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _federate(args: argparse.Namespace) -> int:
+    from .federation.federate import (federate_from, import_helics, parse_subscriptions,
+                                      run_federate)
+    from .master.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    federate = federate_from(scenario, args.name, args.components,
+                             parse_subscriptions(args.subscribe), broker=args.broker or "",
+                             core_type=args.core_type, stop_time=args.stop_time,
+                             step=args.step)
+    import_helics()  # before anything runs: without HELICS, one line saying what to install
+    written = run_federate(scenario, federate, args.fmu_dir, args.out)
+    print(f"wrote {written} (federate {federate.name})")
+    return 0
+
+
 def _grid(args: argparse.Namespace) -> int:
     from .grid.andes_files import import_andes
     from .grid.output import run_grid_study
@@ -498,6 +514,29 @@ def main(argv: list[str] | None = None) -> int:
     sweep.add_argument("--out", default="out", help="folder for the CSV and PNG")
     sweep.set_defaults(run=_sweep)
 
+    federate = commands.add_parser(
+        "federate", help="a scenario's components as a HELICS federate: CSV",
+        description="Run a scenario's components (all, or --components) as one HELICS value "
+                    "federate:\neach output published as FEDERATE/COMPONENT.OUTPUT, each "
+                    "--subscribe input\ntaking another federate's publication. Needs HELICS: "
+                    "pip install \"hydrofmu[helics]\".")
+    federate.add_argument("scenario", help="a shipped scenario name or a scenario .toml file")
+    federate.add_argument("--name", help="the federate's name (default: the scenario's)")
+    federate.add_argument("--components", metavar="A,B",
+                          help="the scenario's components this federate runs (default: all)")
+    federate.add_argument("--subscribe", action="append", default=[],
+                          metavar="COMPONENT.INPUT=FEDERATE/COMPONENT.OUTPUT",
+                          help="an input driven by another federate's publication; repeatable")
+    federate.add_argument("--broker", metavar="HOST[:PORT]",
+                          help="the broker's address (default: the local default)")
+    federate.add_argument("--core-type", choices=("zmq", "tcp", "ipc"), default="zmq",
+                          help="HELICS core type (default zmq)")
+    federate.add_argument("--stop-time", type=float, help="override the scenario's [s]")
+    federate.add_argument("--step", type=float, help="override the communication step [s]")
+    federate.add_argument("--fmu-dir", default="fmus", help="where the built FMUs are")
+    federate.add_argument("--out", default="out", help="folder for the CSV")
+    federate.set_defaults(run=_federate)
+
     grid = commands.add_parser(
         "grid", help="hydrofmu plants as turbine-governors in an ANDES grid: CSV and PNG",
         description="Run a grid study: an ANDES case whose named generators get hydrofmu "
@@ -528,7 +567,7 @@ def main(argv: list[str] | None = None) -> int:
                           "as read")
     dyr.set_defaults(run=_dyr)
 
-    for name in ("simulate", "figures", "rejections", "paper", "sweep"):
+    for name in ("simulate", "figures", "rejections", "paper", "sweep", "federate"):
         commands.choices[name].add_argument(
             "--engine", choices=ENGINES, help="the master's stepping engine: native (C, for "
             "hydrofmu's native FMUs), fmpy (any FMU; the reference) or auto (the default: native "

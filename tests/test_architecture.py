@@ -41,6 +41,7 @@ LAYERS = (
     ("analysis",),
     ("sweep",),
     ("grid",),
+    ("federation",),
     ("cli",),
     ("__main__",),
 )

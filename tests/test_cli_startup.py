@@ -8,7 +8,7 @@ import json
 import subprocess
 import sys
 
-HEAVY = ("numpy", "scipy", "matplotlib", "fmpy", "pythonfmu", "andes", "dask")
+HEAVY = ("numpy", "scipy", "matplotlib", "fmpy", "pythonfmu", "andes", "dask", "helics")
 
 
 def imported_by(*arguments: str) -> set[str]:

@@ -319,14 +319,20 @@ class CoSimulation:
                    [value], time=time)
 
     def _initialize(self, start_time: float, stop_time: float, plan, settle: bool) -> None:
+        self._enter_initialization(start_time, stop_time)
+        if settle:
+            self._settle_connections(plan)
+        self._exit_initialization()
+
+    def _enter_initialization(self, start_time: float, stop_time: float) -> None:
         for c in self._components.values():
             self._call(c, "fmi2SetupExperiment", c.fmu.setupExperiment, None, start_time,
                        stop_time)
             self._call(c, "fmi2EnterInitializationMode", c.fmu.enterInitializationMode)
             for key, value in self._parameters.get(c.name, {}).items():
                 self._set(c, key, value)
-        if settle:
-            self._settle_connections(plan)
+
+    def _exit_initialization(self) -> None:
         for c in self._components.values():
             self._call(c, "fmi2ExitInitializationMode", c.fmu.exitInitializationMode)
             self._call(c, "fmi2GetReal", self._read_outputs, c)
@@ -497,8 +503,29 @@ class CoSimulation:
         (or the values given with the parameters) until :meth:`step` sets them. On the
         native engine, each step is then one call into C (and :class:`~hydrofmu.master.batch.
         Batch` steps several co-simulations in one)."""
+        self.initialize(start_time, stop_time)
+        self.finish_initialization()
+
+    def initialize(self, start_time: float, stop_time: float) -> None:
+        """The first half of :meth:`start`: the FMUs in initialisation mode, parameters set,
+        connections settled, outputs read; :meth:`set_initial_inputs` may then set inputs
+        that another simulator gives (a federation's initial values), and
+        :meth:`finish_initialization` ends it."""
         self._plan = self._plan_transfers()
-        self._initialize(start_time, stop_time, self._plan, settle=True)
+        self._enter_initialization(start_time, stop_time)
+        self._settle_connections(self._plan)
+
+    def set_initial_inputs(self, inputs: Mapping[str, float]) -> None:
+        """In initialisation mode: set inputs ({"component.input": value}) and settle the
+        connections again; the outputs are then the FMUs' initial ones for those inputs."""
+        for name, value in inputs.items():
+            component, _, port = name.partition(".")
+            self._set(self._component(component), port, value)
+        self._settle_connections(self._plan)
+
+    def finish_initialization(self) -> None:
+        """Leave initialisation mode (the second half of :meth:`start`): :meth:`step` next."""
+        self._exit_initialization()
         self._external = (NativeLoop.external(list(self._components.values()), self._plan)
                           if self.engine == "native" else None)
         self._step_inputs: dict[tuple[str, ...], tuple[StepInputs, ExternalSteps]] = {}
