@@ -8,6 +8,7 @@ import sys
 # Light on purpose: the arguments are parsed first, and each command imports what it needs
 # (numpy, fmpy, the models it names, matplotlib only to plot); tests/test_cli_startup.py
 # holds --help and the parser to these.
+from .federation.options import CORE_TYPES, INIT_ITERATIONS
 from .master.engine_names import ENGINE_VARIABLE, ENGINES
 from .registry import REGISTRY, entry
 
@@ -302,15 +303,15 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _federate(args: argparse.Namespace) -> int:
-    from .federation.federate import (federate_from, import_helics, parse_subscriptions,
-                                      run_federate)
+    from .federation.federate import federate_from, parse_subscriptions, run_federate
+    from .federation.link import import_helics
     from .master.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     federate = federate_from(scenario, args.name, args.components,
                              parse_subscriptions(args.subscribe), broker=args.broker or "",
                              core_type=args.core_type, stop_time=args.stop_time,
-                             step=args.step)
+                             step=args.step, init_iterations=args.init_iterations)
     import_helics()  # before anything runs: without HELICS, one line saying what to install
     written = run_federate(scenario, federate, args.fmu_dir, args.out)
     print(f"wrote {written} (federate {federate.name})")
@@ -529,8 +530,11 @@ def main(argv: list[str] | None = None) -> int:
                           help="an input driven by another federate's publication; repeatable")
     federate.add_argument("--broker", metavar="HOST[:PORT]",
                           help="the broker's address (default: the local default)")
-    federate.add_argument("--core-type", choices=("zmq", "tcp", "ipc"), default="zmq",
+    federate.add_argument("--core-type", choices=CORE_TYPES, default="zmq",
                           help="HELICS core type (default zmq)")
+    federate.add_argument("--init-iterations", type=int, default=INIT_ITERATIONS,
+                          help="initial-value iterations, the same for every federate "
+                          f"(default {INIT_ITERATIONS})")
     federate.add_argument("--stop-time", type=float, help="override the scenario's [s]")
     federate.add_argument("--step", type=float, help="override the communication step [s]")
     federate.add_argument("--fmu-dir", default="fmus", help="where the built FMUs are")

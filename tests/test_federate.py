@@ -5,11 +5,9 @@ hydrofmu's codes and keeps its rows; without HELICS, or with a subscription that
 input, one line (exit 2)."""
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -18,6 +16,7 @@ import pytest
 
 helics = pytest.importorskip("helics")
 
+from hydrofmu.federation.link import free_port, start_broker  # noqa: E402
 from hydrofmu.master.results import Result  # noqa: E402
 from hydrofmu.master.run import co_simulate  # noqa: E402
 from hydrofmu.master.scenario import load_scenario  # noqa: E402
@@ -28,21 +27,10 @@ FEDERATES = {"governor": ["governor.speed=rotor/rotor.speed"],
 """load_increase's three components, each its own federate"""
 
 
-def free_port() -> int:
-    """A broker port with the ten above it free (HELICS's zmq broker and cores take ports
-    next to it; an ephemeral port from the system left them in use now and then), in each
-    pytest-xdist worker's own range."""
+def broker_port() -> int:
+    """A free broker port in each pytest-xdist worker's own range."""
     worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0)
-    for port in range(24000 + 400 * worker, 24400 + 400 * worker, 20):
-        try:
-            with contextlib.ExitStack() as stack:
-                for k in range(10):
-                    probe = stack.enter_context(socket.socket())
-                    probe.bind(("127.0.0.1", port + k))
-            return port
-        except OSError:
-            continue
-    raise RuntimeError("no free ports for a HELICS broker")
+    return free_port(start=24000 + 400 * worker)
 
 
 def start_federates(fmu_dir, out, port: int, stop_time: float, logs):
@@ -60,9 +48,8 @@ def start_federates(fmu_dir, out, port: int, stop_time: float, logs):
 
 @pytest.fixture
 def broker():
-    port = free_port()
-    handle = helics.helicsCreateBroker("zmq", "", f"-f {len(FEDERATES)} --port={port} "
-                                       "--loglevel=warning")
+    port = broker_port()
+    handle = start_broker(helics, len(FEDERATES), port=port)
     yield port
     deadline = time.monotonic() + 30
     while helics.helicsBrokerIsConnected(handle) and time.monotonic() < deadline:
