@@ -305,6 +305,9 @@ def _sweep(args: argparse.Namespace) -> int:
 def _federate(args: argparse.Namespace) -> int:
     from .federation.federate import federate_from, parse_subscriptions, run_federate
     from .federation.link import import_helics
+
+    if args.unit:
+        return _unit_federate(args)
     from .master.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
@@ -318,20 +321,57 @@ def _federate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _unit_federate(args: argparse.Namespace) -> int:
+    from .federation.grid import run_unit_federate
+    from .federation.link import import_helics
+    from .grid.study import load_grid_study
+    from .params import ParameterError
+
+    if args.components or args.subscribe or args.name:
+        raise ParameterError("--unit: a grid study's unit is named, connected and subscribed "
+                             "by the study (no --name, --components or --subscribe)")
+    study = load_grid_study(args.scenario)
+    if args.stop_time is not None or args.step is not None:
+        raise ParameterError("--unit: the grid study sets the stop time and the step")
+    import_helics()
+    written = run_unit_federate(study, args.unit, args.broker or "", args.core_type,
+                                args.init_iterations, args.fmu_dir, args.out)
+    print(f"wrote {written} (federate {args.unit})")
+    return 0
+
+
 def _grid(args: argparse.Namespace) -> int:
     from .grid.andes_files import import_andes
+    from .grid.coupling import run_grid
     from .grid.output import run_grid_study
     from .grid.study import load_grid_study
+    from .params import ParameterError
 
     study = load_grid_study(args.study)
     import_andes()  # before building anything: without ANDES, one line saying what to install
+    run = run_grid
+    if args.federation:
+        from functools import partial
+
+        from .federation.grid import FederationOptions, run_grid_federation
+        from .federation.link import import_helics
+
+        import_helics()
+        options = FederationOptions(
+            broker=args.broker or "", broker_port=args.broker_port,
+            remote_units=tuple(n.strip() for n in args.remote_units.split(","))
+            if args.remote_units else (), core_type=args.core_type,
+            init_iterations=args.init_iterations)
+        run = partial(run_grid_federation, options=options, out_dir=args.out)
+    elif args.broker or args.broker_port or args.remote_units:
+        raise ParameterError("--broker, --broker-port, --remote-units: with --federation")
     if not args.andes_models:
         from .backends.build import build_missing
 
         build_missing([key for unit in study.units for key in unit.components.values()],
                       args.fmu_dir)
     output = run_grid_study(study, args.fmu_dir, args.out, andes_models=args.andes_models,
-                            plot=not args.no_plot)
+                            plot=not args.no_plot, run=run)
     print(f"wrote {output.csv}" + (f" and {output.png}" if output.png else ""))
     return 0
 
@@ -521,7 +561,11 @@ def main(argv: list[str] | None = None) -> int:
                     "federate:\neach output published as FEDERATE/COMPONENT.OUTPUT, each "
                     "--subscribe input\ntaking another federate's publication. Needs HELICS: "
                     "pip install \"hydrofmu[helics]\".")
-    federate.add_argument("scenario", help="a shipped scenario name or a scenario .toml file")
+    federate.add_argument("scenario", help="a shipped scenario name or a scenario .toml file "
+                          "(with --unit: a grid study)")
+    federate.add_argument("--unit", help="run this unit of a grid study (the one named as "
+                          "the first argument) as a federate of hydrofmu grid STUDY "
+                          "--federation")
     federate.add_argument("--name", help="the federate's name (default: the scenario's)")
     federate.add_argument("--components", metavar="A,B",
                           help="the scenario's components this federate runs (default: all)")
@@ -532,7 +576,8 @@ def main(argv: list[str] | None = None) -> int:
                           help="the broker's address (default: the local default)")
     federate.add_argument("--core-type", choices=CORE_TYPES, default="zmq",
                           help="HELICS core type (default zmq)")
-    federate.add_argument("--init-iterations", type=int, default=INIT_ITERATIONS,
+    federate.add_argument("--init-iterations", type=_positive_whole_number,
+                          default=INIT_ITERATIONS,
                           help="initial-value iterations, the same for every federate "
                           f"(default {INIT_ITERATIONS})")
     federate.add_argument("--stop-time", type=float, help="override the scenario's [s]")
@@ -555,6 +600,23 @@ def main(argv: list[str] | None = None) -> int:
                       help="run the units given as andes_hygov as ANDES's own HYGOV, inside "
                            "ANDES (the reference the FMUs are validated against)")
     grid.add_argument("--no-plot", action="store_true", help="write the CSV only")
+    grid.add_argument("--federation", action="store_true",
+                      help="run as a HELICS federation: ANDES in this process, each unit in "
+                      "its own (hydrofmu federate STUDY --unit NAME); needs HELICS")
+    grid.add_argument("--broker", metavar="HOST[:PORT]",
+                      help="with --federation: join this running broker (default: start one "
+                      "on 127.0.0.1)")
+    grid.add_argument("--broker-port", type=_positive_whole_number,
+                      help="with --federation: the port of the broker started (default: a "
+                      "free one from 23404)")
+    grid.add_argument("--remote-units", metavar="A,B",
+                      help="with --federation: units started elsewhere (hydrofmu federate "
+                      "STUDY --unit NAME --broker ...), not by this command")
+    grid.add_argument("--core-type", choices=CORE_TYPES, default="zmq",
+                      help="with --federation: HELICS core type (default zmq)")
+    grid.add_argument("--init-iterations", type=_positive_whole_number,
+                      default=INIT_ITERATIONS, help="with --federation: initial-value "
+                      f"exchanges (default {INIT_ITERATIONS})")
     grid.set_defaults(run=_grid)
 
     dyr = commands.add_parser(

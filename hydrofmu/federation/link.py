@@ -181,15 +181,17 @@ class Link:
                                   f"t = {granted:.9g} s")
         self.time = time
 
-    def initial_exchange(self, initial: Callable[[], Sequence[float]],
+    def initial_exchange(self, initial: Callable[[], Sequence[float]] | None,
                          settle: Callable[[dict[str, float]], Sequence[float]],
                          iterations: int = INIT_ITERATIONS) -> dict[str, float]:
         """The initial values (see the module's docstring): ``initial()`` gives the values to
-        publish in initialisation mode, ``settle(inputs)`` those after the models took
-        ``inputs``. Returns the inputs the models settled on."""
+        publish in initialisation mode (None: a federate whose models need the others' values
+        first publishes at the first exchange), ``settle(inputs)`` those after the models
+        took ``inputs``. Returns the inputs the models settled on."""
         helics = self.helics
         helics.helicsFederateEnterInitializingMode(self.fed)
-        self.publish(initial())
+        if initial is not None:
+            self.publish(initial())
         helics.helicsFederateEnterExecutingMode(self.fed)
         inputs: dict[str, float] | None = None
         for k in range(1, iterations + 1):

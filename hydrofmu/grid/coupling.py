@@ -49,12 +49,12 @@ class _CoupledUnit:
     machine_to_system: float
 
 
-def _speed_inputs(unit: HydroUnit) -> list[str]:
+def speed_inputs(unit: HydroUnit) -> list[str]:
     return [f"{name}.speed" for name, key in unit.components.items()
             if "speed" in {p.name for p in REGISTRY[key].model.inputs}]
 
 
-def _power_output(unit: HydroUnit) -> str:
+def power_output(unit: HydroUnit) -> str:
     name, = (name for name, key in unit.components.items()
              if "mech_power" in {p.name for p in REGISTRY[key].model.outputs})
     return f"{name}.mech_power"
@@ -91,6 +91,57 @@ def _fmu_parameters(unit: HydroUnit, machine_to_system: float) -> HydroUnit:
     return unit
 
 
+def coupled_units(study: GridStudy, andes_models: bool) -> list[HydroUnit]:
+    """The units that run as FMUs (with ``andes_models``, those paired with an ANDES model
+    run as that model inside ANDES)."""
+    return [u for u in study.units if not (andes_models and (u.matched_model or
+                                                             u.andes_hygov is not None))]
+
+
+def unit_simulation(unit: HydroUnit, power: float, rating: float, machine_to_system: float,
+                    fmu_dir: str | Path, where: str) -> CoSimulation:
+    """The unit's FMUs (not yet started), in steady state at ``power`` [pu, machine base] on a
+    generator rated ``rating`` [MVA] with Sn / Sb = ``machine_to_system``."""
+    unit = _fmu_parameters(unit, machine_to_system)
+    named = (f"{where}: unit {unit.name} (generator {unit.generator}"
+             + (f", {unit.record}" if unit.record else "") + ")")
+    start_values = unit_start_values(unit, power, rating, named)
+    for name, key in unit.components.items():  # refused here, in the unit's words
+        try:
+            REGISTRY[key].model.Parameters(**start_values.get(name, {}))
+        except (ParameterError, TypeError) as error:
+            raise ParameterError(f"{named}: {name}: {error}") from None
+    return CoSimulation({name: fmu_path(key, fmu_dir) for name, key in unit.components.items()},
+                        start_values)
+
+
+def grid_case(study: GridStudy, andes_models: bool = False, andes_step: float | None = None,
+              report: Callable[[str], None] | None = None
+              ) -> tuple[GridCase, list[HydroUnit]]:
+    """The study's ANDES case, with ANDES's own models in the places of the units that run
+    inside it (``andes_models``), and the units that run as FMUs."""
+    coupled = coupled_units(study, andes_models)
+    inside = [u for u in study.units if u not in coupled]
+    where = study.source or study.name
+
+    def twins(machine_of):  # ANDES's own models in the places of the units inside
+        return [andes_device(u, andes_of(u, *machine_of(u.generator),
+                                         f"{where}: unit {u.name} ({u.record})"))
+                for u in inside]
+
+    case = GridCase(study, [u.generator for u in study.units], governors=twins,
+                    step=andes_step)
+    for note in case.notes if report is not None else ():
+        report(note)
+    return case, coupled
+
+
+def unit_output_names(unit: HydroUnit) -> list[str]:
+    """``component.output`` of each of the unit's outputs, in its CoSimulation's order."""
+    return [f"{name}.{port.name}" for name, key in unit.components.items()
+            for port in REGISTRY[key].model.outputs]
+
+
 def run_grid(study: GridStudy, fmu_dir: str | Path = "fmus", andes_models: bool = False,
              andes_step: float | None = None,
              progress: Callable[[float], None] | None = None,
@@ -112,40 +163,18 @@ def run_grid(study: GridStudy, fmu_dir: str | Path = "fmus", andes_models: bool 
             <= 1e-12 * study.step):
         raise ParameterError(f"ANDES step {andes_step!r} s: expected a divisor of the "
                              f"communication step {study.step:g} s")
-    inside = [u for u in study.units if andes_models and
-              (u.matched_model or u.andes_hygov is not None)]
-    coupled_units = [u for u in study.units if u not in inside]
+    case, coupled = grid_case(study, andes_models, andes_step, report)
     where = study.source or study.name
-
-    def twins(machine_of):  # ANDES's own models in the places of the units inside
-        return [andes_device(u, andes_of(u, *machine_of(u.generator),
-                                         f"{where}: unit {u.name} ({u.record})"))
-                for u in inside]
-
-    case = GridCase(study, [u.generator for u in study.units], governors=twins,
-                    step=andes_step)
-    for note in case.notes if report is not None else ():
-        report(note)
     with ExitStack() as stack:
         units = []
-        for unit in coupled_units:
+        for unit in coupled:
             generator = case.idx(unit.generator)
             k = case.machine_to_system(generator)
-            power = case.mechanical_power(generator) / k
-            unit = _fmu_parameters(unit, k)
-            named = (f"{where}: unit {unit.name} (generator {unit.generator}"
-                     + (f", {unit.record}" if unit.record else "") + ")")
-            start_values = unit_start_values(unit, power, case.rating(generator), named)
-            for name, key in unit.components.items():  # refused here, in the unit's words
-                try:
-                    REGISTRY[key].model.Parameters(**start_values.get(name, {}))
-                except (ParameterError, TypeError) as error:
-                    raise ParameterError(f"{named}: {name}: {error}") from None
-            simulation = stack.enter_context(CoSimulation(
-                {name: fmu_path(key, fmu_dir) for name, key in unit.components.items()},
-                start_values))
-            units.append(_CoupledUnit(unit, generator, simulation, _speed_inputs(unit),
-                                      _power_output(unit), k))
+            simulation = stack.enter_context(unit_simulation(
+                unit, case.mechanical_power(generator) / k, case.rating(generator), k, fmu_dir,
+                where))
+            units.append(_CoupledUnit(unit, generator, simulation, speed_inputs(unit),
+                                      power_output(unit), k))
         return _run(study, case, units, progress)
 
 

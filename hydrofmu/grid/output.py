@@ -89,13 +89,14 @@ def plot_grid(result: Result, path: str | Path, title: str = "") -> Path:
 
 def run_grid_study(study: GridStudy, fmu_dir: str | Path = "fmus",
                    out_dir: str | Path = "out", andes_models: bool = False, plot: bool = True,
-                   progress: bool = True) -> GridOutput:
+                   progress: bool = True, run=run_grid) -> GridOutput:
     """Run a grid study and write its CSV (and PNG). A failure or Ctrl-C keeps the rows
-    computed in ``<name>.partial.csv`` and says so in the error."""
+    computed in ``<name>.partial.csv`` and says so in the error. ``run``: how
+    (:func:`~hydrofmu.grid.coupling.run_grid`'s arguments; a federation's run)."""
     out_dir = Path(out_dir)
     bar = ProgressBar(study.stop_time) if progress else None
     with partial_results_kept(out_dir / f"{study.name}.partial.csv"):
-        result = run_grid(study, fmu_dir, andes_models=andes_models, progress=bar,
+        result = run(study, fmu_dir, andes_models=andes_models, progress=bar,
                           report=lambda note: print(f"note: {note}", file=sys.stderr))
     csv = result.to_csv(out_dir / f"{study.name}.csv")
     png = plot_grid(result, out_dir / f"{study.name}.png", study.description) if plot else None
