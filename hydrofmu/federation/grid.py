@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import subprocess
 import sys
-from contextlib import ExitStack
+import threading
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -30,10 +31,10 @@ from typing import Callable
 import numpy as np
 
 from ..grid.andes_case import GridError
-from ..grid.coupling import (coupled_units, grid_case, power_output, speed_inputs,
+from ..grid.coupling import (grid_case, power_output, speed_inputs,
                              unit_output_names, unit_simulation)
 from ..grid.study import GridStudy, HydroUnit
-from ..master.cosim import CoSimulation, SimulationError
+from ..master.cosim import CoSimulation
 from ..master.results import Interrupts, Result, partial_results_kept
 from ..params import ParameterError
 from .federate import stopped
@@ -102,7 +103,8 @@ def run_grid_federation(study: GridStudy, fmu_dir: str | Path = "fmus",
         else:
             parse_address(broker)
         local = [u for u in coupled if u.name not in options.remote_units]
-        stack.enter_context(_unit_processes(study, local, broker, fmu_dir, out_dir, options))
+        processes = stack.enter_context(_UnitProcesses(study, local, broker, fmu_dir, out_dir,
+                                                       options))
         names = [f"omega_{idx}" for idx in case.generators]
         published = names + [f"{u.name}.{what}" for u in coupled
                              for what in ("speed", *OPERATING_POINT)]
@@ -110,6 +112,7 @@ def run_grid_federation(study: GridStudy, fmu_dir: str | Path = "fmus",
         link = Link(helics, GRID, published, {c: c.replace(".", "/", 1) for c in columns},
                     broker, options.core_type)
         stack.callback(link.close)
+        stack.enter_context(processes.watched(link))
         return _grid_steps(link, study, case, coupled, generators, columns, options, progress)
 
 
@@ -167,14 +170,20 @@ def _close_broker(helics, handle) -> None:
     helics.helicsBrokerFree(handle)
 
 
-class _unit_processes:
-    """The unit federates as processes of this one; leaving the block waits for them (and
-    ends any still running after ``grace`` seconds: none is left behind)."""
+class _UnitProcesses:
+    """The unit federates as processes of this one. While :meth:`watched`, a unit that exits
+    with an error before the grid has finished (before joining, say, where the broker would
+    wait for it for ever) stops the grid's HELICS call under way; leaving the block waits
+    for them (and ends any still running after ``grace`` seconds: none is left behind)."""
 
     grace = 30.0
+    """[s] for the units to finish after the grid"""
+    notice = 2.0
+    """[s] for the federation's own error to reach the grid first (it says more)"""
 
     def __init__(self, study: GridStudy, units: list[HydroUnit], broker: str, fmu_dir,
                  out_dir, options: FederationOptions):
+        self.names = [u.name for u in units]
         self.commands = [
             [sys.executable, "-m", "hydrofmu", "federate", study.source, "--unit", u.name,
              "--broker", broker, "--core-type", options.core_type, "--init-iterations",
@@ -182,10 +191,32 @@ class _unit_processes:
             for u in units]
         self.processes: list[subprocess.Popen] = []
 
-    def __enter__(self):
+    def __enter__(self) -> "_UnitProcesses":
         for command in self.commands:  # their errors on this one's standard error
             self.processes.append(subprocess.Popen(command, stdout=subprocess.DEVNULL))
         return self
+
+    @contextmanager
+    def watched(self, link: Link):
+        done = threading.Event()
+
+        def watch() -> None:
+            while not done.wait(0.1):
+                failed = [(name, p.returncode) for name, p in zip(self.names, self.processes)
+                          if p.poll() not in (None, 0)]
+                if failed:
+                    if not done.wait(self.notice):
+                        link.interrupt(f"unit federate {failed[0][0]} exited with code "
+                                       f"{failed[0][1]}")
+                    return
+
+        watcher = threading.Thread(target=watch, daemon=True)
+        watcher.start()
+        try:
+            yield
+        finally:
+            done.set()
+            watcher.join()
 
     def __exit__(self, kind, error, trace) -> None:
         for process in self.processes:
@@ -194,8 +225,8 @@ class _unit_processes:
             except subprocess.TimeoutExpired:
                 process.kill()
                 process.wait()
-        failed = [(command[6], process.returncode)
-                  for command, process in zip(self.commands, self.processes)
+        failed = [(name, process.returncode)
+                  for name, process in zip(self.names, self.processes)
                   if process.returncode != 0]
         if failed and kind is None:  # the grid finished, a unit did not
             raise FederationError("unit federates failed: " + ", ".join(

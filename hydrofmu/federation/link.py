@@ -42,9 +42,9 @@ LOOPBACK = "127.0.0.1"
 DEFAULT_PORT = 23404
 """HELICS's zmq broker port"""
 
-HEARTBEAT = "--tick=500ms --timeout=10s"
-"""a core misses its broker after two heartbeats (1 s, not HELICS's 10 s), and gives up
-connecting after 10 s"""
+HEARTBEAT = "--tick=500ms --timeout=4s --networktimeout=2s"
+"""a federate whose broker has gone fails within some 5 s (HELICS's default: 30 s), and one
+that finds no broker gives up after 5 attempts of 2 s"""
 
 
 class FederationError(RuntimeError):
@@ -152,7 +152,7 @@ class Link:
 
     @staticmethod
     def _core_init(broker: str) -> str:
-        options = ["--federates=1", HEARTBEAT]
+        options = ["--federates=1", "--loglevel=no_print", HEARTBEAT]
         if broker:
             host, port = parse_address(broker)
             options.append(f"--brokeraddress={host}")
@@ -207,6 +207,14 @@ class Link:
                     f"exchanges: {target} was {inputs[target]!r}, then {value!r} (raise "
                     "--init-iterations, the same for every federate)")
         return inputs
+
+    def interrupt(self, message: str) -> None:
+        """From another thread: the federate's HELICS call under way (a time request waiting
+        for a process that has died) raises with ``message``."""
+        try:
+            self.helics.helicsFederateLocalError(self.fed, -2, message[:1000])
+        except Exception:  # the federate has finished already
+            pass
 
     def fail(self, message: str) -> None:
         """End the whole federation with this error (nothing if it has gone already)."""

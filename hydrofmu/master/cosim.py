@@ -28,6 +28,7 @@ import os
 import shutil
 import sys
 import tempfile
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
@@ -216,7 +217,11 @@ class CoSimulation:
     def _load(self, name: str, path: Path, debug_logging: bool) -> _Component:
         if not path.exists():
             raise SimulationError(f"{name}: FMU {path} not found (build it: hydrofmu build)")
-        description = read_model_description(str(path))
+        try:
+            description = read_model_description(str(path))
+        except (zipfile.BadZipFile, KeyError, ValueError) as error:  # fmpy's readers' errors
+            raise SimulationError(f"{name}: {path} is not an FMU that can be read ({error})") \
+                from None
         if description.coSimulation is None:
             raise SimulationError(f"{name}: {path} is not a co-simulation FMU")
         unzip_dir = tempfile.mkdtemp(prefix=f"hydrofmu_{name}_", dir=self._unzip_root)
