@@ -312,7 +312,7 @@ def _federate(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     federate = federate_from(scenario, args.name, args.components,
-                             parse_subscriptions(args.subscribe), broker=args.broker or "",
+                             parse_subscriptions(args.subscribe), broker=args.broker,
                              core_type=args.core_type, stop_time=args.stop_time,
                              step=args.step, init_iterations=args.init_iterations)
     import_helics()  # before anything runs: without HELICS, one line saying what to install
@@ -334,8 +334,9 @@ def _unit_federate(args: argparse.Namespace) -> int:
     if args.stop_time is not None or args.step is not None:
         raise ParameterError("--unit: the grid study sets the stop time and the step")
     import_helics()
-    written = run_unit_federate(study, args.unit, args.broker or "", args.core_type,
-                                args.init_iterations, args.fmu_dir, args.out)
+    written = run_unit_federate(study, args.unit, args.broker or "", args.core_type or "zmq",
+                                args.init_iterations or INIT_ITERATIONS, args.fmu_dir,
+                                args.out)
     print(f"wrote {written} (federate {args.unit})")
     return 0
 
@@ -556,16 +557,18 @@ def main(argv: list[str] | None = None) -> int:
     sweep.set_defaults(run=_sweep)
 
     federate = commands.add_parser(
-        "federate", help="a scenario's components as a HELICS federate: CSV",
+        "federate", help="a scenario's components, or a grid study's unit, as a HELICS "
+                         "federate: CSV",
         description="Run a scenario's components (all, or --components) as one HELICS value "
                     "federate:\neach output published as FEDERATE/COMPONENT.OUTPUT, each "
-                    "--subscribe input\ntaking another federate's publication. Needs HELICS: "
-                    "pip install \"hydrofmu[helics]\".")
+                    "subscribed input\ntaking another federate's publication. The scenario's "
+                    "[federate] table gives\nthe defaults of the options below. With --unit: a "
+                    "unit of a grid study run by\nhydrofmu grid STUDY --federation. Needs "
+                    "HELICS: pip install \"hydrofmu[helics]\".")
     federate.add_argument("scenario", help="a shipped scenario name or a scenario .toml file "
                           "(with --unit: a grid study)")
-    federate.add_argument("--unit", help="run this unit of a grid study (the one named as "
-                          "the first argument) as a federate of hydrofmu grid STUDY "
-                          "--federation")
+    federate.add_argument("--unit", help="run this unit of the grid study as a federate of "
+                          "hydrofmu grid STUDY --federation")
     federate.add_argument("--name", help="the federate's name (default: the scenario's)")
     federate.add_argument("--components", metavar="A,B",
                           help="the scenario's components this federate runs (default: all)")
@@ -573,15 +576,15 @@ def main(argv: list[str] | None = None) -> int:
                           metavar="COMPONENT.INPUT=FEDERATE/COMPONENT.OUTPUT",
                           help="an input driven by another federate's publication; repeatable")
     federate.add_argument("--broker", metavar="HOST[:PORT]",
-                          help="the broker's address (default: the local default)")
-    federate.add_argument("--core-type", choices=CORE_TYPES, default="zmq",
+                          help="the broker's address (default: HELICS's, on this machine)")
+    federate.add_argument("--core-type", choices=CORE_TYPES,
                           help="HELICS core type (default zmq)")
     federate.add_argument("--init-iterations", type=_positive_whole_number,
-                          default=INIT_ITERATIONS,
-                          help="initial-value iterations, the same for every federate "
+                          help="initial-value exchanges, the same for every federate "
                           f"(default {INIT_ITERATIONS})")
     federate.add_argument("--stop-time", type=float, help="override the scenario's [s]")
-    federate.add_argument("--step", type=float, help="override the communication step [s]")
+    federate.add_argument("--step", type=float, help="the communication step (the "
+                          "[federate] period; default: the scenario's step) [s]")
     federate.add_argument("--fmu-dir", default="fmus", help="where the built FMUs are")
     federate.add_argument("--out", default="out", help="folder for the CSV")
     federate.set_defaults(run=_federate)

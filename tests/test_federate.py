@@ -11,12 +11,14 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
 helics = pytest.importorskip("helics")
 
 from hydrofmu.federation.link import free_port, start_broker  # noqa: E402
+import hydrofmu.master.scenario  # noqa: E402
 from hydrofmu.master.results import Result  # noqa: E402
 from hydrofmu.master.run import co_simulate  # noqa: E402
 from hydrofmu.master.scenario import load_scenario  # noqa: E402
@@ -47,9 +49,12 @@ def start_federates(fmu_dir, out, port: int, stop_time: float, logs):
 
 
 @pytest.fixture
-def broker():
+def broker(request):
+    """A broker in this process (the federates' are others) for the test's number of
+    federates (``@pytest.mark.federates(N)``; three by default)."""
+    mark = request.node.get_closest_marker("federates")
     port = broker_port()
-    handle = start_broker(helics, len(FEDERATES), port=port)
+    handle = start_broker(helics, mark.args[0] if mark else len(FEDERATES), port=port)
     yield port
     deadline = time.monotonic() + 30
     while helics.helicsBrokerIsConnected(handle) and time.monotonic() < deadline:
@@ -107,3 +112,52 @@ def test_without_helics_the_command_says_what_to_install(tmp_path):
     assert done.returncode == 2, done.stderr
     assert "pip install \"hydrofmu[helics]\"" in done.stderr and len(
         done.stderr.strip().splitlines()) == 1, done.stderr
+
+
+PLANT_FEDERATE = """
+[federate]
+name = "plant"
+components = ["governor", "turbine"]
+period = 0.01
+subscriptions = { "governor.speed" = "rotor/rotor.speed", "turbine.speed" = "rotor/rotor.speed" }
+"""
+
+
+@pytest.mark.federates(2)
+def test_a_scenario_s_federate_table_and_the_command_line_make_a_federation(fmu_dir, tmp_path,
+                                                                           broker):
+    """The plant (governor and turbine) from the scenario's [federate] table, the rotor from
+    the command line: the run of the whole scenario to the bit."""
+    scenario = tmp_path / "plant.toml"
+    text = load_scenario("load_increase")
+    source = (Path(hydrofmu.master.scenario.SCENARIO_DIR) / "load_increase.toml").read_text()
+    scenario.write_text(source.replace("stop_time = 60.0", "stop_time = 5.0") + PLANT_FEDERATE)
+    out = tmp_path / "out"
+    common = ["--broker", f"127.0.0.1:{broker}", "--fmu-dir", str(fmu_dir), "--out", str(out)]
+    processes = [subprocess.Popen([sys.executable, "-m", "hydrofmu", "federate", *arguments,
+                                   *common], stderr=subprocess.PIPE, text=True)
+                 for arguments in ([str(scenario)],
+                                   ["load_increase", "--name", "rotor", "--components", "rotor",
+                                    "--stop-time", "5", "--subscribe",
+                                    "rotor.mech_power=plant/turbine.mech_power"])]
+    errors = [p.communicate(timeout=120)[1] for p in processes]
+    assert [p.returncode for p in processes] == [0, 0], errors
+    reference = co_simulate(dataclasses.replace(text, stop_time=5.0), fmu_dir)
+    for name in ("plant", "rotor"):
+        result = Result.from_csv(out / f"{name}.csv")
+        for column in result.names:
+            assert result[column].tobytes() == reference[column].tobytes(), column
+
+
+def test_a_wrong_federate_table_is_one_line(fmu_dir, tmp_path, capsys):
+    from hydrofmu.cli import main
+
+    source = (Path(hydrofmu.master.scenario.SCENARIO_DIR) / "load_increase.toml").read_text()
+    for table, expected in (('[federate]\nbrokr = "x"\n', "[federate]"),
+                            ('[federate]\ncomponents = "rotor"\n', "components = 'rotor'"),
+                            ('[federate]\nperiod = "fast"\n', "period = 'fast'")):
+        scenario = tmp_path / "bad.toml"
+        scenario.write_text(source + table)
+        code = main(["federate", str(scenario), "--fmu-dir", str(fmu_dir)])
+        err = capsys.readouterr().err
+        assert code == 2 and expected in err and len(err.strip().splitlines()) == 1, err

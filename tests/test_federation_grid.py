@@ -189,3 +189,33 @@ def test_a_lost_broker_ends_every_federate(fmu_dir, tmp_path):
         assert len(Result.from_csv(out / f"{name}.partial.csv").time) > 10
     assert time.monotonic() - killed < 30
     assert not units_running(out)
+
+
+def test_wrong_federation_options_are_one_line(study, fmu_dir, tmp_path, capsys):
+    from hydrofmu.cli import main
+
+    for arguments, expected in (
+            (["grid", study, "--broker", "127.0.0.1:1"], "with --federation"),
+            (["grid", study, "--federation", "--remote-units", "hygov9", "--broker-port",
+              "24999"], "--remote-units: 'hygov9' is not a unit"),
+            (["grid", study, "--federation", "--remote-units", UNIT],
+             "the units on other machines need to know the broker"),
+            (["grid", study, "--federation", "--broker", "127.0.0.1:port"],
+             "expected HOST or HOST:PORT"),
+            (["federate", study, "--unit", "hygov9"], "has no such unit; its units: hygov3"),
+            (["federate", study, "--unit", UNIT, "--components", "hygov"],
+             "--unit: a grid study's unit is named")):
+        code = main([str(a) for a in arguments] + ["--fmu-dir", str(fmu_dir), "--out",
+                                                    str(tmp_path)])
+        err = capsys.readouterr().err
+        assert code == 2 and expected in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_without_helics_the_federation_says_what_to_install(study, tmp_path):
+    script = ("import sys\nsys.modules['helics'] = None\nfrom hydrofmu.cli import main\n"
+              f"sys.exit(main(['grid', {str(study)!r}, '--federation']))")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert "pip install \"hydrofmu[helics]\"" in done.stderr and len(
+        done.stderr.strip().splitlines()) == 1, done.stderr

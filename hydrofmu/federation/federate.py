@@ -169,9 +169,43 @@ def parse_subscriptions(texts: list[str]) -> dict[str, str]:
     return found
 
 
-def federate_from(scenario: Scenario, name: str | None, components: str | None,
-                  subscriptions: Mapping[str, str], **options) -> Federate:
-    chosen = tuple(c.strip() for c in components.split(",")) if components else \
-        tuple(scenario.components)
-    return Federate(name=name or scenario.name, components=chosen,
-                    subscriptions=dict(subscriptions), **options)
+def federate_from(scenario: Scenario, name: str | None = None, components: str | None = None,
+                  subscriptions: Mapping[str, str] | None = None, broker: str | None = None,
+                  core_type: str | None = None, stop_time: float | None = None,
+                  step: float | None = None, init_iterations: int | None = None) -> Federate:
+    """The federate the scenario's ``[federate]`` table describes, with what the command line
+    gives in place of its values (its subscriptions added to the table's)."""
+    table, where = scenario.federate, f"scenario {scenario.name}: [federate]"
+
+    def text(key: str, given: str | None, default: str) -> str:
+        value = given if given is not None else table.get(key, default)
+        if not isinstance(value, str):
+            raise ParameterError(f"{where} {key} = {value!r}: expected a string")
+        return value
+
+    listed = table.get("components", list(scenario.components))
+    if components is not None:
+        listed = [c.strip() for c in components.split(",")]
+    if not isinstance(listed, list) or not all(isinstance(c, str) for c in listed):
+        raise ParameterError(f"{where} components = {listed!r}: expected a list of the "
+                             "scenario's component names")
+    subscribed = table.get("subscriptions", {})
+    if not isinstance(subscribed, dict) or not all(isinstance(v, str) for v in
+                                                   subscribed.values()):
+        raise ParameterError(f"{where} subscriptions = {subscribed!r}: expected a table of "
+                             '"COMPONENT.INPUT" = "FEDERATE/COMPONENT.OUTPUT"')
+    period = step if step is not None else table.get("period")
+    if period is not None and (isinstance(period, bool) or
+                               not isinstance(period, (int, float))):
+        raise ParameterError(f"{where} period = {period!r}: expected a number of seconds")
+    iterations = init_iterations if init_iterations is not None else \
+        table.get("init_iterations", INIT_ITERATIONS)
+    if isinstance(iterations, bool) or not isinstance(iterations, int):
+        raise ParameterError(f"{where} init_iterations = {iterations!r}: expected a whole "
+                             "number")
+    return Federate(name=text("name", name, scenario.name), components=tuple(listed),
+                    subscriptions={**subscribed, **(subscriptions or {})},
+                    broker=text("broker", broker, ""), core_type=text("core_type", core_type,
+                                                                      "zmq"),
+                    stop_time=stop_time, step=None if period is None else float(period),
+                    init_iterations=iterations)

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 from pathlib import Path
 
 from ..params import ParameterError
@@ -73,6 +74,9 @@ class Scenario:
     """initial values of undriven inputs, per component"""
     events: tuple[Event, ...] = ()
     plot_signals: tuple[str, ...] = ()
+    federate: dict[str, Any] = field(default_factory=dict)
+    """the ``[federate]`` table as written: how ``hydrofmu federate`` runs the scenario
+    (checked there, :mod:`hydrofmu.federation.federate`)"""
 
     def start_values(self) -> dict[str, dict[str, float]]:
         """Parameters and initial input values per component, as a master sets them."""
@@ -83,6 +87,11 @@ class Scenario:
         """The same scenario at another communication step (> 0, dividing the stop time)."""
         check_step(step, self.stop_time, "--step")
         return Scenario(**{**self.__dict__, "step": step})
+
+
+FEDERATE_KEYS = ("name", "components", "period", "broker", "core_type", "init_iterations",
+                 "subscriptions")
+"""a scenario's ``[federate]`` table: the options of ``hydrofmu federate``"""
 
 
 def check_step(step, stop_time: float, where: str) -> None:
@@ -124,7 +133,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     path = find_scenario(name_or_path)
     table = read_toml(path, "scenario file")
     reject_unknown_keys(table, {"name", "description", "stop_time", "step", "components",
-                                "parameters", "inputs", "events", "plot"}, str(path))
+                                "parameters", "inputs", "events", "plot", "federate"},
+                      str(path))
     for key in ("stop_time", "step", "components"):
         if key not in table:
             raise ParameterError(f"{path}: missing key {key!r}")
@@ -197,12 +207,14 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         events.append(Event(time, component, port,
                             _value(f"{where}: value", event["value"], ports[port])))
     signals = _plot_signals(path, _table(path, table, "plot"), components)
+    federate = _table(path, table, "federate")
+    reject_unknown_keys(federate, set(FEDERATE_KEYS), f"{path}: [federate]")
     return Scenario(name=_safe_name(path, table.get("name", path.stem)),
                     description=str(table.get("description", "")), components=components,
                     stop_time=float(stop), step=float(step), parameters=parameters,
                     inputs=inputs,
                     events=tuple(sorted(events, key=lambda e: e.time)),
-                    plot_signals=signals)
+                    plot_signals=signals, federate=dict(federate))
 
 
 def _value(where: str, entry, unit: str) -> float:
