@@ -98,16 +98,26 @@ def start_broker(helics, federates: int, core_type: str = "zmq", host: str = LOO
     """A broker in this process for ``federates`` federates, on ``host:port`` (the loopback
     address: this machine's federates only; another of this machine's addresses: federates on
     other machines too); a port in use is one line naming it."""
-    if port_in_use(host, port):
+    if core_type == "ipc":  # interprocess queues on this machine: no address, no port
+        interface, port = "", None
+    elif port_in_use(host, port):
         raise ParameterError(f"broker port {host}:{port} is in use (another broker?): choose "
                              "another with --broker-port")
-    interface = "" if host == LOOPBACK else f"--ipv4 --local_interface={host} "
+    else:
+        interface = "" if host == LOOPBACK else f"--ipv4 --local_interface={host} "
+    reuse = "--reuse_address " if core_type == "tcp" else ""  # as zmq does (a port just freed)
+    where = "" if port is None else f"--port={port} "
     try:
-        return helics.helicsCreateBroker(
-            core_type, "", f"-f {federates} {interface}--port={port} --loglevel=no_print "
+        broker = helics.helicsCreateBroker(
+            core_type, "", f"-f {federates} {interface}{reuse}{where}--loglevel=no_print "
             f"{HEARTBEAT}")
     except helics.HelicsException as error:
         raise FederationError(f"broker on {host}:{port} ({core_type}): {error}") from None
+    if not helics.helicsBrokerIsConnected(broker):
+        helics.helicsBrokerFree(broker)
+        raise FederationError(f"broker on {host}:{port} ({core_type}): it could not listen "
+                              "there")
+    return broker
 
 
 def free_port(host: str = LOOPBACK, start: int = DEFAULT_PORT, span: int = 10) -> int:
@@ -128,7 +138,7 @@ class Link:
         self.helics, self.name = helics, name
         info = helics.helicsCreateFederateInfo()
         helics.helicsFederateInfoSetCoreTypeFromString(info, core_type)
-        helics.helicsFederateInfoSetCoreInitString(info, self._core_init(broker))
+        helics.helicsFederateInfoSetCoreInitString(info, self._core_init(broker, core_type))
         helics.helicsFederateInfoSetFlagOption(info, helics.HELICS_FLAG_UNINTERRUPTIBLE, True)
         helics.helicsFederateInfoSetIntegerProperty(
             info, helics.HELICS_PROPERTY_INT_CONSOLE_LOG_LEVEL, helics.HELICS_LOG_LEVEL_NO_PRINT)
@@ -151,9 +161,9 @@ class Link:
         self.time = 0.0
 
     @staticmethod
-    def _core_init(broker: str) -> str:
+    def _core_init(broker: str, core_type: str) -> str:
         options = ["--federates=1", "--loglevel=no_print", HEARTBEAT]
-        if broker:
+        if broker and core_type != "ipc":  # ipc: the machine's one broker, by its queues
             host, port = parse_address(broker)
             options.append(f"--brokeraddress={host}")
             if port is not None:
