@@ -355,17 +355,19 @@ def _grid(args: argparse.Namespace) -> int:
         from functools import partial
 
         from .federation.grid import FederationOptions, run_grid_federation
-        from .federation.link import import_helics
+        from .federation.link import LOOPBACK, import_helics
 
         import_helics()
         options = FederationOptions(
             broker=args.broker or "", broker_port=args.broker_port,
+            broker_host=args.broker_host or LOOPBACK,
             remote_units=tuple(n.strip() for n in args.remote_units.split(","))
             if args.remote_units else (), core_type=args.core_type,
             init_iterations=args.init_iterations)
         run = partial(run_grid_federation, options=options, out_dir=args.out)
-    elif args.broker or args.broker_port or args.remote_units:
-        raise ParameterError("--broker, --broker-port, --remote-units: with --federation")
+    elif args.broker or args.broker_port or args.broker_host or args.remote_units:
+        raise ParameterError("--broker, --broker-port, --broker-host, --remote-units: with "
+                             "--federation")
     if not args.andes_models:
         from .backends.build import build_missing
 
@@ -612,6 +614,9 @@ def main(argv: list[str] | None = None) -> int:
     grid.add_argument("--broker-port", type=_positive_whole_number,
                       help="with --federation: the port of the broker started (default: a "
                       "free one from 23404)")
+    grid.add_argument("--broker-host", metavar="ADDRESS",
+                      help="with --federation: the address of this machine the broker started "
+                      "listens on, for units on other machines (default: 127.0.0.1)")
     grid.add_argument("--remote-units", metavar="A,B",
                       help="with --federation: units started elsewhere (hydrofmu federate "
                       "STUDY --unit NAME --broker ...), not by this command")

@@ -86,15 +86,26 @@ def test_the_federation_writes_the_in_process_csv(study, fmu_dir, tmp_path, in_p
     assert not units_running(out)
 
 
+def outward_address() -> str:
+    """This machine's address on its network (the loopback address if it has none)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        try:
+            probe.connect(("192.0.2.1", 9))  # a documentation address: nothing is sent
+            return probe.getsockname()[0]
+        except OSError:
+            return "127.0.0.1"
+
+
 def test_a_unit_started_by_hand_joins_the_broker_on_its_port(study, fmu_dir, tmp_path,
                                                              in_process):
-    """As on another machine: the grid starts the broker on a port that is not HELICS's
-    default and the unit is started apart, given the broker's address."""
-    out, port = tmp_path / "out", broker_port()
-    grid = hydrofmu("grid", study, "--federation", "--no-plot", "--broker-port", port,
-                    "--remote-units", UNIT, "--fmu-dir", fmu_dir, "--out", out)
+    """As from another machine: the grid starts the broker on this machine's network address
+    and a port that is not HELICS's default, and the unit is started apart, given them."""
+    out, port, host = tmp_path / "out", broker_port(), outward_address()
+    grid = hydrofmu("grid", study, "--federation", "--no-plot", "--broker-host", host,
+                    "--broker-port", port, "--remote-units", UNIT, "--fmu-dir", fmu_dir,
+                    "--out", out)
     time.sleep(2.0)  # the broker is up (a unit may also come first: it waits for it)
-    unit = hydrofmu("federate", study, "--unit", UNIT, "--broker", f"127.0.0.1:{port}",
+    unit = hydrofmu("federate", study, "--unit", UNIT, "--broker", f"{host}:{port}",
                     "--fmu-dir", fmu_dir, "--out", out)
     (code, err), (unit_code, unit_err) = finish(grid), finish(unit)
     assert code == unit_code == 0, err + unit_err

@@ -57,6 +57,9 @@ class FederationOptions:
     loopback address"""
     broker_port: int | None = None
     """the port of the broker hydrofmu starts (default: a free one from HELICS's 23404)"""
+    broker_host: str = LOOPBACK
+    """the address of this machine the broker hydrofmu starts listens on (the loopback
+    address: units on this machine only)"""
     remote_units: tuple[str, ...] = ()
     """units that others start (on other machines): hydrofmu starts the rest"""
     core_type: str = "zmq"
@@ -73,7 +76,7 @@ def check_remote_units(study: GridStudy, options: FederationOptions, coupled) ->
     if options.remote_units and not options.broker and options.broker_port is None:
         raise ParameterError("--remote-units: the units on other machines need to know the "
                              "broker: give --broker HOST:PORT (a broker others reach) or "
-                             "--broker-port")
+                             "--broker-port (and --broker-host)")
 
 
 # ------------------------------------------------------------------ the grid federate
@@ -96,10 +99,11 @@ def run_grid_federation(study: GridStudy, fmu_dir: str | Path = "fmus",
     with ExitStack() as stack:
         broker = options.broker
         if not broker:
-            port = options.broker_port or free_port()
-            handle = start_broker(helics, 1 + len(coupled), options.core_type, LOOPBACK, port)
+            host = options.broker_host
+            port = options.broker_port or free_port(host)
+            handle = start_broker(helics, 1 + len(coupled), options.core_type, host, port)
             stack.callback(_close_broker, helics, handle)
-            broker = f"{LOOPBACK}:{port}"
+            broker = f"{host}:{port}"
         else:
             parse_address(broker)
         local = [u for u in coupled if u.name not in options.remote_units]
