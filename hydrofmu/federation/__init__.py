@@ -1,2 +1,4 @@
-"""hydrofmu across processes and machines: a scenario's components as a HELICS value federate
-(``hydrofmu federate``), stepping with hydrofmu's master."""
+"""hydrofmu across processes and machines, on HELICS: a scenario's components as a value
+federate (``hydrofmu federate``, :mod:`.federate`), a grid study as a federation of ANDES's
+grid and its units (``hydrofmu grid --federation``, :mod:`.grid`), both exchanging values by
+one protocol (:mod:`.link`)."""

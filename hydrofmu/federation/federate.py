@@ -21,7 +21,7 @@ from typing import Mapping
 
 import numpy as np
 
-from ..master.cosim import CoSimulation, SimulationError
+from ..master.cosim import CoSimulation
 from ..master.results import Interrupts, Result, partial_results_kept
 from ..master.run import scenario_fmus
 from ..master.scenario import Scenario
@@ -152,7 +152,7 @@ def stopped(link: Link, error: BaseException, names: list[str], data: np.ndarray
     if isinstance(error, link.helics.HelicsException):
         error = FederationError(f"federate {link.name}: the federation stopped at t = "
                                 f"{link.time:.9g} s: {error}")
-    if isinstance(error, (SimulationError, FederationError, KeyboardInterrupt)):
+    if isinstance(error, (RuntimeError, KeyboardInterrupt)):  # an FMU's, ANDES's, HELICS's
         error.partial = Result(names, data[:done].copy())
     return error
 

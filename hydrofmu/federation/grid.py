@@ -30,8 +30,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..grid.andes_case import GridError
-from ..grid.coupling import (grid_case, power_output, speed_inputs,
+from ..grid.coupling import (coupled_units, grid_case, power_output, speed_inputs,
                              unit_output_names, unit_simulation)
 from ..grid.study import GridStudy, HydroUnit
 from ..master.cosim import CoSimulation
@@ -92,9 +91,11 @@ def run_grid_federation(study: GridStudy, fmu_dir: str | Path = "fmus",
     end every federate (each unit keeps its rows in ``<study>.<unit>.partial.csv``) and raise
     with ``partial``: the grid's rows so far."""
     helics = import_helics()
-    check_options(GRID, options.core_type, options.init_iterations, study.step)
+    check_options(GRID, options.core_type, options.init_iterations, study.step)  # before ANDES
+    check_remote_units(study, options, coupled_units(study, andes_models))
+    if options.broker:
+        parse_address(options.broker)
     case, coupled = grid_case(study, andes_models, report=report)
-    check_remote_units(study, options, coupled)
     generators = [case.idx(u.generator) for u in coupled]
     with ExitStack() as stack:
         broker = options.broker
@@ -104,8 +105,6 @@ def run_grid_federation(study: GridStudy, fmu_dir: str | Path = "fmus",
             handle = start_broker(helics, 1 + len(coupled), options.core_type, host, port)
             stack.callback(_close_broker, helics, handle)
             broker = f"{host}:{port}"
-        else:
-            parse_address(broker)
         local = [u for u in coupled if u.name not in options.remote_units]
         processes = stack.enter_context(_UnitProcesses(study, local, broker, fmu_dir, out_dir,
                                                        options))
@@ -159,12 +158,6 @@ def _grid_steps(link: Link, study: GridStudy, case, coupled: list[HydroUnit], ge
         link.disconnect()
         return Result(names, data)
     except BaseException as error:
-        if isinstance(error, GridError):  # the federation's error, and the grid's rows
-            link.fail(f"federate {GRID}: {error}")
-            done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() \
-                else len(data)
-            error.partial = Result(names, data[:done].copy())
-            raise
         raise stopped(link, error, names, data) from None
 
 

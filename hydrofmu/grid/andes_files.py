@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import logging
+import sys
 import tempfile
 import warnings
 
@@ -23,7 +24,12 @@ def import_andes():
     # ANDES reports every step otherwise; no log file, and a log folder named, so that it makes
     # none in the temporary directory (one per call, left there)
     andes.config_logger(stream_level=logging.ERROR, file=False, log_path=tempfile.gettempdir())
-    logging.getLogger("andes").setLevel(logging.ERROR)  # and formats each debug message
+    logger = logging.getLogger("andes")
+    logger.setLevel(logging.ERROR)  # and formats each debug message
+    for handler in logger.handlers:  # ANDES configures its handler once: on today's stderr
+        if isinstance(handler, logging.StreamHandler) and \
+                not isinstance(handler, logging.FileHandler):
+            handler.stream = sys.stderr  # (setStream would flush a closed one)
     return andes
 
 

@@ -97,7 +97,7 @@ def run_grid_study(study: GridStudy, fmu_dir: str | Path = "fmus",
     bar = ProgressBar(study.stop_time) if progress else None
     with partial_results_kept(out_dir / f"{study.name}.partial.csv"):
         result = run(study, fmu_dir, andes_models=andes_models, progress=bar,
-                          report=lambda note: print(f"note: {note}", file=sys.stderr))
+                     report=lambda note: print(f"note: {note}", file=sys.stderr))
     csv = result.to_csv(out_dir / f"{study.name}.csv")
     png = plot_grid(result, out_dir / f"{study.name}.png", study.description) if plot else None
     return GridOutput(result, csv, png)

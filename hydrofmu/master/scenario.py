@@ -42,8 +42,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 from ..params import ParameterError
 from ..exchange.toml import find_shipped, read_toml, reject_unknown_keys
