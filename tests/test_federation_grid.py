@@ -230,3 +230,14 @@ def test_without_helics_the_federation_says_what_to_install(study, tmp_path):
     assert done.returncode == 2, done.stderr
     assert "pip install \"hydrofmu[helics]\"" in done.stderr and len(
         done.stderr.strip().splitlines()) == 1, done.stderr
+
+
+def test_ctrl_c_while_the_grid_waits_for_a_unit_that_never_comes(study, fmu_dir, tmp_path):
+    """HELICS's wait for the federation to gather does not return by itself: Ctrl-C must end
+    it (exit 130), as anywhere else."""
+    grid = hydrofmu("grid", study, "--federation", "--no-plot", "--broker-port", broker_port(),
+                    "--remote-units", UNIT, "--fmu-dir", fmu_dir, "--out", tmp_path / "out")
+    time.sleep(6.0)  # ANDES has loaded the case and the grid federate waits
+    grid.send_signal(signal.SIGINT)
+    code, err = finish(grid, 30)
+    assert code == 130 and "Traceback" not in err, err

@@ -25,7 +25,10 @@ other federate's next HELICS call raises, and it stops too.
 """
 from __future__ import annotations
 
+import select
+import signal
 import socket
+import threading
 from typing import Callable, Mapping, Sequence
 
 from ..params import ParameterError
@@ -159,6 +162,7 @@ class Link:
             raise FederationError(f"federate {name}: {error}") from None
         self._sent: list[float | None] = [None] * len(self._publications)
         self.time = 0.0
+        self._interrupts = _CtrlC(self)
 
     @staticmethod
     def _core_init(broker: str, core_type: str) -> str:
@@ -237,4 +241,54 @@ class Link:
         self.helics.helicsFederateDisconnect(self.fed)
 
     def close(self) -> None:
+        if hasattr(self, "_interrupts"):
+            self._interrupts.stop()
         self.helics.helicsFederateFree(self.fed)
+
+
+class _CtrlC:
+    """Ctrl-C while the main thread waits in HELICS (for a federate that never comes, or one
+    that hangs): Python would run its handler only when the call returns, so a thread that
+    sees the signal on the interpreter's wake-up descriptor (written at once, in C) makes the
+    call return (:meth:`Link.interrupt`); the KeyboardInterrupt follows as usual. In the main
+    thread only (elsewhere there are no signals to see)."""
+
+    def __init__(self, link: Link):
+        self._done = threading.Event()
+        self._thread = None
+        if threading.current_thread() is not threading.main_thread():
+            return
+        self._read, self._write = socket.socketpair()
+        for end in (self._read, self._write):
+            end.setblocking(False)
+        try:
+            self._previous = signal.set_wakeup_fd(self._write.fileno(),
+                                                  warn_on_full_buffer=False)
+        except ValueError:  # not the main interpreter
+            self._read.close()
+            self._write.close()
+            return
+
+        def watch() -> None:
+            while not self._done.is_set():
+                ready, _, _ = select.select([self._read], [], [], 0.2)
+                if ready:
+                    try:
+                        signals = self._read.recv(64)
+                    except BlockingIOError:
+                        continue
+                    if signal.SIGINT in signals:
+                        link.interrupt(f"federate {link.name}: interrupted (Ctrl-C)")
+
+        self._thread = threading.Thread(target=watch, daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        if self._thread is None:
+            return
+        self._done.set()
+        self._thread.join()
+        self._thread = None
+        signal.set_wakeup_fd(self._previous)
+        self._read.close()
+        self._write.close()
