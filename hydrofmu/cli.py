@@ -383,9 +383,7 @@ def _dyr(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .backends.build import build_named
-    from .exchange.dyr import (fmu_names, read_dyr_file, read_records, skipped_text, write_dyr,
-                               write_records)
-    from .params import ParameterError
+    from .exchange.dyr import (fmu_names, read_dyr_file, read_records, skipped_text)
 
     source = Path(args.file)
     if source.suffix.lower() == ".toml":  # records written by --write
@@ -394,13 +392,8 @@ def _dyr(args: argparse.Namespace) -> int:
         dyr = read_dyr_file(source)
         records, skipped = dyr.records, dyr.skipped
     if args.write:
-        target = Path(args.write)
-        if target.suffix.lower() not in (".toml", ".dyr"):
-            raise ParameterError(f"--write {target}: expected a .toml or .dyr file")
-        written = (write_records(records, target, source.name)
-                   if target.suffix.lower() == ".toml" else write_dyr(records, target))
-        print(f"wrote {written} ({len(records)} hydro record{'s' * (len(records) != 1)})")
-        return 0
+        return _write_records(records, Path(args.write), source,
+                              getattr(args, "mwbase", None))
     dest = Path(args.dest) if args.dest else Path("fmus") / source.stem
     rows = [["record", "line", "model", "FMU"]]
     for record in records:
@@ -417,6 +410,72 @@ def _dyr(args: argparse.Namespace) -> int:
                                                         fmu_names(record))], dest)
     print(f"built {len(built)} FMU{'s' * (len(built) != 1)} of {len(records)} hydro "
           f"record{'s' * (len(records) != 1)} in {dest}")
+    return 0
+
+
+def _write_records(records, target, source, mwbase: float | None) -> int:
+    """``--write``: the records as .toml, .dyr or (HYGOV records) a CGMES DY .xml."""
+    from .exchange.dyr import write_dyr, write_records
+    from .params import ParameterError
+
+    suffix = target.suffix.lower()
+    if suffix not in (".toml", ".dyr", ".xml"):
+        raise ParameterError(f"--write {target}: expected a .toml, .dyr or .xml (CGMES) file")
+    if suffix == ".xml":
+        from .exchange.cgmes import write_dy
+
+        if mwbase is None:
+            raise ParameterError(f"--write {target}: CGMES needs each governor's power base "
+                                 "(mwbase), which a .dyr record does not carry: give "
+                                 "hydrofmu import ... --mwbase MW (the machines' MVA base)")
+        written = write_dy([(record, mwbase) for record in records], target)
+    elif suffix == ".dyr" and any(record.bus == 0 for record in records):
+        raise ParameterError(f"--write {target}: a .dyr record needs a bus number; machines "
+                             "named other than \"BUS ID\" have none")
+    else:
+        written = (write_records(records, target, source.name) if suffix == ".toml"
+                   else write_dyr(records, target))
+    print(f"wrote {written} ({len(records)} hydro record{'s' * (len(records) != 1)})")
+    return 0
+
+
+def _import(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .params import ParameterError
+
+    source = Path(args.file)
+    suffix = source.suffix.lower()
+    if suffix in (".dyr", ".toml"):
+        return _dyr(args)  # the reader of hydrofmu dyr, its table
+    if suffix == ".dyd":
+        raise ParameterError(f"{source}: PSLF .dyd files are not read yet (PSS/E .dyr and "
+                             "CGMES .xml/.zip are)")
+    if suffix not in (".xml", ".zip"):
+        raise ParameterError(f"{source}: expected a PSS/E .dyr or a CGMES DY .xml or .zip")
+    from .backends.build import build_named
+    from .exchange.cgmes import NOT_COVERED, fmu_name, read_dy
+
+    governors = read_dy(source).governors
+    built_from = [g for g in governors if g.record is not None]
+    if args.write:
+        return _write_records([g.record for g in built_from], Path(args.write), source,
+                              args.mwbase)
+    dest = Path(args.dest) if args.dest else Path("fmus") / source.stem
+    rows = [["governor", "machine", "model", "FMU"]]
+    for g in governors:
+        where = (fmu_name(g) if g.record is not None else
+                 "enabled = false: read, not built" if not g.enabled else NOT_COVERED[g.cls])
+        base = f"on mwbase {g.values['mwbase']:g} MW" if "mwbase" in g.values else ""
+        rated = f", machine {g.rated_s:g} MVA" if g.rated_s else ""
+        rows.append([f"{g.cls} {g.name or g.mrid}", g.machine,
+                     g.record.model.lower() if g.record else "-",
+                     where + (f" ({base}{rated})" if g.record is not None and base else "")])
+    print("\n".join(_aligned(rows)), flush=True)
+    built = build_named([(fmu_name(g), s.model, s.parameters.as_dict())
+                         for g in built_from for s in g.record.parameter_sets], dest)
+    print(f"built {len(built)} FMU{'s' * (len(built) != 1)} of {len(governors)} hydro "
+          f"governor{'s' * (len(governors) != 1)} in {dest}")
     return 0
 
 
@@ -640,6 +699,23 @@ def main(argv: list[str] | None = None) -> int:
                           "table per record, CONs by PSS/E's names) or .dyr; values exactly "
                           "as read")
     dyr.set_defaults(run=_dyr)
+
+    imported = commands.add_parser(
+        "import", help="a PSS/E .dyr or a CGMES DY file: build an FMU for every hydro "
+                       "governor, or write them as another format",
+        description="Read the hydro turbine-governors of a PSS/E .dyr file or a CGMES dynamics "
+                    "(DY) profile\n(.xml, or a .zip of a model's profiles; CGMES 2.4.15 or "
+                    "3.0); build the FMU of each one\nhydrofmu covers, list the others with "
+                    "where they stand.")
+    imported.add_argument("file", help="a .dyr, a records .toml, or a CGMES .xml or .zip")
+    imported.add_argument("--dest", help="folder for the FMUs (default: fmus/FILE-STEM)")
+    imported.add_argument("--write", metavar="FILE",
+                          help="instead of building, write the records read as FILE: .toml, "
+                          ".dyr or .xml (CGMES DY), values exactly as read")
+    imported.add_argument("--mwbase", type=float, metavar="MW",
+                          help="with --write OUT.xml of .dyr records: the power base each "
+                          "governor gets (a .dyr record does not carry it)")
+    imported.set_defaults(run=_import)
 
     for name in ("simulate", "figures", "rejections", "paper", "sweep", "federate"):
         commands.choices[name].add_argument(

@@ -200,11 +200,11 @@ def _numbers(path, line, model, values, names):
     return numbers
 
 
-def _parameter_set(path, line, key, values) -> ParameterSet:
+def _parameter_set(where: str, key, values) -> ParameterSet:
     try:
         return ParameterSet(key, REGISTRY[key].model.Parameters(**values))
     except ParameterError as error:
-        raise ParameterError(f"{path}:{line}: {error}") from None
+        raise ParameterError(f"{where}: {error}") from None
 
 
 def _ieeeg3(cons: dict[str, float]) -> dict[str, float]:
@@ -231,7 +231,7 @@ def _pidgov(cons: dict[str, float]) -> dict[str, float]:
         low, high = (gate_power(curve, values[k]) for k in ("GMIN", "GMAX"))
         values["Pm_0"] = min(max(PidgovParameters.Pm_0, low), high)  # else the check says why
     return values
-def _wehgov(path, line, cons: dict[str, float]) -> ParameterSet:
+def _wehgov(where: str, cons: dict[str, float]) -> ParameterSet:
     """A WEHGOV record's parameter set; ``Pm_0``, which the record does not give, is the
     default if the gate limits allow it (at head 1), else the middle of the powers they allow.
     An error of the tables' order says which order was read."""
@@ -247,7 +247,7 @@ def _wehgov(path, line, cons: dict[str, float]) -> ParameterSet:
         if not low < values["Pm_0"] < high:
             values["Pm_0"] = 0.5 * (low + high)
     try:
-        return _parameter_set(path, line, "wehgov", values)
+        return _parameter_set(where, "wehgov", values)
     except ParameterError as error:
         if "table" not in str(error):
             raise
@@ -275,18 +275,19 @@ def _wpidhy(cons: dict[str, float]) -> dict[str, float]:
     return values
 
 
-def _parameter_sets(path, line, model: str, cons: dict[str, float]
-                    ) -> tuple[ParameterSet, ...]:
-    """The parameter sets of hydrofmu's models that a record of ``model`` becomes."""
+def parameter_sets(where: str, model: str, cons: dict[str, float]
+                   ) -> tuple[ParameterSet, ...]:
+    """The parameter sets of hydrofmu's models that a record of ``model`` (a PSS/E name, its
+    CONs by PSS/E's names) becomes; an error starts with ``where``."""
     if model == "IEEEG3":
-        return (_parameter_set(path, line, "ieeeg3", _ieeeg3(cons)),)
+        return (_parameter_set(where, "ieeeg3", _ieeeg3(cons)),)
     if model == "PIDGOV":
-        return (_parameter_set(path, line, "pidgov", _pidgov(cons)),)
+        return (_parameter_set(where, "pidgov", _pidgov(cons)),)
     if model == "WEHGOV":
-        return (_wehgov(path, line, cons),)
+        return (_wehgov(where, cons),)
     if model == "WPIDHY":
-        return (_parameter_set(path, line, "wpidhy", _wpidhy(cons)),)
-    return (_parameter_set(path, line, model.lower(), cons),)
+        return (_parameter_set(where, "wpidhy", _wpidhy(cons)),)
+    return (_parameter_set(where, model.lower(), cons),)
 
 
 def read_dyr_file(path: str | Path) -> DyrFile:
@@ -322,7 +323,7 @@ def read_dyr_file(path: str | Path) -> DyrFile:
             continue
         cons = _numbers(path, line, model, values, RECORD_CONS[model])
         records.append(DyrRecord(bus, model, machine, line,
-                                 _parameter_sets(path, line, model, cons), cons))
+                                 parameter_sets(f"{path}:{line}", model, cons), cons))
     return DyrFile(records, skipped)
 
 
@@ -408,5 +409,6 @@ def read_records(path: str | Path) -> list[DyrRecord]:
         values = _numbers(where, entry["line"], model,
                           [repr(v) for v in cons.values()], RECORD_CONS[model])
         records.append(DyrRecord(entry["bus"], model, entry["machine"], entry["line"],
-                                 _parameter_sets(where, entry["line"], model, values), values))
+                                 parameter_sets(f"{where}:{entry['line']}", model, values),
+                                 values))
     return records
