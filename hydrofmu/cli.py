@@ -424,11 +424,7 @@ def _write_records(records, target, source, mwbase: float | None) -> int:
     if suffix == ".xml":
         from .exchange.cgmes import write_dy
 
-        if mwbase is None:
-            raise ParameterError(f"--write {target}: CGMES needs each governor's power base "
-                                 "(mwbase), which a .dyr record does not carry: give "
-                                 "hydrofmu import ... --mwbase MW (the machines' MVA base)")
-        written = write_dy([(record, mwbase) for record in records], target)
+        written = write_dy(records, target, mwbase)
     elif suffix == ".dyr" and any(record.bus == 0 for record in records):
         raise ParameterError(f"--write {target}: a .dyr record needs a bus number; machines "
                              "named other than \"BUS ID\" have none")

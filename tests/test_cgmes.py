@@ -10,8 +10,10 @@ import pytest
 from fmpy import read_model_description
 
 from hydrofmu.cli import main
-from hydrofmu.exchange.cgmes import GOVHYDRO1_TO_HYGOV, read_dy
-from hydrofmu.exchange.dyr import read_dyr_file
+from hydrofmu.exchange.cgmes import (GOVHYDRO1_TO_HYGOV, GOVHYDRO4_TO_HYGOV4,
+                                     GOVHYDROPID2_TO_PIDGOV, read_dy)
+from hydrofmu.exchange.dyr import HYGOV4_CONS, DyrRecord, dyr_text, parameter_sets, read_dyr_file
+from hydrofmu.registry import REGISTRY
 
 CIM3 = "http://iec.ch/TC57/CIM100#"
 CIM16 = "http://iec.ch/TC57/2013/CIM-schema-cim16#"
@@ -92,7 +94,8 @@ def test_dyr_to_cgmes_and_back_is_exact(tmp_path, capsys):
     source = "tests/data/plant.dyr"
     first = tmp_path / "plant.xml"
     assert main(["import", source, "--write", str(first), "--mwbase", "150"]) == 2  # IEEEG3
-    assert "CGMES writing covers HYGOV (GovHydro1) only" in capsys.readouterr().err
+    assert "IEEEG3 record of machine 102 G2: CGMES writing covers HYGOV, PIDGOV, HYGOV4" in \
+        capsys.readouterr().err
     hygov_only = tmp_path / "hygov.dyr"
     record, = [r for r in read_dyr_file(source).records if r.model == "HYGOV"]
     hygov_only.write_text(f"{record.bus} 'HYGOV' '{record.machine}' "
@@ -138,3 +141,65 @@ def test_a_pslf_file_says_it_is_not_read_yet(tmp_path, capsys):
     path.write_text("hygov 1 \"B\" 13.8 \"1\" : mwcap=100 0.05 /\n")
     assert main(["import", str(path)]) == 2
     assert "PSLF .dyd files are not read yet" in capsys.readouterr().err
+
+
+PID2 = {"feedbackSignal": "true", "rperm": 0.05, "treg": 0.01, "kp": 5.0, "ki": 1.0, "kd": 0.0,
+        "ta": 0.2, "tb": 0.2, "d": 0.0, "g0": 0.0, "g1": 0.3, "p1": 0.28, "g2": 0.7,
+        "p2": 0.72, "p3": 1.0, "gmax": 1.0, "gmin": 0.0, "atw": 1.0, "tw": 1.2, "velmax": 0.2,
+        "velmin": 0.15, "mwbase": 120.0}
+"""a GovHydroPID2 with the gate fed back and its closing rate written as a magnitude"""
+
+
+def hygov4_cons() -> dict:
+    defaults = REGISTRY["hygov4"].model.Parameters()
+    return {c: float(getattr(defaults, c)) for c in HYGOV4_CONS}
+
+
+def test_govhydropid2_and_govhydro4_are_built_as_pidgov_and_hygov4(tmp_path, capsys):
+    hydro4 = {a: hygov4_cons()[c] for a, c in GOVHYDRO4_TO_HYGOV4.items()}
+    hydro4["qn1"] = hydro4.pop("qnl")  # CGMES 2.4.15's spelling
+    hydro4["uc"] = abs(hydro4["uc"])  # a magnitude, as the standard's typical value
+    path = tmp_path / "dy.xml"
+    path.write_text(document(governor("GovHydroPID2", "_p", PID2).replace("'true'", "true"),
+                             governor("GovHydro4", "_h4", hydro4), cim=CIM16))
+    pid2, gov4 = read_dy(path).governors
+    assert pid2.record.cons["M"] == 1 and type(pid2.record.cons["M"]) is int
+    assert pid2.record.cons["VELMIN"] == -0.15  # the signed lower limit PSS/E has
+    for attribute, con in GOVHYDROPID2_TO_PIDGOV.items():
+        if attribute not in ("feedbackSignal", "velmin"):
+            assert pid2.record.cons[con] == PID2[attribute], con
+    assert gov4.record.cons == hygov4_cons()  # Uc signed again, Qnl from qn1, Hdam1 0
+    assert main(["import", str(path), "--dest", str(tmp_path / "fmus")]) == 0
+    assert "built 2 FMUs of 2 hydro governors" in capsys.readouterr().out
+    assert {f.name for f in (tmp_path / "fmus").glob("*.fmu")} == {"PIDGOV__sm1.fmu",
+                                                                   "HYGOV4__sm1.fmu"}
+
+
+def test_pidgov_and_hygov4_records_round_trip_through_cgmes(tmp_path):
+    source = tmp_path / "units.dyr"
+    pidgov, = read_dyr_file("tests/data/psid/ThreeBus_PIDGOV_GateFlag.dyr").records
+    cons = hygov4_cons()
+    hygov4 = DyrRecord(103, "HYGOV4", "H4", 0, parameter_sets("test", "HYGOV4", cons), cons)
+    source.write_text(dyr_text([pidgov, hygov4]))
+    xml, back = tmp_path / "units.xml", tmp_path / "back.dyr"
+    assert main(["import", str(source), "--write", str(xml), "--mwbase", "100"]) == 0
+    assert main(["import", str(xml), "--write", str(back)]) == 0
+    for before, after in zip((pidgov, hygov4), read_dyr_file(back).records):
+        assert (after.model, after.bus, after.machine) == (before.model, before.bus,
+                                                           before.machine)
+        assert {k: float(v).hex() for k, v in after.cons.items()} == {
+            k: float(v).hex() for k, v in before.cons.items()}
+        assert type(after.cons.get("M", 0.0)) is type(before.cons.get("M", 0.0))
+
+
+@pytest.mark.parametrize("change, expected", [({"Hdam1": 1.05}, "Hdam1 = 1.05: CGMES"),
+                                              ({"Trate": 0.0}, "Trate = 0 (the machine's")])
+def test_a_hygov4_value_cgmes_cannot_hold_is_refused(tmp_path, capsys, change, expected):
+    cons = {**hygov4_cons(), **change}
+    record = DyrRecord(103, "HYGOV4", "H4", 0, parameter_sets("test", "HYGOV4", cons), cons)
+    source = tmp_path / "unit.dyr"
+    source.write_text(dyr_text([record]))
+    assert main(["import", str(source), "--write", str(tmp_path / "unit.xml")]) == 2
+    err = capsys.readouterr().err
+    assert expected in err and "HYGOV4 record of machine 103 H4" in err, err
+    assert not (tmp_path / "unit.xml").exists()

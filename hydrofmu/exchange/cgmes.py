@@ -34,7 +34,18 @@ hdam       -       head at the dam, pu: PSS/E's HYGOV has it 1; another value is
 mwbase     -       the base of the powers (At, Dturb, the mechanical power), MW
 =========  ======  ==============================================================
 
-The other hydro classes of the standard are read and reported, not built (see
+``GovHydroPID2`` -> ``pidgov`` (PSS/E's PIDGOV), attribute for CON in PSS/E's order
+(:data:`GOVHYDROPID2_TO_PIDGOV`): feedbackSignal is the ICON M (true: the gate fed back, 1;
+false: the electrical power, 0), d is DTURB, the others are named alike; powers on mwbase.
+
+``GovHydro4`` -> ``hygov4`` (PSLF's hygov4), :data:`GOVHYDRO4_TO_HYGOV4`: mwbase is Trate
+(both the MW base of the governor's and turbine's per unit), gmax and gmin are Pmax and Pmin
+(gate limits in both), qnl (2.4.15: qn1) is Qnl, the others are named alike; PSLF's Hdam1,
+which CGMES lacks, is 0 ("not used"); db1 in Hz and db2 in MW in both. CGMES 3.0's ``model``
+(simple, Francis/Pelton, Kaplan) is not read: the curve points say which.
+
+The closing rate limits (GovHydroPID2.velmin, GovHydro4.uc) are read as :data:`CLOSING_RATES`
+says. The other hydro classes of the standard are read and reported, not built (see
 :data:`NOT_COVERED`); a governor with ``enabled`` false is read and reported, not built.
 """
 from __future__ import annotations
@@ -46,7 +57,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from .atomic import atomic_path
-from .dyr import HYGOV_CONS, DyrRecord, parameter_sets
+from .dyr import HYGOV4_CONS, HYGOV_CONS, PIDGOV_CONS, DyrRecord, parameter_sets
 from ..params import ParameterError
 
 RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
@@ -59,12 +70,40 @@ GOVHYDRO1_TO_HYGOV = {"rperm": "R", "rtemp": "r", "tr": "Tr", "tf": "Tf", "tg": 
 """GovHydro1's attribute -> HYGOV's CON (the table above)"""
 assert tuple(GOVHYDRO1_TO_HYGOV.values()) == HYGOV_CONS
 
-COVERED = {"GovHydro1": ("HYGOV", GOVHYDRO1_TO_HYGOV)}
+GOVHYDROPID2_TO_PIDGOV = {"feedbackSignal": "M", "rperm": "RPERM", "treg": "TREG",
+                          "kp": "KP", "ki": "KI", "kd": "KD", "ta": "TA", "tb": "TB",
+                          "d": "DTURB", "g0": "G0", "g1": "G1", "p1": "P1", "g2": "G2",
+                          "p2": "P2", "p3": "P3", "gmax": "GMAX", "gmin": "GMIN", "atw": "ATW",
+                          "tw": "TW", "velmax": "VELMAX", "velmin": "VELMIN"}
+"""GovHydroPID2's attribute -> PIDGOV's ICON or CON, in PSS/E's order"""
+assert tuple(GOVHYDROPID2_TO_PIDGOV.values()) == PIDGOV_CONS
+
+GOVHYDRO4_TO_HYGOV4 = {"mwbase": "Trate", "tg": "Tg", "tp": "Tp", "uo": "Uo", "uc": "Uc",
+                       "gmax": "Pmax", "gmin": "Pmin", "rperm": "Rperm", "rtemp": "Rtemp",
+                       "tr": "Tr", "tw": "Tw", "at": "At", "dturb": "Dturb", "hdam": "Hdam",
+                       "qnl": "Qnl", "db1": "db1", "eps": "Eps", "db2": "db2",
+                       **{f"{k}{i}": f"{k.capitalize()}{i}" for i in range(6)
+                          for k in ("gv", "pgv")},
+                       **{f"bgv{i}": f"Bgv{i}" for i in range(6)}, "bmax": "Bmax",
+                       "tblade": "Tblade"}
+"""GovHydro4's attribute -> HYGOV4's CON (PSLF's order but Hdam1, which CGMES lacks: read as
+0, PSLF's "not used"); ``qnl`` is CGMES 3.0's name, 2.4.15 spells it ``qn1``"""
+assert [c for c in HYGOV4_CONS if c != "Hdam1"] == sorted(
+    GOVHYDRO4_TO_HYGOV4.values(), key=HYGOV4_CONS.index)
+
+COVERED = {"GovHydro1": ("HYGOV", GOVHYDRO1_TO_HYGOV),
+           "GovHydroPID2": ("PIDGOV", GOVHYDROPID2_TO_PIDGOV),
+           "GovHydro4": ("HYGOV4", GOVHYDRO4_TO_HYGOV4)}
 """class -> (the PSS/E model hydrofmu builds it as, attribute -> CON)"""
+MODEL_CLASS = {model: cls for cls, (model, _) in COVERED.items()}
+
+CLOSING_RATES = {"GovHydroPID2": "velmin", "GovHydro4": "uc"}
+"""A closing rate limit: the standard's text calls it a "maximum closing velocity" and gives a
+positive typical value (GovHydro4.uc 0.2), PSS/E and PSLF a signed lower limit (< 0). A positive
+value is read as the magnitude (a lower rate limit above 0 would forbid closing the gate at
+all), a negative one as the signed limit; written back signed, as PSS/E and PSLF have it."""
 
 NOT_COVERED = {
-    "GovHydro4": "read, not built: its correspondence with PSLF's hygov4 is not yet mapped",
-    "GovHydroPID2": "read, not built: its correspondence with PSS/E's PIDGOV is not yet mapped",
     "GovHydroWPID": "read, not built: its correspondence with PSS/E's WPIDHY is not yet mapped",
     "GovHydroWEH": "read, not built: its correspondence with PSS/E's WEHGOV is not yet mapped",
     "GovHydroIEEE0": "read, not built: hydrofmu models IEEEG2, not yet compared with it",
@@ -183,6 +222,8 @@ def _governor(path: Path, document: str, element, cls: str, elements) -> Governo
         if not attribute.startswith(f"{cls}."):
             continue
         key, text = attribute[len(cls) + 1:], (child.text or "").strip()
+        if cls == "GovHydro4" and key == "qn1":  # CGMES 2.4.15's name of qnl
+            key = "qnl"
         if text in ("true", "false"):  # a flag (GovHydroPID2.feedbackSignal)
             values[key] = float(text == "true")
             continue
@@ -217,13 +258,20 @@ def _governor(path: Path, document: str, element, cls: str, elements) -> Governo
 
 def _record(where: str, cls: str, values: dict[str, float], machine: str) -> DyrRecord:
     model, mapping = COVERED[cls]
-    missing = [a for a in (*mapping, "mwbase") if a not in values]
+    missing = [a for a in dict.fromkeys((*mapping, "mwbase")) if a not in values]
     if missing:
         raise ParameterError(f"{where}: missing {', '.join(f'{cls}.{a}' for a in missing)}")
     if cls == "GovHydro1" and values.get("hdam", 1.0) != 1.0:
         raise ParameterError(f"{where}: {cls}.hdam = {values['hdam']!r}: PSS/E's HYGOV, "
                              "which hydrofmu builds, has the head at the dam 1 pu")
     cons = {con: values[attribute] for attribute, con in mapping.items()}
+    if cls in CLOSING_RATES:
+        con = mapping[CLOSING_RATES[cls]]
+        cons[con] = -abs(cons[con])
+    if model == "PIDGOV":
+        cons["M"] = int(cons["M"])  # PSS/E's ICON: 1 the gate fed back, 0 the power
+    if model == "HYGOV4":
+        cons = {c: cons.get(c, 0.0) for c in HYGOV4_CONS}  # Hdam1 0: not used
     bus, _, ident = machine.partition(" ")  # "BUS ID", as hydrofmu writes machines
     bus = int(bus) if bus.isdigit() and ident and " " not in ident else 0
     return DyrRecord(bus, model, ident if bus else machine, 0,
@@ -237,19 +285,43 @@ def fmu_name(governor: Governor) -> str:
 
 
 # ------------------------------------------------------------------ writing
-def dy_text(records: list[tuple[DyrRecord, float]]) -> str:
-    """HYGOV records (each with its machine's MVA base, written as ``mwbase``: a .dyr record
-    does not carry it) as a CGMES 2.4.15 DY profile: per record a GovHydro1, the
-    SynchronousMachineSimplified it governs and that machine, named ``"BUS ID"``; each value
-    the shortest text that reads back exactly."""
-    inverse = {con: attribute for attribute, con in GOVHYDRO1_TO_HYGOV.items()}
+def dy_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
+    """HYGOV, PIDGOV and HYGOV4 records as a CGMES 2.4.15 DY profile: per record its
+    GovHydro1, GovHydroPID2 or GovHydro4, the SynchronousMachineSimplified it governs and that
+    machine, named ``"BUS ID"``; each value the shortest text that reads back exactly. A HYGOV
+    or PIDGOV record does not carry its power base: ``mwbase`` [MW] gives it (HYGOV4's is its
+    Trate). A value CGMES cannot hold is refused, naming it: HYGOV4's Hdam1 other than 0 and
+    Trate 0 ("the machine's base": mwbase must be a number of MW)."""
     lines = ['<?xml version="1.0" encoding="utf-8"?>',
              f'<rdf:RDF xmlns:rdf="{RDF}" xmlns:cim="{CIM16}">']
-    for i, (record, base) in enumerate(records, 1):
-        if record.model != "HYGOV":
-            raise ParameterError(f"{record.model} record of machine {record.machine}: CGMES "
-                                 "writing covers HYGOV (GovHydro1) only")
+    for i, record in enumerate(records, 1):
         machine = _xml(f"{record.bus} {record.machine}")
+        where = f"{record.model} record of machine {record.bus} {record.machine}"
+        if record.model not in MODEL_CLASS:
+            raise ParameterError(f"{where}: CGMES writing covers "
+                                 f"{', '.join(MODEL_CLASS)} ({', '.join(COVERED)})")
+        cls = MODEL_CLASS[record.model]
+        inverse = {con: attribute for attribute, con in COVERED[cls][1].items()}
+        cons = dict(record.cons)
+        if record.model == "HYGOV4":
+            if cons["Hdam1"] != 0:
+                raise ParameterError(f"{where}: Hdam1 = {cons['Hdam1']!r}: CGMES's GovHydro4 "
+                                     "has no Hdam1 (only hdam); set Hdam to it and Hdam1 to 0")
+            if cons["Trate"] == 0:
+                raise ParameterError(f"{where}: Trate = 0 (the machine's base): CGMES's "
+                                     "mwbase is a number of MW; give Trate the turbine's MW")
+            del cons["Hdam1"]
+        values = {inverse[con]: value for con, value in cons.items()}
+        if record.model != "HYGOV4":
+            if mwbase is None:
+                raise ParameterError(f"{where}: CGMES needs its power base (mwbase), which a "
+                                     "PSS/E record does not carry: give --mwbase MW (the "
+                                     "machine's MVA base)")
+            values["mwbase"] = mwbase
+        if record.model == "HYGOV":
+            values["hdam"] = 1.0
+        if record.model == "HYGOV4":
+            values["qn1"] = values.pop("qnl")  # CGMES 2.4.15's name
         lines += [f'  <cim:SynchronousMachine rdf:ID="_sm{i}">',
                   f"    <cim:IdentifiedObject.name>{machine}</cim:IdentifiedObject.name>",
                   "  </cim:SynchronousMachine>",
@@ -257,17 +329,17 @@ def dy_text(records: list[tuple[DyrRecord, float]]) -> str:
                   "    <cim:SynchronousMachineDynamics.SynchronousMachine "
                   f'rdf:resource="#_sm{i}"/>',
                   "  </cim:SynchronousMachineSimplified>",
-                  f'  <cim:GovHydro1 rdf:ID="_gov{i}">',
-                  f"    <cim:IdentifiedObject.name>HYGOV {machine}</cim:IdentifiedObject.name>",
+                  f'  <cim:{cls} rdf:ID="_gov{i}">',
+                  f"    <cim:IdentifiedObject.name>{record.model} {machine}"
+                  "</cim:IdentifiedObject.name>",
                   "    <cim:DynamicsFunctionBlock.enabled>true"
                   "</cim:DynamicsFunctionBlock.enabled>",
                   "    <cim:TurbineGovernorDynamics.SynchronousMachineDynamics "
                   f'rdf:resource="#_smd{i}"/>']
-        values = {inverse[con]: value for con, value in record.cons.items()}
-        values.update(hdam=1.0, mwbase=base)
-        lines += [f"    <cim:GovHydro1.{k}>{v!r}</cim:GovHydro1.{k}>"
-                  for k, v in sorted(values.items())]
-        lines.append("  </cim:GovHydro1>")
+        for key, value in sorted(values.items()):
+            text = ("true" if value else "false") if key == "feedbackSignal" else repr(value)
+            lines.append(f"    <cim:{cls}.{key}>{text}</cim:{cls}.{key}>")
+        lines.append(f"  </cim:{cls}>")
     lines.append("</rdf:RDF>")
     return "\n".join(lines) + "\n"
 
@@ -276,7 +348,9 @@ def _xml(text: str) -> str:
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
-def write_dy(records: list[tuple[DyrRecord, float]], path: str | Path) -> Path:
+def write_dy(records: list[DyrRecord], path: str | Path, mwbase: float | None = None
+             ) -> Path:
+    text = dy_text(records, mwbase)  # refused before anything is written
     with atomic_path(path) as temp:
-        Path(temp).write_text(dy_text(records))
+        Path(temp).write_text(text)
     return Path(path)
