@@ -4,6 +4,7 @@ CGMES 2.4.15 and 3.0 and a .zip with the equipment profile; .dyr -> .xml -> .dyr
 .xml are exact; every reader error is one line naming the file and the governor (exit 2)."""
 from __future__ import annotations
 
+import dataclasses
 import zipfile
 
 import pytest
@@ -11,7 +12,7 @@ from fmpy import read_model_description
 
 from hydrofmu.cli import main
 from hydrofmu.exchange.cgmes import (GOVHYDRO1_TO_HYGOV, GOVHYDRO4_TO_HYGOV4,
-                                     GOVHYDROPID2_TO_PIDGOV, read_dy)
+                                     GOVHYDROIEEE0_TO_IEEEG2, GOVHYDROPID2_TO_PIDGOV, read_dy)
 from hydrofmu.exchange.dyr import HYGOV4_CONS, DyrRecord, dyr_text, parameter_sets, read_dyr_file
 from hydrofmu.registry import REGISTRY
 
@@ -61,12 +62,12 @@ def test_import_builds_each_govhydro1_with_its_attributes(tmp_path, capsys, cim)
     path = tmp_path / "dy.xml"
     path.write_text(document(governor("GovHydro1", "_g1", HYDRO, about=cim == CIM3),
                              governor("GovHydro1", "_off", HYDRO, enabled="false"),
-                             governor("GovHydroIEEE0", "_g2", {"k": 20.0, "mwbase": 100.0}),
+                             governor("GovHydroIEEE2", "_g2", {"kturb": 1.0, "mwbase": 100.0}),
                              cim=cim))
     code = main(["import", str(path), "--dest", str(tmp_path / "fmus")])
     out = capsys.readouterr().out
     assert code == 0, out
-    assert "enabled = false: read, not built" in out and "hydrofmu models IEEEG2" in out, out
+    assert "enabled = false: read, not built" in out and "hydrofmu models IEEEG3" in out, out
     assert "built 1 FMU of 3 hydro governors" in out, out
     fmu, = (tmp_path / "fmus").glob("*.fmu")
     assert fmu.name == "HYGOV__sm1.fmu"
@@ -94,8 +95,8 @@ def test_dyr_to_cgmes_and_back_is_exact(tmp_path, capsys):
     source = "tests/data/plant.dyr"
     first = tmp_path / "plant.xml"
     assert main(["import", source, "--write", str(first), "--mwbase", "150"]) == 2  # IEEEG3
-    assert "IEEEG3 record of machine 102 G2: CGMES writing covers HYGOV, PIDGOV, HYGOV4" in \
-        capsys.readouterr().err
+    assert "IEEEG3 record of machine 102 G2: CGMES writing covers HYGOV, IEEEG2, PIDGOV, " \
+        "HYGOV4" in capsys.readouterr().err
     hygov_only = tmp_path / "hygov.dyr"
     record, = [r for r in read_dyr_file(source).records if r.model == "HYGOV"]
     hygov_only.write_text(f"{record.bus} 'HYGOV' '{record.machine}' "
@@ -203,3 +204,23 @@ def test_a_hygov4_value_cgmes_cannot_hold_is_refused(tmp_path, capsys, change, e
     err = capsys.readouterr().err
     assert expected in err and "HYGOV4 record of machine 103 H4" in err, err
     assert not (tmp_path / "unit.xml").exists()
+
+
+def test_govhydroieee0_is_built_as_ieeeg2_and_round_trips(tmp_path):
+    """Read as IEEEG2, given a bus number (the DY file alone has none), written and read
+    back: every CON as read."""
+    ieee0 = {"k": 20.0, "t1": 0.25, "t2": 2.0, "t3": 0.1, "pmax": 1.0, "pmin": 0.0, "t4": 1.2,
+             "mwbase": 80.0}
+    path = tmp_path / "dy.xml"
+    path.write_text(document(governor("GovHydroIEEE0", "_i", ieee0)))
+    g, = read_dy(path).governors
+    assert g.record.model == "IEEEG2"
+    assert g.record.cons == {c: ieee0[a] for a, c in GOVHYDROIEEE0_TO_IEEEG2.items()}
+    back, again = tmp_path / "back.dyr", tmp_path / "again.xml"
+    g = dataclasses.replace(g, record=dataclasses.replace(g.record, bus=7))
+    (tmp_path / "rec.dyr").write_text(dyr_text([g.record]))
+    assert main(["import", str(tmp_path / "rec.dyr"), "--write", str(again), "--mwbase",
+                 "80"]) == 0
+    assert main(["import", str(again), "--write", str(back)]) == 0
+    after, = read_dyr_file(back).records
+    assert after.cons == g.record.cons and (after.bus, after.machine) == (7, g.record.machine)

@@ -44,6 +44,9 @@ false: the electrical power, 0), d is DTURB, the others are named alike; powers 
 which CGMES lacks, is 0 ("not used"); db1 in Hz and db2 in MW in both. CGMES 3.0's ``model``
 (simple, Francis/Pelton, Kaplan) is not read: the curve points say which.
 
+``GovHydroIEEE0`` -> ``ieeeg2`` (PSS/E's IEEEG2), :data:`GOVHYDROIEEE0_TO_IEEEG2`, named alike;
+powers on mwbase.
+
 The closing rate limits (GovHydroPID2.velmin, GovHydro4.uc) are read as :data:`CLOSING_RATES`
 says. The other hydro classes of the standard are read and reported, not built (see
 :data:`NOT_COVERED`); a governor with ``enabled`` false is read and reported, not built.
@@ -57,7 +60,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from .atomic import atomic_path
-from .dyr import HYGOV4_CONS, HYGOV_CONS, PIDGOV_CONS, DyrRecord, parameter_sets
+from .dyr import HYGOV4_CONS, HYGOV_CONS, IEEEG2_CONS, PIDGOV_CONS, DyrRecord, parameter_sets
 from ..params import ParameterError
 
 RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
@@ -91,7 +94,16 @@ GOVHYDRO4_TO_HYGOV4 = {"mwbase": "Trate", "tg": "Tg", "tp": "Tp", "uo": "Uo", "u
 assert [c for c in HYGOV4_CONS if c != "Hdam1"] == sorted(
     GOVHYDRO4_TO_HYGOV4.values(), key=HYGOV4_CONS.index)
 
+GOVHYDROIEEE0_TO_IEEEG2 = {"k": "K", "t1": "T1", "t2": "T2", "t3": "T3", "pmax": "PMAX",
+                           "pmin": "PMIN", "t4": "T4"}
+"""GovHydroIEEE0's attribute -> IEEEG2's CON: both the IEEE committee's 1973 simplified hydro
+model, K (1 + s T2)/((1 + s T1)(1 + s T3)) on the speed error, the demand clamped to [Pmin,
+Pmax], then (1 - s T4)/(1 + s T4/2) (VeraGrid's GovHydroIEEE0, MPL-2.0, and Dynawo's IEEEG2,
+which its documentation gives as CGMES's GovHydroIEEE0, have these equations)"""
+assert tuple(GOVHYDROIEEE0_TO_IEEEG2.values()) == IEEEG2_CONS
+
 COVERED = {"GovHydro1": ("HYGOV", GOVHYDRO1_TO_HYGOV),
+           "GovHydroIEEE0": ("IEEEG2", GOVHYDROIEEE0_TO_IEEEG2),
            "GovHydroPID2": ("PIDGOV", GOVHYDROPID2_TO_PIDGOV),
            "GovHydro4": ("HYGOV4", GOVHYDRO4_TO_HYGOV4)}
 """class -> (the PSS/E model hydrofmu builds it as, attribute -> CON)"""
@@ -106,7 +118,6 @@ all), a negative one as the signed limit; written back signed, as PSS/E and PSLF
 NOT_COVERED = {
     "GovHydroWPID": "read, not built: its correspondence with PSS/E's WPIDHY is not yet mapped",
     "GovHydroWEH": "read, not built: its correspondence with PSS/E's WEHGOV is not yet mapped",
-    "GovHydroIEEE0": "read, not built: hydrofmu models IEEEG2, not yet compared with it",
     "GovHydroIEEE2": "read, not built: hydrofmu models IEEEG3, not yet compared with it",
     **{name: "read, not built: hydrofmu does not model it" for name in (
         "GovHydro2", "GovHydro3", "GovHydroDD", "GovHydroFrancis", "GovHydroPelton",
@@ -312,7 +323,7 @@ def dy_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
                                      "mwbase is a number of MW; give Trate the turbine's MW")
             del cons["Hdam1"]
         values = {inverse[con]: value for con, value in cons.items()}
-        if record.model != "HYGOV4":
+        if record.model != "HYGOV4":  # HYGOV, IEEEG2, PIDGOV
             if mwbase is None:
                 raise ParameterError(f"{where}: CGMES needs its power base (mwbase), which a "
                                      "PSS/E record does not carry: give --mwbase MW (the "
