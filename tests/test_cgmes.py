@@ -12,8 +12,10 @@ from fmpy import read_model_description
 
 from hydrofmu.cli import main
 from hydrofmu.exchange.cgmes import (GOVHYDRO1_TO_HYGOV, GOVHYDRO4_TO_HYGOV4,
-                                     GOVHYDROIEEE0_TO_IEEEG2, GOVHYDROPID2_TO_PIDGOV, read_dy)
-from hydrofmu.exchange.dyr import HYGOV4_CONS, DyrRecord, dyr_text, parameter_sets, read_dyr_file
+                                     GOVHYDROIEEE0_TO_IEEEG2, GOVHYDROPID2_TO_PIDGOV,
+                                     GOVHYDROWEH_TO_WEHGOV, read_dy)
+from hydrofmu.exchange.dyr import (HYGOV4_CONS, WEHGOV_CONS, DyrRecord, dyr_text,
+                                   parameter_sets, read_dyr_file)
 from hydrofmu.registry import REGISTRY
 
 CIM3 = "http://iec.ch/TC57/CIM100#"
@@ -96,7 +98,7 @@ def test_dyr_to_cgmes_and_back_is_exact(tmp_path, capsys):
     first = tmp_path / "plant.xml"
     assert main(["import", source, "--write", str(first), "--mwbase", "150"]) == 2  # IEEEG3
     assert "IEEEG3 record of machine 102 G2: CGMES writing covers HYGOV, IEEEG2, PIDGOV, " \
-        "HYGOV4" in capsys.readouterr().err
+        "HYGOV4, WEHGOV" in capsys.readouterr().err
     hygov_only = tmp_path / "hygov.dyr"
     record, = [r for r in read_dyr_file(source).records if r.model == "HYGOV"]
     hygov_only.write_text(f"{record.bus} 'HYGOV' '{record.machine}' "
@@ -224,3 +226,31 @@ def test_govhydroieee0_is_built_as_ieeeg2_and_round_trips(tmp_path):
     assert main(["import", str(again), "--write", str(back)]) == 0
     after, = read_dyr_file(back).records
     assert after.cons == g.record.cons and (after.bus, after.machine) == (7, g.record.machine)
+
+
+def wehgov_cons() -> dict:
+    defaults = REGISTRY["wehgov"].model.Parameters()
+    return {c: (int(getattr(defaults, c)) if c == "M" else float(getattr(defaults, c)))
+            for c in WEHGOV_CONS}
+
+
+def test_govhydroweh_is_built_as_wehgov_by_name_and_round_trips(tmp_path):
+    """The tables by name (no order to guess), the closing rate as a magnitude read signed;
+    WEHGOV -> .xml -> .dyr exact, M a whole number again."""
+    cons = wehgov_cons()
+    weh = {a: cons[c] for a, c in GOVHYDROWEH_TO_WEHGOV.items()}
+    weh["feedbackSignal"] = "true" if cons["M"] else "false"
+    weh["gtmxcl"] = abs(cons["GTMXCL"])
+    weh["mwbase"] = 90.0
+    path = tmp_path / "dy.xml"
+    path.write_text(document(governor("GovHydroWEH", "_w", weh).replace("'true'", "true")
+                             .replace("'false'", "false")))
+    g, = read_dy(path).governors
+    assert g.record.cons == cons and type(g.record.cons["M"]) is int
+    record = dataclasses.replace(g.record, bus=9)
+    (tmp_path / "w.dyr").write_text(dyr_text([record]))
+    xml, back = tmp_path / "w.xml", tmp_path / "back.dyr"
+    assert main(["import", str(tmp_path / "w.dyr"), "--write", str(xml), "--mwbase", "90"]) == 0
+    assert main(["import", str(xml), "--write", str(back)]) == 0
+    after, = read_dyr_file(back).records
+    assert after.cons == cons and type(after.cons["M"]) is int

@@ -44,6 +44,10 @@ false: the electrical power, 0), d is DTURB, the others are named alike; powers 
 which CGMES lacks, is 0 ("not used"); db1 in Hz and db2 in MW in both. CGMES 3.0's ``model``
 (simple, Francis/Pelton, Kaplan) is not read: the curve points say which.
 
+``GovHydroWEH`` -> ``wehgov`` (PSS/E's WEHGOV), :data:`GOVHYDROWEH_TO_WEHGOV`: rpg and rpp
+are R_PERM_GATE and R_PERM_PE, feedbackSignal the ICON M, gv1..gv5 and fl1..fl5 the gate-flow
+table, fp1..fp10 and pmss1..pmss10 the flow-power table; powers on mwbase.
+
 ``GovHydroIEEE0`` -> ``ieeeg2`` (PSS/E's IEEEG2), :data:`GOVHYDROIEEE0_TO_IEEEG2`, named alike;
 powers on mwbase.
 
@@ -60,7 +64,8 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from .atomic import atomic_path
-from .dyr import HYGOV4_CONS, HYGOV_CONS, IEEEG2_CONS, PIDGOV_CONS, DyrRecord, parameter_sets
+from .dyr import (HYGOV4_CONS, HYGOV_CONS, IEEEG2_CONS, PIDGOV_CONS, WEHGOV_CONS, DyrRecord,
+                  parameter_sets)
 from ..params import ParameterError
 
 RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
@@ -102,14 +107,28 @@ Pmax], then (1 - s T4)/(1 + s T4/2) (VeraGrid's GovHydroIEEE0, MPL-2.0, and Dyna
 which its documentation gives as CGMES's GovHydroIEEE0, have these equations)"""
 assert tuple(GOVHYDROIEEE0_TO_IEEEG2.values()) == IEEEG2_CONS
 
+GOVHYDROWEH_TO_WEHGOV = {
+    "feedbackSignal": "M", "rpg": "R_PERM_GATE", "rpp": "R_PERM_PE", "tpe": "TPE", "kp": "KP",
+    "ki": "KI", "kd": "KD", "td": "TD", "tp": "TP", "tdv": "TDV", "tg": "TG",
+    "gtmxop": "GTMXOP", "gtmxcl": "GTMXCL", "gmax": "GMAX", "gmin": "GMIN", "dturb": "DTURB",
+    "tw": "TW", "db": "DB", "dpv": "DPV", "dicn": "DICN",
+    **{f"{a}{i}": f"{c}{i}" for i in range(1, 6) for a, c in (("gv", "GATE"), ("fl", "FLOWG"))},
+    **{f"{a}{i}": f"{c}{i}" for i in range(1, 11) for a, c in (("fp", "FLOWP"),
+                                                                ("pmss", "PMECH"))}}
+"""GovHydroWEH's attribute -> WEHGOV's ICON or CON: feedbackSignal true (the PID output fed
+back) is M = 1, false (the gate or the electrical power) M = 0; the tables by name, so CGMES
+settles nothing and needs nothing of the .dyr order question"""
+assert sorted(GOVHYDROWEH_TO_WEHGOV.values()) == sorted(WEHGOV_CONS)
+
 COVERED = {"GovHydro1": ("HYGOV", GOVHYDRO1_TO_HYGOV),
            "GovHydroIEEE0": ("IEEEG2", GOVHYDROIEEE0_TO_IEEEG2),
            "GovHydroPID2": ("PIDGOV", GOVHYDROPID2_TO_PIDGOV),
-           "GovHydro4": ("HYGOV4", GOVHYDRO4_TO_HYGOV4)}
+           "GovHydro4": ("HYGOV4", GOVHYDRO4_TO_HYGOV4),
+           "GovHydroWEH": ("WEHGOV", GOVHYDROWEH_TO_WEHGOV)}
 """class -> (the PSS/E model hydrofmu builds it as, attribute -> CON)"""
 MODEL_CLASS = {model: cls for cls, (model, _) in COVERED.items()}
 
-CLOSING_RATES = {"GovHydroPID2": "velmin", "GovHydro4": "uc"}
+CLOSING_RATES = {"GovHydroPID2": "velmin", "GovHydro4": "uc", "GovHydroWEH": "gtmxcl"}
 """A closing rate limit: the standard's text calls it a "maximum closing velocity" and gives a
 positive typical value (GovHydro4.uc 0.2), PSS/E and PSLF a signed lower limit (< 0). A positive
 value is read as the magnitude (a lower rate limit above 0 would forbid closing the gate at
@@ -117,7 +136,6 @@ all), a negative one as the signed limit; written back signed, as PSS/E and PSLF
 
 NOT_COVERED = {
     "GovHydroWPID": "read, not built: its correspondence with PSS/E's WPIDHY is not yet mapped",
-    "GovHydroWEH": "read, not built: its correspondence with PSS/E's WEHGOV is not yet mapped",
     "GovHydroIEEE2": "read, not built: hydrofmu models IEEEG3, not yet compared with it",
     **{name: "read, not built: hydrofmu does not model it" for name in (
         "GovHydro2", "GovHydro3", "GovHydroDD", "GovHydroFrancis", "GovHydroPelton",
@@ -279,8 +297,9 @@ def _record(where: str, cls: str, values: dict[str, float], machine: str) -> Dyr
     if cls in CLOSING_RATES:
         con = mapping[CLOSING_RATES[cls]]
         cons[con] = -abs(cons[con])
-    if model == "PIDGOV":
-        cons["M"] = int(cons["M"])  # PSS/E's ICON: 1 the gate fed back, 0 the power
+    if model in ("PIDGOV", "WEHGOV"):
+        cons["M"] = int(cons["M"])  # PSS/E's ICON
+        cons = {c: cons[c] for c in (PIDGOV_CONS if model == "PIDGOV" else WEHGOV_CONS)}
     if model == "HYGOV4":
         cons = {c: cons.get(c, 0.0) for c in HYGOV4_CONS}  # Hdam1 0: not used
     bus, _, ident = machine.partition(" ")  # "BUS ID", as hydrofmu writes machines
