@@ -9,9 +9,9 @@ names its ``SynchronousMachine``). CGMES 2.4.15 (namespace ``CIM-schema-cim16``)
 ``.zip`` of a model's profiles (then the equipment profile's ``SynchronousMachine`` gives each
 machine's name and rated power ``RotatingMachine.ratedS``).
 
-Reading is the standard library's XML parser: no maintained CIM library on PyPI reads DY for
-both versions (``cimpy`` 1.2 has 2.4.15 classes only and imports whole models into its own
-objects; hydrofmu needs a few dozen attributes of a dozen classes).
+Reading is the standard library's XML parser. cimpy (1.2, the CIM library on PyPI checked)
+has CGMES 2.4.15's classes only and imports whole models into its own objects; hydrofmu needs
+a few dozen attributes of a few classes, in both versions.
 
 Covered: ``GovHydro1`` -> hydrofmu's ``hygov`` (PSS/E's HYGOV), attribute for CON:
 
