@@ -414,7 +414,8 @@ def _dyr(args: argparse.Namespace) -> int:
 
 
 def _write_records(records, target, source, mwbase: float | None) -> int:
-    """``--write``: the records as .toml, .dyr or (HYGOV records) a CGMES DY .xml."""
+    """``--write``: the records as .toml, .dyr or a CGMES DY .xml (HYGOV, IEEEG2, PIDGOV,
+    WEHGOV and HYGOV4 records)."""
     from .exchange.dyr import write_dyr, write_records
     from .params import ParameterError
 
@@ -455,6 +456,10 @@ def _import(args: argparse.Namespace) -> int:
     governors = read_dy(source).governors
     built_from = [g for g in governors if g.record is not None]
     if args.write:
+        left = len(governors) - len(built_from)
+        if left:  # said before writing: the file will not hold them
+            print(f"left out {left} governor{'s' * (left != 1)} hydrofmu does not build "
+                  "(disabled, or of a class it does not cover)", file=sys.stderr)
         return _write_records([g.record for g in built_from], Path(args.write), source,
                               args.mwbase)
     dest = Path(args.dest) if args.dest else Path("fmus") / source.stem

@@ -254,3 +254,14 @@ def test_govhydroweh_is_built_as_wehgov_by_name_and_round_trips(tmp_path):
     assert main(["import", str(xml), "--write", str(back)]) == 0
     after, = read_dyr_file(back).records
     assert after.cons == cons and type(after.cons["M"]) is int
+
+
+def test_writing_says_which_governors_it_leaves_out(tmp_path, capsys):
+    path = tmp_path / "dy.xml"
+    path.write_text(document(governor("GovHydro1", "_g1", HYDRO),
+                             governor("GovHydro1", "_off", HYDRO, enabled="false"),
+                             governor("GovHydroIEEE2", "_g2", {"kturb": 1.0})))
+    out = tmp_path / "out.xml"
+    assert main(["import", str(path), "--write", str(out), "--mwbase", "250"]) == 0
+    assert "left out 2 governors hydrofmu does not build" in capsys.readouterr().err
+    assert [g.cls for g in read_dy(out).governors] == ["GovHydro1"]
