@@ -64,12 +64,13 @@ def test_import_builds_each_govhydro1_with_its_attributes(tmp_path, capsys, cim)
     path = tmp_path / "dy.xml"
     path.write_text(document(governor("GovHydro1", "_g1", HYDRO, about=cim == CIM3),
                              governor("GovHydro1", "_off", HYDRO, enabled="false"),
-                             governor("GovHydroIEEE2", "_g2", {"kturb": 1.0, "mwbase": 100.0}),
+                             governor("GovHydroWPID", "_g2", {"kp": 1.0, "mwbase": 100.0}),
                              cim=cim))
     code = main(["import", str(path), "--dest", str(tmp_path / "fmus")])
     out = capsys.readouterr().out
     assert code == 0, out
-    assert "enabled = false: read, not built" in out and "hydrofmu models IEEEG3" in out, out
+    assert "enabled = false: read, not built" in out, out
+    assert "PSS/E's WPIDHY is not yet mapped" in out, out
     assert "built 1 FMU of 3 hydro governors" in out, out
     fmu, = (tmp_path / "fmus").glob("*.fmu")
     assert fmu.name == "HYGOV__sm1.fmu"
@@ -92,29 +93,50 @@ def test_a_zip_with_the_equipment_profile_names_the_machine(tmp_path, capsys):
 
 
 def test_dyr_to_cgmes_and_back_is_exact(tmp_path, capsys):
-    """plant.dyr's HYGOV record -> .xml -> .dyr: every CON to the last bit; .xml -> .xml the
-    same text."""
+    """plant.dyr's HYGOV and IEEEG3 records (and its GENROU, not a governor) -> .xml -> .dyr:
+    every CON to the last bit; .xml -> .xml the same text."""
     source = "tests/data/plant.dyr"
+    records = read_dyr_file(source).records
+    assert [r.model for r in records] == ["HYGOV", "IEEEG3"]
     first = tmp_path / "plant.xml"
-    assert main(["import", source, "--write", str(first), "--mwbase", "150"]) == 2  # IEEEG3
-    assert "IEEEG3 record of machine 102 G2: CGMES writing covers HYGOV, IEEEG2, PIDGOV, " \
-        "HYGOV4, WEHGOV" in capsys.readouterr().err
-    hygov_only = tmp_path / "hygov.dyr"
-    record, = [r for r in read_dyr_file(source).records if r.model == "HYGOV"]
-    hygov_only.write_text(f"{record.bus} 'HYGOV' '{record.machine}' "
-                          + " ".join(repr(v) for v in record.cons.values()) + " /\n")
-    assert main(["import", str(hygov_only), "--write", str(first), "--mwbase", "150"]) == 0
+    assert main(["import", source, "--write", str(first), "--mwbase", "150"]) == 0
+    assert [g.cls for g in read_dy(first).governors] == ["GovHydro1", "GovHydroIEEE2"]
     back = tmp_path / "back.dyr"
     assert main(["import", str(first), "--write", str(back)]) == 0
-    again, = read_dyr_file(back).records
-    assert (again.bus, again.machine) == (record.bus, record.machine)
-    assert [v.hex() for v in again.cons.values()] == [v.hex() for v in record.cons.values()]
+    for record, again in zip(records, read_dyr_file(back).records, strict=True):
+        assert (again.model, again.bus, again.machine) == (record.model, record.bus,
+                                                           record.machine)
+        assert [v.hex() for v in again.cons.values()] == [v.hex() for v in record.cons.values()]
     second = tmp_path / "second.xml"
     assert main(["import", str(first), "--write", str(second)]) == 2  # needs the base
+    assert "give --mwbase" in capsys.readouterr().err
     assert main(["import", str(first), "--write", str(second), "--mwbase", "150"]) == 0
     assert second.read_text() == first.read_text()
-    g, = read_dy(second).governors
-    assert g.values["mwbase"] == 150.0
+    assert {g.values["mwbase"] for g in read_dy(second).governors} == {150.0}
+
+
+def test_govhydroieee2_is_built_as_ieeeg3_and_what_it_cannot_hold_is_refused(tmp_path, capsys):
+    ieee2 = {"tg": 0.5, "tp": 0.04, "uo": 0.1, "uc": 0.1, "pmax": 1.0, "pmin": 0.0,
+             "rperm": 0.05, "rtemp": 0.4, "tr": 8.0, "tw": 2.0, "kturb": 1.0, "aturb": -1.0,
+             "bturb": 0.5, "mwbase": 60.0, **{f"{k}{i}": 0.0 for i in range(1, 7)
+                                             for k in ("gv", "pgv")}}
+    path = tmp_path / "dy.xml"
+    path.write_text(document(governor("GovHydroIEEE2", "_e", ieee2)))
+    g, = read_dy(path).governors
+    assert g.record.cons == {"TG": 0.5, "TP": 0.04, "UO": 0.1, "UC": -0.1, "PMAX": 1.0,
+                             "PMIN": 0.0, "SIGMA": 0.05, "DELTA": 0.4, "TR": 8.0, "TW": 2.0,
+                             "A11": 0.5, "A13": 1.0, "A21": 1.5, "A23": 1.0}
+    path.write_text(document(governor("GovHydroIEEE2", "_e", {**ieee2, "gv3": 0.5})))
+    assert main(["import", str(path)]) == 2
+    assert "GovHydroIEEE2.gv3 = 0.5: PSS/E's IEEEG3" in capsys.readouterr().err
+    for change, expected in (({"A13": 2.0, "A21": 0.75}, "A13 = 2.0: CGMES's GovHydroIEEE2"),
+                             ({"A21": 0.1, "A23": 0.7}, "A21 = 0.1: GovHydroIEEE2's aturb")):
+        cons = {**g.record.cons, **change}
+        record = DyrRecord(5, "IEEEG3", "1", 0, parameter_sets("test", "IEEEG3", cons), cons)
+        (tmp_path / "e.dyr").write_text(dyr_text([record]))
+        assert main(["import", str(tmp_path / "e.dyr"), "--write", str(tmp_path / "e.xml"),
+                     "--mwbase", "60"]) == 2
+        assert expected in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("text, expected", [
@@ -260,7 +282,7 @@ def test_writing_says_which_governors_it_leaves_out(tmp_path, capsys):
     path = tmp_path / "dy.xml"
     path.write_text(document(governor("GovHydro1", "_g1", HYDRO),
                              governor("GovHydro1", "_off", HYDRO, enabled="false"),
-                             governor("GovHydroIEEE2", "_g2", {"kturb": 1.0})))
+                             governor("GovHydroWPID", "_g2", {"kp": 1.0})))
     out = tmp_path / "out.xml"
     assert main(["import", str(path), "--write", str(out), "--mwbase", "250"]) == 0
     assert "left out 2 governors hydrofmu does not build" in capsys.readouterr().err

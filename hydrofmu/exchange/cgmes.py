@@ -48,6 +48,10 @@ which CGMES lacks, is 0 ("not used"); db1 in Hz and db2 in MW in both. CGMES 3.0
 are R_PERM_GATE and R_PERM_PE, feedbackSignal the ICON M, gv1..gv5 and fl1..fl5 the gate-flow
 table, fp1..fp10 and pmss1..pmss10 the flow-power table; powers on mwbase.
 
+``GovHydroIEEE2`` -> ``ieeeg3`` (PSS/E's IEEEG3), :data:`GOVHYDROIEEE2_TO_IEEEG3`: the
+turbine's Kturb, Aturb, Bturb as IEEEG3's A coefficients (one product fixed, A13 = 1); no gate
+curve.
+
 ``GovHydroIEEE0`` -> ``ieeeg2`` (PSS/E's IEEEG2), :data:`GOVHYDROIEEE0_TO_IEEEG2`, named alike;
 powers on mwbase.
 
@@ -64,8 +68,8 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from .atomic import atomic_path
-from .dyr import (HYGOV4_CONS, HYGOV_CONS, IEEEG2_CONS, PIDGOV_CONS, WEHGOV_CONS, DyrRecord,
-                  parameter_sets)
+from .dyr import (HYGOV4_CONS, HYGOV_CONS, IEEEG2_CONS, IEEEG3_CONS, PIDGOV_CONS, WEHGOV_CONS,
+                  DyrRecord, parameter_sets)
 from ..params import ParameterError
 
 RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
@@ -120,15 +124,30 @@ back) is M = 1, false (the gate or the electrical power) M = 0; the tables by na
 settles nothing and needs nothing of the .dyr order question"""
 assert sorted(GOVHYDROWEH_TO_WEHGOV.values()) == sorted(WEHGOV_CONS)
 
+GOVHYDROIEEE2_TO_IEEEG3 = {"tg": "TG", "tp": "TP", "uo": "UO", "uc": "UC", "pmax": "PMAX",
+                           "pmin": "PMIN", "rperm": "SIGMA", "rtemp": "DELTA", "tr": "TR",
+                           "tw": "TW", "bturb": "A11", "aturb": "A21", "kturb": "A23"}
+"""GovHydroIEEE2's attribute -> IEEEG3's CON. Both the IEEE committee's 1973 dashpot governor
+(pilot lag, gate rate and position limits, permanent droop rperm = SIGMA, transient droop rtemp
+= DELTA with the dashpot tr = TR: VeraGrid's GovHydroIEEE2, MPL-2.0, and hydrofmu's IEEEG3
+write the same equations); the turbines, Kturb (1 + Aturb Tw s)/(1 + Bturb Tw s) and (A23 +
+(A11 A23 - A13 A21) TW s)/(1 + A11 TW s), are the same for A11 = Bturb, A23 = Kturb and A13 A21
+= Kturb (Bturb - Aturb): read with A13 = 1 and A21 = Kturb (Bturb - Aturb). IEEE2's gate curve
+(gv1..gv6, pgv1..pgv6) must be all 0, the straight line IEEEG3 has. Written back, A13 must be 1
+and Aturb = (A11 A23 - A21)/A23 must give A21 back exactly; else the record is refused, naming
+what CGMES cannot hold."""
+
 COVERED = {"GovHydro1": ("HYGOV", GOVHYDRO1_TO_HYGOV),
            "GovHydroIEEE0": ("IEEEG2", GOVHYDROIEEE0_TO_IEEEG2),
            "GovHydroPID2": ("PIDGOV", GOVHYDROPID2_TO_PIDGOV),
            "GovHydro4": ("HYGOV4", GOVHYDRO4_TO_HYGOV4),
-           "GovHydroWEH": ("WEHGOV", GOVHYDROWEH_TO_WEHGOV)}
+           "GovHydroWEH": ("WEHGOV", GOVHYDROWEH_TO_WEHGOV),
+           "GovHydroIEEE2": ("IEEEG3", GOVHYDROIEEE2_TO_IEEEG3)}
 """class -> (the PSS/E model hydrofmu builds it as, attribute -> CON)"""
 MODEL_CLASS = {model: cls for cls, (model, _) in COVERED.items()}
 
-CLOSING_RATES = {"GovHydroPID2": "velmin", "GovHydro4": "uc", "GovHydroWEH": "gtmxcl"}
+CLOSING_RATES = {"GovHydroPID2": "velmin", "GovHydro4": "uc", "GovHydroWEH": "gtmxcl",
+                 "GovHydroIEEE2": "uc"}
 """A closing rate limit: the standard's text calls it a "maximum closing velocity" and gives a
 positive typical value (GovHydro4.uc 0.2), PSS/E and PSLF a signed lower limit (< 0). A positive
 value is read as the magnitude (a lower rate limit above 0 would forbid closing the gate at
@@ -136,7 +155,6 @@ all), a negative one as the signed limit; written back signed, as PSS/E and PSLF
 
 NOT_COVERED = {
     "GovHydroWPID": "read, not built: its correspondence with PSS/E's WPIDHY is not yet mapped",
-    "GovHydroIEEE2": "read, not built: hydrofmu models IEEEG3, not yet compared with it",
     **{name: "read, not built: hydrofmu does not model it" for name in (
         "GovHydro2", "GovHydro3", "GovHydroDD", "GovHydroFrancis", "GovHydroPelton",
         "GovHydroPID", "GovHydroR")},
@@ -302,6 +320,14 @@ def _record(where: str, cls: str, values: dict[str, float], machine: str) -> Dyr
         cons = {c: cons[c] for c in (PIDGOV_CONS if model == "PIDGOV" else WEHGOV_CONS)}
     if model == "HYGOV4":
         cons = {c: cons.get(c, 0.0) for c in HYGOV4_CONS}  # Hdam1 0: not used
+    if model == "IEEEG3":
+        curve = [f"{k}{i}" for i in range(1, 7) for k in ("gv", "pgv") if values.get(f"{k}{i}")]
+        if curve:
+            raise ParameterError(f"{where}: {cls}.{curve[0]} = {values[curve[0]]!r}: PSS/E's "
+                                 "IEEEG3, which hydrofmu builds, has no gate curve (all of "
+                                 "gv1..gv6, pgv1..pgv6 0: the straight line)")
+        cons.update(A13=1.0, A21=values["kturb"] * (values["bturb"] - values["aturb"]))
+        cons = {c: cons[c] for c in IEEEG3_CONS}
     bus, _, ident = machine.partition(" ")  # "BUS ID", as hydrofmu writes machines
     bus = int(bus) if bus.isdigit() and ident and " " not in ident else 0
     return DyrRecord(bus, model, ident if bus else machine, 0,
@@ -341,8 +367,12 @@ def dy_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
                 raise ParameterError(f"{where}: Trate = 0 (the machine's base): CGMES's "
                                      "mwbase is a number of MW; give Trate the turbine's MW")
             del cons["Hdam1"]
+        if record.model == "IEEEG3":
+            cons = _ieee2_turbine(where, cons)
         values = {inverse[con]: value for con, value in cons.items()}
-        if record.model != "HYGOV4":  # HYGOV, IEEEG2, PIDGOV
+        if record.model == "IEEEG3":
+            values.update({f"{k}{i}": 0.0 for i in range(1, 7) for k in ("gv", "pgv")})
+        if record.model != "HYGOV4":  # HYGOV, IEEEG2, IEEEG3, PIDGOV, WEHGOV
             if mwbase is None:
                 raise ParameterError(f"{where}: CGMES needs its power base (mwbase), which a "
                                      "PSS/E record does not carry: give --mwbase MW (the "
@@ -372,6 +402,22 @@ def dy_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
         lines.append(f"  </cim:{cls}>")
     lines.append("</rdf:RDF>")
     return "\n".join(lines) + "\n"
+
+
+def _ieee2_turbine(where: str, cons: dict[str, float]) -> dict[str, float]:
+    """IEEEG3's CONs with A21 turned into GovHydroIEEE2's Aturb (under A21's name), A13
+    dropped; what GovHydroIEEE2 cannot hold is refused."""
+    if cons["A13"] != 1.0:
+        raise ParameterError(f"{where}: A13 = {cons['A13']!r}: CGMES's GovHydroIEEE2 holds "
+                             "only the product A13 A21 (as Kturb (Bturb - Aturb)); write the "
+                             "record with A13 = 1 and A21 the product")
+    aturb = (cons["A11"] * cons["A23"] - cons["A21"]) / cons["A23"]
+    if cons["A23"] * (cons["A11"] - aturb) != cons["A21"]:
+        raise ParameterError(f"{where}: A21 = {cons['A21']!r}: GovHydroIEEE2's aturb "
+                             f"({aturb!r}) does not give it back to the last bit")
+    cons = {k: v for k, v in cons.items() if k != "A13"}
+    cons["A21"] = aturb
+    return cons
 
 
 def _xml(text: str) -> str:
