@@ -24,7 +24,7 @@ import numpy as np
 from ..master.cosim import CoSimulation
 from ..master.results import Interrupts, Result, partial_results_kept
 from ..master.run import scenario_fmus
-from ..master.scenario import Scenario
+from ..master.scenario import Scenario, check_step
 from ..params import ParameterError
 from .link import FederationError, Link, check_options, import_helics
 from .options import INIT_ITERATIONS
@@ -80,10 +80,8 @@ def run_federate(scenario: Scenario, federate: Federate, fmu_dir: str | Path = "
     helics = import_helics()
     stop_time = federate.stop_time if federate.stop_time is not None else scenario.stop_time
     step = federate.step if federate.step is not None else scenario.step
+    check_step(step, stop_time, "--step" if federate.step is not None else "step")
     n_steps = int(round(stop_time / step))
-    if n_steps < 1 or abs(n_steps * step - stop_time) > 1e-9 * stop_time:
-        raise ParameterError(f"stop time {stop_time:g} s is not a whole number of steps of "
-                             f"{step:g} s")
     fmus = {name: path for name, path in scenario_fmus(scenario, fmu_dir).items()
             if name in federate.components}
     start_values = {name: values for name, values in scenario.start_values().items()
@@ -148,12 +146,11 @@ def stopped(link: Link, error: BaseException, names: list[str], data: np.ndarray
     """The error to raise when a federate stops: the federation ended with it (a global
     error), and the rows computed so far as its ``partial``."""
     link.fail(f"federate {link.name}: {type(error).__name__}: {error}")
-    done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() else len(data)
     if isinstance(error, link.helics.HelicsException):
         error = FederationError(f"federate {link.name}: the federation stopped at t = "
                                 f"{link.time:.9g} s: {error}")
     if isinstance(error, (RuntimeError, KeyboardInterrupt)):  # an FMU's, ANDES's, HELICS's
-        error.partial = Result(names, data[:done].copy())
+        error.partial = Result.whole_rows(names, data)
     return error
 
 

@@ -131,27 +131,31 @@ def _grid_steps(link: Link, study: GridStudy, case, coupled: list[HydroUnit], ge
                  for g, kg in zip(generators, k)]
     power_columns = [f"{u.name}.{power_output(u)}" for u in coupled]
 
-    def values() -> list[float]:  # every speed, then each unit's speed and operating point
-        speeds = case.speeds().tolist()
-        return speeds + [x for g, point in zip(generators, operating)
-                         for x in (case.speed(g), *point)]
+    at = [list(case.generators).index(g) for g in generators]  # each unit's generator
 
-    def record(row: int, t: float, inputs: dict[str, float]) -> None:
-        data[row, 1:] = np.concatenate([case.speeds(), [inputs[c] for c in columns]])
+    def values(speeds: np.ndarray) -> list[float]:  # every speed, then each unit's own and
+        every = speeds.tolist()                       # its operating point
+        return every + [x for i, point in zip(at, operating) for x in (every[i], *point)]
+
+    def record(row: int, t: float, speeds: np.ndarray, inputs: dict[str, float]) -> None:
+        data[row, 1:] = np.concatenate([speeds, [inputs[c] for c in columns]])
         data[row, 0] = t  # last: a row with its time is whole
 
     try:
-        inputs = link.initial_exchange(values, lambda _: values(), options.init_iterations)
-        record(0, 0.0, inputs)
+        speeds = case.speeds()
+        inputs = link.initial_exchange(lambda: values(speeds), lambda _: values(speeds),
+                                       options.init_iterations)
+        record(0, 0.0, speeds, inputs)
         with Interrupts() as interrupts:
             for n in range(n_steps):
                 for g, kg, column in zip(generators, k, power_columns):
                     case.set_mechanical_power(g, inputs[column] * kg)
                 case.advance(per_step)
-                link.publish(values())
+                speeds = case.speeds()
+                link.publish(values(speeds))
                 link.request((n + 1) * study.step)
                 inputs = link.received()
-                record(n + 1, (n + 1) * study.step, inputs)
+                record(n + 1, (n + 1) * study.step, speeds, inputs)
                 if progress is not None:
                     progress((n + 1) / n_steps)
                 interrupts.check()

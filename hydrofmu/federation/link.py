@@ -158,7 +158,7 @@ class Link:
             self._inputs = {target: helics.helicsFederateRegisterSubscription(self.fed, key, "")
                             for target, key in subscriptions.items()}
         except helics.HelicsException as error:
-            self.close()
+            helics.helicsFederateFree(self.fed)
             raise FederationError(f"federate {name}: {error}") from None
         self._sent: list[float | None] = [None] * len(self._publications)
         self.time = 0.0
@@ -241,8 +241,7 @@ class Link:
         self.helics.helicsFederateDisconnect(self.fed)
 
     def close(self) -> None:
-        if hasattr(self, "_interrupts"):
-            self._interrupts.stop()
+        self._interrupts.stop()
         self.helics.helicsFederateFree(self.fed)
 
 

@@ -211,8 +211,6 @@ def _run(study: GridStudy, case: GridCase, units: list[_CoupledUnit],
             if progress is not None:
                 progress((n + 1) / n_steps)
     except (SimulationError, GridError, KeyboardInterrupt) as error:
-        done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() \
-            else len(data)
-        error.partial = Result(names, data[:done].copy())
+        error.partial = Result.whole_rows(names, data)
         raise
     return Result(names, data)

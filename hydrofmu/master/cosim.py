@@ -421,10 +421,7 @@ class CoSimulation:
                 self._step_all(record, n_steps, start_time, step, events, driven,
                                signal_values, plan)
         except (SimulationError, KeyboardInterrupt) as error:  # a failure, or Ctrl-C
-            done = int(np.argmax(np.isnan(data[:, 0]))) if np.isnan(data[:, 0]).any() \
-                else data.shape[0]
-            error.partial = Result(["time", *self.output_names], data[:done].copy(),
-                                   self.engine)
+            error.partial = Result.whole_rows(["time", *self.output_names], data, self.engine)
             raise
         for c in components:
             self._call(c, "fmi2Terminate", c.fmu.terminate)

@@ -85,6 +85,15 @@ class Result:
         return Path(path)
 
     @classmethod
+    def whole_rows(cls, names: list[str], data: np.ndarray, engine: str = "") -> "Result":
+        """The rows of a run's preallocated ``data`` (NaN until written) up to the first
+        whose time is not written: a stepping loop writes a row's time last, so those rows are
+        whole (the ``partial`` of a failed or interrupted run)."""
+        unwritten = np.isnan(data[:, 0])
+        done = int(np.argmax(unwritten)) if unwritten.any() else len(data)
+        return cls(names, data[:done].copy(), engine)
+
+    @classmethod
     def from_csv(cls, path: str | Path) -> "Result":
         with open(path) as stream:
             names = stream.readline().strip().split(",")
