@@ -112,8 +112,9 @@ def grid_run(stop: float, core_type: str | None, fmu_dir: Path, out: Path) -> fl
     command = hydrofmu("grid", grid_study(stop, out), "--no-plot", "--fmu-dir", fmu_dir,
                        "--out", out)
     if core_type:
-        command += ["--federation", "--core-type", core_type, "--broker-port",
-                    str(next_port())]
+        command += ["--federation", "--core-type", core_type]
+        if core_type != "ipc":  # ipc has no port
+            command += ["--broker-port", str(next_port())]
     return wall([command])
 
 

@@ -95,6 +95,9 @@ def run_grid_federation(study: GridStudy, fmu_dir: str | Path = "fmus",
     check_remote_units(study, options, coupled_units(study, andes_models))
     if options.broker:
         parse_address(options.broker)
+    if options.core_type == "ipc" and (options.broker or options.broker_port is not None):
+        raise ParameterError("--core-type ipc: its federates meet in this machine's "
+                             "interprocess queues, without a broker address or port")
     case, coupled = grid_case(study, andes_models, report=report)
     generators = [case.idx(u.generator) for u in coupled]
     with ExitStack() as stack:

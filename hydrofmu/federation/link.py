@@ -103,6 +103,8 @@ def start_broker(helics, federates: int, core_type: str = "zmq", host: str = LOO
     other machines too); a port in use is one line naming it."""
     if core_type == "ipc":  # interprocess queues on this machine: no address, no port
         interface, port = "", None
+    elif not 0 < port < 65536:
+        raise ParameterError(f"broker port {port}: expected 1 to 65535")
     elif port_in_use(host, port):
         raise ParameterError(f"broker port {host}:{port} is in use (another broker?): choose "
                              "another with --broker-port")
