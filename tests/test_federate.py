@@ -95,6 +95,15 @@ def test_ctrl_c_in_one_federate_ends_the_federation(fmu_dir, tmp_path, broker):
     assert "federation stopped" in logs["rotor"], logs["rotor"]
 
 
+def test_ipc_with_a_broker_address_is_one_line(fmu_dir, capsys):
+    from hydrofmu.cli import main
+
+    code = main(["federate", "load_increase", "--core-type", "ipc", "--broker",
+                 "127.0.0.1:24999", "--fmu-dir", str(fmu_dir)])
+    err = capsys.readouterr().err
+    assert code == 2 and "--core-type ipc's federates meet" in err, err
+
+
 def test_a_subscription_to_no_input_is_one_line(fmu_dir, tmp_path, capsys):
     from hydrofmu.cli import main
 

@@ -216,7 +216,7 @@ def test_wrong_federation_options_are_one_line(study, fmu_dir, tmp_path, capsys)
             (["grid", study, "--federation", "--broker-port", "70000"],
              "broker port 70000: expected 1 to 65535"),
             (["grid", study, "--federation", "--core-type", "ipc", "--broker-port", "24999"],
-             "--core-type ipc: its federates meet"),
+             "--core-type ipc's federates meet"),
             (["federate", study, "--unit", "hygov9"], "has no such unit; its units: hygov3"),
             (["federate", study, "--unit", UNIT, "--components", "hygov"],
              "--unit: a grid study's unit is named")):

@@ -52,7 +52,8 @@ def check_federate(scenario: Scenario, federate: Federate) -> None:
     from ..registry import REGISTRY
 
     check_options(federate.name, federate.core_type, federate.init_iterations,
-                  federate.step if federate.step is not None else scenario.step)
+                  federate.step if federate.step is not None else scenario.step,
+                  federate.broker)
     for name in federate.components:
         if name not in scenario.components:
             raise ParameterError(f"--components: {name!r} is not a component of scenario "

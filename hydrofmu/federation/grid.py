@@ -91,13 +91,15 @@ def run_grid_federation(study: GridStudy, fmu_dir: str | Path = "fmus",
     end every federate (each unit keeps its rows in ``<study>.<unit>.partial.csv``) and raise
     with ``partial``: the grid's rows so far."""
     helics = import_helics()
-    check_options(GRID, options.core_type, options.init_iterations, study.step)  # before ANDES
+    check_options(GRID, options.core_type, options.init_iterations, study.step,  # before ANDES
+                  options.broker)
     check_remote_units(study, options, coupled_units(study, andes_models))
     if options.broker:
         parse_address(options.broker)
-    if options.core_type == "ipc" and (options.broker or options.broker_port is not None):
-        raise ParameterError("--core-type ipc: its federates meet in this machine's "
-                             "interprocess queues, without a broker address or port")
+    if options.core_type == "ipc" and options.broker_port is not None:
+        raise ParameterError(f"--broker-port {options.broker_port}: --core-type ipc's "
+                             "federates meet in this machine's interprocess queues, without a "
+                             "broker port")
     case, coupled = grid_case(study, andes_models, report=report)
     generators = [case.idx(u.generator) for u in coupled]
     with ExitStack() as stack:
@@ -249,7 +251,7 @@ def run_unit_federate(study: GridStudy, unit_name: str, broker: str = "",
         raise ParameterError(f"--unit {unit_name!r}: grid study {study.name} has no such unit; "
                              f"its units: {', '.join(units)}")
     unit = units[unit_name]
-    check_options(unit.name, core_type, init_iterations, study.step)
+    check_options(unit.name, core_type, init_iterations, study.step, broker)
     helics = import_helics()
     outputs = unit_output_names(unit)
     from_grid = {f"{GRID}.{what}": f"{GRID}/{unit.name}.{what}"

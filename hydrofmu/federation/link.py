@@ -72,12 +72,16 @@ def parse_address(text: str, option: str = "--broker") -> tuple[str, int | None]
     return host, int(port) if port else None
 
 
-def check_options(name: str, core_type: str, init_iterations: int, step: float) -> None:
+def check_options(name: str, core_type: str, init_iterations: int, step: float,
+                  broker: str = "") -> None:
     if not name or "/" in name:
         raise ParameterError(f"--name {name!r}: expected a federate name without '/'")
     if core_type not in CORE_TYPES:
         raise ParameterError(f"--core-type {core_type!r}: expected one of "
                              f"{', '.join(CORE_TYPES)}")
+    if core_type == "ipc" and broker:
+        raise ParameterError(f"--broker {broker}: --core-type ipc's federates meet in this "
+                             "machine's interprocess queues, without a broker address")
     if init_iterations < 1:
         raise ParameterError(f"--init-iterations {init_iterations}: expected at least 1")
     if not step > (init_iterations + 1) * INIT_TICK:
