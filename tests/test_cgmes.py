@@ -13,8 +13,8 @@ from fmpy import read_model_description
 from hydrofmu.cli import main
 from hydrofmu.exchange.cgmes import (GOVHYDRO1_TO_HYGOV, GOVHYDRO4_TO_HYGOV4,
                                      GOVHYDROIEEE0_TO_IEEEG2, GOVHYDROPID2_TO_PIDGOV,
-                                     GOVHYDROWEH_TO_WEHGOV, read_dy)
-from hydrofmu.exchange.dyr import (HYGOV4_CONS, WEHGOV_CONS, DyrRecord, dyr_text,
+                                     GOVHYDROWEH_TO_WEHGOV, GOVHYDROWPID_TO_WPIDHY, read_dy)
+from hydrofmu.exchange.dyr import (HYGOV4_CONS, WEHGOV_CONS, WPIDHY_CONS, DyrRecord, dyr_text,
                                    parameter_sets, read_dyr_file)
 from hydrofmu.registry import REGISTRY
 
@@ -64,13 +64,13 @@ def test_import_builds_each_govhydro1_with_its_attributes(tmp_path, capsys, cim)
     path = tmp_path / "dy.xml"
     path.write_text(document(governor("GovHydro1", "_g1", HYDRO, about=cim == CIM3),
                              governor("GovHydro1", "_off", HYDRO, enabled="false"),
-                             governor("GovHydroWPID", "_g2", {"kp": 1.0, "mwbase": 100.0}),
+                             governor("GovHydroR", "_g2", {"kp": 1.0, "mwbase": 100.0}),
                              cim=cim))
     code = main(["import", str(path), "--dest", str(tmp_path / "fmus")])
     out = capsys.readouterr().out
     assert code == 0, out
     assert "enabled = false: read, not built" in out, out
-    assert "PSS/E's WPIDHY is not yet mapped" in out, out
+    assert "GovHydroR" in out and "hydrofmu does not model it" in out, out
     assert "built 1 FMU of 3 hydro governors" in out, out
     fmu, = (tmp_path / "fmus").glob("*.fmu")
     assert fmu.name == "HYGOV__sm1.fmu"
@@ -353,8 +353,70 @@ def test_writing_says_which_governors_it_leaves_out(tmp_path, capsys):
     path = tmp_path / "dy.xml"
     path.write_text(document(governor("GovHydro1", "_g1", HYDRO),
                              governor("GovHydro1", "_off", HYDRO, enabled="false"),
-                             governor("GovHydroWPID", "_g2", {"kp": 1.0})))
+                             governor("GovHydroR", "_g2", {"kp": 1.0})))
     out = tmp_path / "out.xml"
     assert main(["import", str(path), "--write", str(out), "--mwbase", "250"]) == 0
     assert "left out 2 governors hydrofmu does not build" in capsys.readouterr().err
     assert [g.cls for g in read_dy(out).governors] == ["GovHydro1"]
+
+
+WPID = {"treg": 0.01, "reg": -0.05, "kp": 3.04, "ki": 0.28, "kd": 0.1 + 0.2, "ta": 0.02,
+        "tb": 0.5, "velmax": 0.1, "velmin": 0.1, "gatmax": 0.95, "gatmin": 0.0, "tw": 1.5,
+        "pmax": 1.1, "pmin": 0.0, "d": 0.5, "gv1": 0.3, "pgv1": 0.25, "gv2": 0.6, "pgv2": 0.62,
+        "gv3": 1.0, "pgv3": 1.05, "mwbase": 120.0}
+"""a GovHydroWPID's attributes (velmin the closing rate's magnitude, as CGMES's text has it;
+kd 0.30000000000000004, a value only its shortest repr holds)"""
+
+
+def test_govhydrowpid_is_built_as_wpidhy_its_curve_from_zero(tmp_path, capsys):
+    """GovHydroWPID read as WPIDHY: gv1, pgv1, gv2, pgv2, pgv3 are G1, P1, G2, P2, P3, G0 is 0
+    (the curve from (0, 0)), velmin the closing rate read signed; the FMU has them. A gv3
+    other than 1 is listed with its value and the file's other governors built."""
+    path = tmp_path / "dy.xml"
+    path.write_text(document(governor("GovHydroWPID", "_w", WPID),
+                             governor("GovHydroWPID", "_w2", {**WPID, "gv3": 0.95}),
+                             governor("GovHydro1", "_g1", HYDRO)))
+    wpid, short, hygov = read_dy(path).governors
+    expected = {c: WPID[a] for a, c in GOVHYDROWPID_TO_WPIDHY.items()}
+    expected.update(G0=0.0, VELMN=-0.1)
+    assert wpid.record.model == "WPIDHY" and wpid.record.mwbase == 120.0
+    assert wpid.record.cons == {c: expected[c] for c in WPIDHY_CONS}
+    assert list(wpid.record.cons) == list(WPIDHY_CONS)
+    assert short.record is None and "gv3 = 0.95" in short.reason, short.reason
+    assert hygov.record is not None
+    assert main(["import", str(path), "--dest", str(tmp_path / "fmus")]) == 0
+    out = capsys.readouterr().out
+    assert "gv3 = 0.95" in out and "built 2 FMUs of 3 hydro governors" in out, out
+    fmu = tmp_path / "fmus" / "WPIDHY__sm1.fmu"
+    starts = {v.name: v.start for v in read_model_description(str(fmu)).modelVariables}
+    for con, value in expected.items():
+        assert float(starts[con]) == value, con
+
+
+def test_wpidhy_round_trips_through_cgmes_and_a_g0_cgmes_cannot_hold_is_refused(tmp_path,
+                                                                                   capsys):
+    """.dyr -> .xml -> .dyr gives every CON to the bit (the power base with --mwbase, said
+    again on writing the .dyr), and the .xml written again is the same text; a WPIDHY with
+    G0 other than 0 is refused naming G0, and nothing is written."""
+    path = tmp_path / "dy.xml"
+    path.write_text(document(governor("GovHydroWPID", "_w", WPID)))
+    record = dataclasses.replace(read_dy(path).governors[0].record, bus=7, machine="1")
+    dyr, xml, back = tmp_path / "w.dyr", tmp_path / "w.xml", tmp_path / "back.dyr"
+    dyr.write_text(dyr_text([record]))
+    assert main(["import", str(dyr), "--write", str(xml), "--mwbase", "120"]) == 0
+    assert main(["import", str(xml), "--write", str(back)]) == 0
+    assert "MBASE must be 120" in capsys.readouterr().err
+    after, = read_dyr_file(back).records
+    assert (after.model, after.bus, after.machine) == ("WPIDHY", 7, "1")
+    assert [v.hex() for v in after.cons.values()] == [v.hex() for v in record.cons.values()]
+    again = tmp_path / "again.xml"
+    assert main(["import", str(back), "--write", str(again), "--mwbase", "120"]) == 0
+    assert again.read_text() == xml.read_text()
+    cons = {**record.cons, "G0": 0.08}
+    (tmp_path / "g0.dyr").write_text(dyr_text([DyrRecord(
+        5, "WPIDHY", "1", 0, parameter_sets("test", "WPIDHY", cons), cons)]))
+    assert main(["import", str(tmp_path / "g0.dyr"), "--write", str(tmp_path / "g0.xml"),
+                 "--mwbase", "120"]) == 2
+    err = capsys.readouterr().err
+    assert "G0 = 0.08: CGMES's GovHydroWPID has no G0" in err and "WPIDHY record" in err, err
+    assert not (tmp_path / "g0.xml").exists()

@@ -59,6 +59,10 @@ inputSignal must say what Tt says (true: the electrical power fed back, tt > 0).
 ``GovHydroDD`` -> ``g2wscc`` (PSLF's g2wscc, the WECC G2 governor) likewise,
 :data:`GOVHYDRODD_TO_G2WSCC`, its gmax and gmin 0.
 
+``GovHydroWPID`` -> ``wpidhy`` (PSS/E's WPIDHY), :data:`GOVHYDROWPID_TO_WPIDHY`: gv1, pgv1,
+gv2, pgv2, pgv3 are G1, P1, G2, P2, P3, gv3 must be 1 and G0 is 0 (the curve from (0, 0)); the
+others are named alike (velmax, velmin: VELMX, VELMN); powers on mwbase.
+
 ``GovHydroIEEE0`` -> ``ieeeg2`` (PSS/E's IEEEG2), :data:`GOVHYDROIEEE0_TO_IEEEG2`, named alike;
 powers on mwbase.
 
@@ -75,7 +79,7 @@ from xml.etree import ElementTree
 
 from .atomic import write_text
 from .dyr import (G2WSCC_CONS, GPWSCC_CONS, HYGOV4_CONS, HYGOV_CONS, IEEEG2_CONS, IEEEG3_CONS,
-                  PIDGOV_CONS, WEHGOV_CONS, DyrRecord, NotModelled, parameter_sets)
+                  PIDGOV_CONS, WEHGOV_CONS, WPIDHY_CONS, DyrRecord, NotModelled, parameter_sets)
 from .ieeeg3_turbine import ieeeg3_coefficients, turbine_coefficients
 from .text import finite_number
 from ..params import ParameterError
@@ -145,6 +149,21 @@ write the same equations); the turbines, Kturb (1 + Aturb Tw s)/(1 + Bturb Tw s)
 and Aturb = (A11 A23 - A21)/A23 must give A21 back exactly; else the record is refused, naming
 what CGMES cannot hold (:mod:`hydrofmu.exchange.ieeeg3_turbine`)."""
 
+GOVHYDROWPID_TO_WPIDHY = {"treg": "TREG", "reg": "REG", "kp": "KP", "ki": "KI", "kd": "KD",
+                          "ta": "TA", "tb": "TB", "velmax": "VELMX", "velmin": "VELMN",
+                          "gatmax": "GATMX", "gatmin": "GATMN", "tw": "TW", "pmax": "PMAX",
+                          "pmin": "PMIN", "d": "D", "gv1": "G1", "pgv1": "P1", "gv2": "G2",
+                          "pgv2": "P2", "pgv3": "P3"}
+"""GovHydroWPID's attribute -> WPIDHY's CON, in PSS/E's order but G0. The gate-power curves:
+WPIDHY's runs through (G0, 0), (G1, P1), (G2, P2), (1, P3); GovHydroWPID's through (gv1,
+pgv1), (gv2, pgv2), (gv3, pgv3), each pgv the power at its gv, and gv3 = 1 (CGMES 3.0's text),
+from (0, 0), where CGMES's curves begin (GovHydroPID's, GovHydro4's). So G0 is 0 read, gv3
+must be 1 (another value is listed, not built: WPIDHY's last point is at full gate), and a
+WPIDHY with G0 other than 0 is refused for CGMES, naming G0. reg is REG with its sign (PSS/E's
+REG multiplies Pe - Pref, so a 5 % droop is -0.05; CGMES names it "permanent drop" and takes
+PSS/E's diagram), the powers are on mwbase."""
+assert tuple(GOVHYDROWPID_TO_WPIDHY.values()) == tuple(c for c in WPIDHY_CONS if c != "G0")
+
 GOVHYDROPID_TO_GPWSCC = {"mwbase": "Trate", "pmax": "Pmax", "pmin": "Pmin", "r": "R",
                          "td": "Td", "tf": "Tf", "tp": "Tp", "velop": "Velopen",
                          "velcl": "Velclose", "kp": "Kp", "kd": "Kd", "ki": "Ki", "kg": "Kg",
@@ -177,7 +196,8 @@ COVERED = {"GovHydro1": ("HYGOV", GOVHYDRO1_TO_HYGOV),
            "GovHydroIEEE2": ("IEEEG3", GOVHYDROIEEE2_TO_IEEEG3),
            "GovHydro2": ("IEEEG3", GOVHYDROIEEE2_TO_IEEEG3),
            "GovHydroPID": ("GPWSCC", GOVHYDROPID_TO_GPWSCC),
-           "GovHydroDD": ("G2WSCC", GOVHYDRODD_TO_G2WSCC)}
+           "GovHydroDD": ("G2WSCC", GOVHYDRODD_TO_G2WSCC),
+           "GovHydroWPID": ("WPIDHY", GOVHYDROWPID_TO_WPIDHY)}
 """class -> (the PSS/E model hydrofmu builds it as, attribute -> CON)"""
 MODEL_CLASS = {model: cls for cls, (model, _) in reversed(COVERED.items())}
 RATED = ("HYGOV4", "GPWSCC", "G2WSCC")
@@ -186,18 +206,14 @@ RATED = ("HYGOV4", "GPWSCC", "G2WSCC")
 
 CLOSING_RATES = {"GovHydroPID2": "velmin", "GovHydro4": "uc", "GovHydroWEH": "gtmxcl",
                  "GovHydroIEEE2": "uc", "GovHydro2": "uc", "GovHydroPID": "velcl",
-                 "GovHydroDD": "velcl"}
+                 "GovHydroDD": "velcl", "GovHydroWPID": "velmin"}
 """A closing rate limit: the standard's text calls it a "maximum closing velocity" and gives a
 positive typical value (GovHydro4.uc 0.2), PSS/E and PSLF a signed lower limit (< 0). A positive
 value is read as the magnitude (a lower rate limit above 0 would forbid closing the gate at
 all), a negative one as the signed limit; written back signed, as PSS/E and PSLF have it."""
 
-NOT_COVERED = {
-    "GovHydroWPID": "read, not built: its correspondence with PSS/E's WPIDHY is not yet mapped",
-    **{name: "read, not built: hydrofmu does not model it" for name in (
-        "GovHydro3", "GovHydroFrancis", "GovHydroPelton",
-        "GovHydroR")},
-}
+NOT_COVERED = {name: "read, not built: hydrofmu does not model it" for name in (
+    "GovHydro3", "GovHydroFrancis", "GovHydroPelton", "GovHydroR")}
 """the standard's other hydro turbine-governors, and where each stands"""
 
 
@@ -347,7 +363,8 @@ def _governor(path: Path, document: str, element, cls: str, elements) -> Governo
 
 def _record(where: str, cls: str, values: dict[str, float], machine: str) -> DyrRecord:
     model, mapping = COVERED[cls]
-    missing = [a for a in dict.fromkeys((*mapping, "mwbase")) if a not in values]
+    needed = (*mapping, "mwbase", *(("gv3",) if cls == "GovHydroWPID" else ()))
+    missing = [a for a in dict.fromkeys(needed) if a not in values]
     if missing:
         raise ParameterError(f"{where}: missing {', '.join(f'{cls}.{a}' for a in missing)}")
     if cls == "GovHydro1" and values.get("hdam", 1.0) != 1.0:
@@ -374,6 +391,12 @@ def _record(where: str, cls: str, values: dict[str, float], machine: str) -> Dyr
         cons = {c: cons[c] for c in (PIDGOV_CONS if model == "PIDGOV" else WEHGOV_CONS)}
     if model == "HYGOV4":
         cons = {c: cons.get(c, 0.0) for c in HYGOV4_CONS}  # Hdam1 0: not used
+    if model == "WPIDHY":
+        if values["gv3"] != 1.0:
+            raise NotModelled("gv3", f"{cls}.gv3 = {values['gv3']!r}: PSS/E's WPIDHY, which "
+                                     "hydrofmu builds, has its curve's last point at full gate"
+                                     " (gv3 = 1)")
+        cons = {c: cons.get(c, 0.0) for c in WPIDHY_CONS}  # G0 0: the curve from (0, 0)
     if model == "IEEEG3":
         curve = [f"{k}{i}" for i in range(1, 7) for k in ("gv", "pgv") if values.get(f"{k}{i}")]
         if curve:
@@ -402,7 +425,7 @@ def fmu_name(governor: Governor) -> str:
 
 # ------------------------------------------------------------------ writing
 def dy_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
-    """HYGOV, IEEEG2, IEEEG3, PIDGOV, WEHGOV, HYGOV4, GPWSCC and G2WSCC records as a CGMES
+    """HYGOV, IEEEG2, IEEEG3, PIDGOV, WEHGOV, WPIDHY, HYGOV4, GPWSCC and G2WSCC records as a CGMES
     2.4.15 DY profile: per record its class (:data:`MODEL_CLASS`), the
     SynchronousMachineSimplified it governs and that machine, named ``"BUS ID"``; each value
     the shortest text that reads back exactly. A record read from a .dyr does not carry its
@@ -428,6 +451,12 @@ def dy_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
                 raise ParameterError(f"{where}: Hdam1 = {cons['Hdam1']!r}: CGMES's GovHydro4 "
                                      "has no Hdam1 (only hdam); set Hdam to it and Hdam1 to 0")
             del cons["Hdam1"]
+        if record.model == "WPIDHY":
+            if cons["G0"] != 0:
+                raise ParameterError(f"{where}: G0 = {cons['G0']!r}: CGMES's {cls} has no G0 "
+                                     "(its gate-power curve begins at (0, 0)); only a WPIDHY "
+                                     "with G0 = 0 can be written")
+            del cons["G0"]
         if record.model == "IEEEG3":
             turbine = turbine_coefficients(where, cons, f"CGMES's {cls}")
             cons = {c: v for c, v in cons.items() if c not in ("A11", "A13", "A21", "A23")}
@@ -437,9 +466,11 @@ def dy_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
             values.update({f"{k}{i}": 0.0 for i in range(1, 7) for k in ("gv", "pgv")})
         if record.model in ("GPWSCC", "G2WSCC"):
             values["inputSignal"] = cons["Tt"] > 0.0
+        if record.model == "WPIDHY":
+            values["gv3"] = 1.0
         if record.model == "G2WSCC":
             values.update(gmax=0.0, gmin=0.0)
-        if record.model not in RATED:  # HYGOV, IEEEG2, IEEEG3, PIDGOV, WEHGOV
+        if record.model not in RATED:  # HYGOV, IEEEG2, IEEEG3, PIDGOV, WEHGOV, WPIDHY
             base = record.mwbase if record.mwbase is not None else mwbase
             if base is None:
                 raise ParameterError(f"{where}: CGMES needs its power base (mwbase), which "
