@@ -394,7 +394,8 @@ def _dyr(args: argparse.Namespace) -> int:
     else:
         read = dyd.read_dyd_file(source) if suffix == ".dyd" else read_dyr_file(source)
         records, skipped = read.records, read.skipped
-        where_stands = {**dyd.NOT_COVERED, **read.reasons} if suffix == ".dyd" else {}
+        where_stands = {**dyd.NOT_COVERED, **read.reasons} if suffix == ".dyd" \
+            else read.reasons
     if args.write:
         return _write_records(records, Path(args.write), source,
                               getattr(args, "mwbase", None))
@@ -451,6 +452,13 @@ def _write_records(records, target, source, mwbase: float | None) -> int:
         if bases:  # said, not refused: a .dyr record's base is its machine's, in the .raw
             print(f"a .dyr does not hold the governors' power base: the machines' MBASE must be "
                   f"{', '.join(f'{b:g}' for b in bases)} MW as in the file read", file=sys.stderr)
+        from .exchange.wecc import psse_form
+
+        for record in records:
+            why = psse_form(record)[2]
+            if why:
+                print(f"{record.model} {record.bus} {record.machine}: written as hydrofmu's "
+                      f"{record.model} user-model record (PSLF's order): {why}", file=sys.stderr)
         written = write_dyr(records, target)
     else:
         written = write_records(records, target, source.name)

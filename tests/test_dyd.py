@@ -15,6 +15,7 @@ from hydrofmu.exchange.cgmes import read_dy
 from hydrofmu.exchange.dyd import read_dyd_file
 from hydrofmu.exchange.dyr import (GPWSCC_CONS, HYGOV4_CONS, DyrRecord, dyr_text, parameter_sets,
                                    read_dyr_file, read_records)
+from hydrofmu.exchange.wecc import psse_form
 
 PSLF = Path(__file__).parent / "data" / "pslf" / "sixMachineGENERICmodels.dyd"
 """PSLTDSim's file of WECC records (MIT, see its README)"""
@@ -146,7 +147,9 @@ def _read(path: Path) -> list[DyrRecord]:
 def test_every_pair_of_formats_round_trips_exactly(tmp_path, first, second, capsys):
     """X -> Y -> X for every pair of .dyr, .dyd, CGMES .xml and hydrofmu's records .toml:
     every CON of HYGOV, HYGOV4, IEEEG3, GPWSCC and G2WSCC to the last bit (float.hex), bus and
-    machine id alike. The power base travels with the record where both formats hold it
+    machine id alike; the WECC two in PSS/E's form (WSHYGP, WSHYDD: a .dyr holds them so, a
+    .toml as read, and the PSLF form of a .dyd or CGMES record gives it back exactly). The
+    power base travels with the record where both formats hold it
     (--mwbase gives it where X or Y is a .dyr), and X written again from Y's records is X's
     text (but a .toml's, which names the file and line it read)."""
     source = tmp_path / f"source{first}"
@@ -158,9 +161,9 @@ def test_every_pair_of_formats_round_trips_exactly(tmp_path, first, second, caps
     assert main(["import", str(middle), "--write", str(back), "--mwbase", "250"]) == 0
     capsys.readouterr()
     for record, again in zip(_read(source), _read(back), strict=True):
-        assert (again.model, again.bus, again.machine) == (record.model, record.bus,
-                                                           record.machine)
-        assert [v.hex() for v in again.cons.values()] == [v.hex() for v in record.cons.values()]
+        (model, cons, _), (model_again, cons_again, _) = psse_form(record), psse_form(again)
+        assert (model_again, again.bus, again.machine) == (model, record.bus, record.machine)
+        assert [v.hex() for v in cons_again.values()] == [v.hex() for v in cons.values()]
         assert again.mwbase == record.mwbase
         if first == ".dyd" and second == ".toml":  # PSLF's header, which only they hold
             assert (again.bus_name, again.base_kv) == (record.bus_name, record.base_kv)

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hydrofmu.exchange.dyr import DyrWarning, read_dyr
+from hydrofmu.exchange.dyr import DyrWarning, dyr_text, read_dyr, read_dyr_file
 from hydrofmu.backends.build import build_fmu
 from hydrofmu.master.cosim import CoSimulation
 from hydrofmu.master.scenario import Event
@@ -167,6 +167,99 @@ def test_gpwscc_maps_con_for_con_in_pslfs_order(tmp_path):
     assert [getattr(params, c) for c in GPWSCC_CONS] == values and params.MBASE == 100.0
 
 
+WSHYGP_RECORD = ("105 'WSHYGP' 'W2' 0.0006 0.0 0.03 0.24 0.01 0.0 1.65 0.05 0.0 1.0 0.1 0.11 "
+                 "0.15 1.0 0.0 0.01\n    0.45 0.0 0.55 0.3 0.65 0.62 0.75 0.8 0.85 0.9 -1.0 0.5 "
+                 "1.29 100.0 /\n")
+"""PSS/E's WSHYGP in its order (DB1 ERR TD KI TF KD KP R TT KG TP VELOPEN VELCLOSE PMAX PMIN
+DB2, five curve points, ATURB BTURB TTURB TRATE): GPWSCC_RECORD's governor with five points,
+a dead band of 0.0006 pu (0.036 Hz at 60 Hz) and a backlash of 0.01 pu of TRATE (1 MW)"""
+WSHYDD_RECORD = WSHYGP_RECORD.replace("'WSHYGP' 'W2' 0.0006 0.0 0.03 0.24 0.01 0.0 1.65",
+                                      "'WSHYDD' 'W3' 0.0006 0.0 0.03 6.0 0.01 0.5 0.25")
+"""the same as WSHYDD: K1 6, K2 0.5 and KI 0.25 in the places of KI, KD and KP"""
+GPWSCC_OF_WSHYGP = [100.0, 1.0, 0.0, 0.05, 0.03, 0.01, 0.1, 0.11, -0.15, 1.65, 0.0, 0.24, 1.0,
+                    1.29, -1.0, 0.5, 0.0, 0.036, 0.0, 1.0, 0.45, 0.0, 0.55, 0.3, 0.65, 0.62,
+                    0.75, 0.8, 0.85, 0.9, 0.0, 0.0]
+"""WSHYGP_RECORD as PSLF's gpwscc, written out by hand: mwcap = TRATE first, VELCLOSE signed,
+db1 = 0.0006 x 60 Hz, Eps = ERR x 60 Hz, db2 = 0.01 x 100 MW, no sixth point"""
+
+
+def test_wshygp_and_wshydd_are_built_as_gpwscc_and_g2wscc_in_pslfs_units(tmp_path, capsys):
+    """PSS/E's records land on gpwscc's and g2wscc's parameters converted (the dead bands from
+    pu to Hz and MW, the closing rate signed, the gains of WSHYDD in their places); one with
+    a hysteresis ERR, or a backlash with TRATE 0 (MBASE, not in the file), is listed with the
+    value that stops it and the others are built."""
+    from hydrofmu.cli import main
+    from hydrofmu.exchange.dyr import G2WSCC_CONS, GPWSCC_CONS
+
+    path = tmp_path / "wecc.dyr"
+    path.write_text(WSHYGP_RECORD + WSHYDD_RECORD
+                    + WSHYGP_RECORD.replace("'W2' 0.0006 0.0", "'W4' 0.0006 0.0001")
+                    + WSHYGP_RECORD.replace("'W2'", "'W5'").replace("1.29 100.0", "1.29 0.0"))
+    gp, dd = read_dyr_file(path).records
+    assert gp.cons["DB1"] == 0.0006 and gp.parameter_sets[0].model == "gpwscc"
+    params = gp.parameter_sets[0].parameters
+    assert [getattr(params, c) for c in GPWSCC_CONS] == GPWSCC_OF_WSHYGP
+    params = dd.parameter_sets[0].parameters
+    expected = dict(zip(G2WSCC_CONS, GPWSCC_OF_WSHYGP)) | {"K1": 6.0, "K2": 0.5, "Ki": 0.25}
+    assert dd.parameter_sets[0].model == "g2wscc"
+    assert {c: getattr(params, c) for c in G2WSCC_CONS} == expected
+    assert main(["import", str(path), "--dest", str(tmp_path / "fmus")]) == 0
+    out = capsys.readouterr().out
+    assert "ERR = 0.0001: the dead band's hysteresis" in out, out
+    assert "DB2 = 0.01 pu with TRATE = 0" in out, out
+    assert "built 2 FMUs of 2 hydro records" in out, out
+    assert sorted(f.name for f in (tmp_path / "fmus").glob("*.fmu")) == [
+        "WSHYDD_105_W3.fmu", "WSHYGP_105_W2.fmu"]
+
+
+def test_a_gpwscc_is_written_as_wshygp_where_wshygp_holds_it_exactly(tmp_path, capsys):
+    """.dyr -> .dyd -> .dyr gives PSS/E's WSHYGP and WSHYDD text again; the public WECC
+    gpwscc record (six curve points, which WSHYGP has not) is written as hydrofmu's GPWSCC
+    user-model record in PSLF's order, said on stderr, and read back to the bit."""
+    from hydrofmu.cli import main
+
+    path = tmp_path / "wecc.dyr"
+    path.write_text(WSHYGP_RECORD + WSHYDD_RECORD)
+    dyd, back = tmp_path / "wecc.dyd", tmp_path / "back.dyr"
+    assert main(["import", str(path), "--write", str(dyd)]) == 0
+    assert main(["import", str(dyd), "--write", str(back)]) == 0
+    assert [r.model for r in read_dyr_file(back).records] == ["WSHYGP", "WSHYDD"]
+    assert back.read_text() == dyr_text(read_dyr_file(path).records)
+    assert "mwcap=100.0" in dyd.read_text() and " 0.036 0.0 1.0 " in dyd.read_text()
+    (tmp_path / "gpwscc.dyr").write_text(GPWSCC_RECORD)
+    assert main(["import", str(tmp_path / "gpwscc.dyr"), "--write", str(back)]) == 0
+    assert "written as hydrofmu's GPWSCC user-model record (PSLF's order): Gv6 = 0.95: " \
+           "PSS/E's WSHYGP has five curve points" in capsys.readouterr().err
+    record, = read_dyr_file(back).records
+    assert record.model == "GPWSCC" and record.cons == read_dyr_file(
+        tmp_path / "gpwscc.dyr").records[0].cons
+
+
+def test_a_dead_band_a_format_cannot_hold_exactly_is_refused_or_kept_in_pslfs_form(tmp_path,
+                                                                                    capsys):
+    """Some pu dead bands have no Hz value that gives them back to the bit at 60 Hz, and some
+    Hz none in pu: such a WSHYGP record is refused for .dyd, naming DB1, nothing written; such
+    a GPWSCC record goes to a .dyr as hydrofmu's user-model record, said on stderr."""
+    from hydrofmu.cli import main
+
+    inexact = next(x / 1e5 for x in range(1, 1000) if (x / 1e5 * 60.0) / 60.0 != x / 1e5)
+    path = tmp_path / "w.dyr"
+    path.write_text(WSHYGP_RECORD.replace("'W2' 0.0006", f"'W2' {inexact!r}"))
+    assert main(["import", str(path), "--write", str(tmp_path / "w.dyd")]) == 2
+    err = capsys.readouterr().err
+    assert f"DB1 = {inexact!r} is " in err and "does not give" in err, err
+    assert not (tmp_path / "w.dyd").exists()
+    hz = next(x / 1e4 for x in range(1, 1000) if (x / 1e4 / 60.0) * 60.0 != x / 1e4)
+    five_points = GPWSCC_RECORD.replace("-1.0 0.5 0.0 0.0 0.0 0.0\n",
+                                        f"-1.0 0.5 0.0 {hz!r} 0.0 0.0\n")
+    five_points = five_points.replace("0.95 0.97 /", "0.0 0.0 /")
+    (tmp_path / "g.dyr").write_text(five_points)
+    assert main(["import", str(tmp_path / "g.dyr"), "--write", str(tmp_path / "back.dyr")]) == 0
+    err = capsys.readouterr().err
+    assert f"user-model record (PSLF's order): db1 = {hz!r} Hz is " in err, err
+    assert read_dyr_file(tmp_path / "back.dyr").records[0].model == "GPWSCC"
+
+
 def test_hygov4_maps_con_for_con_in_pslfs_order(tmp_path):
     from hydrofmu.exchange.dyr import HYGOV4_CONS as NAMES
 
@@ -309,17 +402,20 @@ def test_wpidhy_default_power_is_brought_within_the_records_limits(tmp_path):
 
 def _round_trip_records(tmp_path):
     """Every model the reader covers: plant.dyr (HYGOV, IEEEG3), IEEEG2, WEHGOV, HYGOV4,
-    GPWSCC and G2WSCC (the same values) records, PSID's PIDGOV and WPIDHY cases, WECC."""
+    GPWSCC and G2WSCC (the same values), WSHYGP and WSHYDD records, PSID's PIDGOV and WPIDHY
+    cases, WECC."""
     (tmp_path / "ieeeg2.dyr").write_text(IEEEG2_RECORD)
     (tmp_path / "wehgov.dyr").write_text(WEHGOV_RECORD)
     (tmp_path / "hygov4.dyr").write_text(HYGOV4_RECORD)
     (tmp_path / "gpwscc.dyr").write_text(GPWSCC_RECORD)
     (tmp_path / "g2wscc.dyr").write_text(GPWSCC_RECORD.replace("GPWSCC", "G2WSCC"))
+    (tmp_path / "wshygp.dyr").write_text(WSHYGP_RECORD + WSHYDD_RECORD)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DyrWarning)
         return read_dyr(DYR) + read_dyr(tmp_path / "ieeeg2.dyr") + read_dyr(
             tmp_path / "wehgov.dyr") + read_dyr(tmp_path / "hygov4.dyr") + read_dyr(
-            tmp_path / "gpwscc.dyr") + read_dyr(tmp_path / "g2wscc.dyr") + [
+            tmp_path / "gpwscc.dyr") + read_dyr(tmp_path / "g2wscc.dyr") + read_dyr(
+            tmp_path / "wshygp.dyr") + [
             r for name in PIDGOV_CASES for r in read_dyr(PSID / name)] + read_dyr(
             WECC240 / "240busWECC_2018_PSS.dyr") + read_dyr(PSID / "ThreeBus_WPIDHY.dyr")
 

@@ -82,6 +82,7 @@ from .dyr import (G2WSCC_CONS, GPWSCC_CONS, HYGOV4_CONS, HYGOV_CONS, IEEEG2_CONS
                   PIDGOV_CONS, WEHGOV_CONS, WPIDHY_CONS, DyrRecord, NotModelled, parameter_sets)
 from .ieeeg3_turbine import ieeeg3_coefficients, turbine_coefficients
 from .text import finite_number
+from .wecc import as_pslf
 from ..params import ParameterError
 
 RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
@@ -434,7 +435,7 @@ def dy_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
     other than 0, and Trate 0 ("the machine's base": mwbase must be a number of MW)."""
     lines = ['<?xml version="1.0" encoding="utf-8"?>',
              f'<rdf:RDF xmlns:rdf="{RDF}" xmlns:cim="{CIM16}">']
-    for i, record in enumerate(records, 1):
+    for i, record in enumerate(map(as_pslf, records), 1):
         machine = _xml(f"{record.bus} {record.machine}")
         where = f"{record.model} record of machine {record.bus} {record.machine}"
         if record.model not in MODEL_CLASS:

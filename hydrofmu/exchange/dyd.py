@@ -46,6 +46,7 @@ from .dyr import (G2WSCC_CONS, GPWSCC_CONS, HYGOV4_CONS, HYGOV_CONS, IEEEG3_CONS
                   DyrRecord, NotModelled, parameter_sets)
 from .ieeeg3_turbine import ieeeg3_coefficients, turbine_coefficients
 from .text import finite_number, read_text
+from .wecc import as_pslf
 from ..params import ParameterError
 
 _CURVE0 = tuple(f"{k}{i}" for i in range(6) for k in ("gv", "pgv"))
@@ -303,7 +304,7 @@ def dyd_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
     (the machine's base, as a .dyr record's); HYGOV4's, GPWSCC's and G2WSCC's is their Trate.
     A record of another model, or a value PSLF cannot hold, is refused, naming it."""
     lines = []
-    for record in records:
+    for record in map(as_pslf, records):
         where = f"{record.model} record of machine {record.bus} {record.machine}"
         if record.model not in PSLF_MODEL:
             why = (NOT_COVERED["pidgov"].partition(": ")[2] if record.model == "PIDGOV"

@@ -63,6 +63,12 @@ G1, P1, G2, P2, P3 -> ``wpidhy``, CON for CON (see :mod:`hydrofmu.models.utility
 output read as the gate position, as OpenIPSL reads PSS/E's diagram). Like HYGOV, the initial
 power ``Pm_0`` comes from the power flow; until it is set it is the default brought within
 what the record's limits allow (PMIN, PMAX and the curve's power at GATMN, GATMX).
+
+``WSHYGP`` and ``WSHYDD`` (the WECC GP and G2 governors): PSS/E's 30 CONs, converted to PSLF's
+units and built as ``gpwscc`` and ``g2wscc`` (see :mod:`hydrofmu.exchange.wecc`); a record
+whose hysteresis ERR is not 0, or with a backlash DB2 on the machine base (TRATE 0), is listed,
+not built. ``GPWSCC`` and ``G2WSCC`` records, which PSS/E has not, are hydrofmu's user-model
+records of them in PSLF's order, as HYGOV4's, written where WSHYGP cannot hold a record.
 """
 from __future__ import annotations
 
@@ -74,9 +80,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .atomic import write_text
+from .errors import NotModelled
 from .parameter_files import ParameterSet
 from .text import read_text
 from .toml import read_toml, reject_unknown_keys, to_toml
+from .wecc import (G2WSCC_CONS, GPWSCC_CONS, PSLF_FORM, WSHYDD_CONS, WSHYGP_CONS, pslf_cons,
+                   psse_form)
 from ..params import ParameterError
 from ..registry import REGISTRY
 
@@ -109,12 +118,6 @@ WEHGOV_TABLES = {
 WEHGOV_TABLE_ORDER = "interleaved"
 """the order the reader assumes (OPAL-RT's; PowerWorld lists them blocked)"""
 WEHGOV_CONS = WEHGOV_SCALARS + WEHGOV_TABLES[WEHGOV_TABLE_ORDER]
-GPWSCC_CONS = ("Trate", "Pmax", "Pmin", "R", "Td", "Tf", "Tp", "Velopen", "Velclose", "Kp", "Kd",
-               "Ki", "Kg", "Tturb", "Aturb", "Bturb", "Tt", "db1", "Eps", "db2",
-               *(f"{k}{i}" for i in range(1, 7) for k in ("Gv", "Pgv")))
-"""PSLF's order (gpwscc of a .dyd file, mwcap first), named alike in ``gpwscc``"""
-G2WSCC_CONS = tuple("K1" if c == "Kp" else "K2" if c == "Kd" else c for c in GPWSCC_CONS)
-"""PSLF's order (g2wscc), named alike in ``g2wscc``: GPWSCC's with K1, K2 for Kp, Kd"""
 WPIDHY_CONS = ("TREG", "REG", "KP", "KI", "KD", "TA", "TB", "VELMX", "VELMN", "GATMX", "GATMN",
                "TW", "PMAX", "PMIN", "D", "G0", "G1", "P1", "G2", "P2", "P3")
 """named alike in ``wpidhy``"""
@@ -122,15 +125,6 @@ WPIDHY_CONS = ("TREG", "REG", "KP", "KI", "KD", "TA", "TB", "VELMX", "VELMN", "G
 
 class DyrWarning(UserWarning):
     """A record of the file that hydrofmu skips, or maps only in part."""
-
-
-class NotModelled(ParameterError):
-    """A well-formed record (or CGMES governor) of a covered model that uses what hydrofmu does
-    not model: its parameter ``name`` says what. Readers list it, not built, and go on."""
-
-    def __init__(self, name: str, message: str):
-        super().__init__(message)
-        self.name = name
 
 
 @dataclass(frozen=True)
@@ -166,9 +160,11 @@ class DyrFile:
 
 RECORD_CONS = {"HYGOV": HYGOV_CONS, "HYGOV4": HYGOV4_CONS, "IEEEG2": IEEEG2_CONS,
                "IEEEG3": IEEEG3_CONS, "PIDGOV": PIDGOV_CONS, "WEHGOV": WEHGOV_CONS,
-               "WPIDHY": WPIDHY_CONS, "GPWSCC": GPWSCC_CONS, "G2WSCC": G2WSCC_CONS}
+               "WPIDHY": WPIDHY_CONS, "WSHYGP": WSHYGP_CONS, "WSHYDD": WSHYDD_CONS,
+               "GPWSCC": GPWSCC_CONS, "G2WSCC": G2WSCC_CONS}
 """The hydro records hydrofmu covers and their CONs in PSS/E's order (HYGOV4, GPWSCC, G2WSCC:
-PSLF's)."""
+PSLF's; PSS/E's WSHYGP and WSHYDD are built as GPWSCC and G2WSCC, :mod:`.wecc`; a .dyr
+record named GPWSCC or G2WSCC, which PSS/E has not, is read in PSLF's order)."""
 
 
 class _Malformed(Exception):
@@ -346,6 +342,8 @@ def parameter_sets(where: str, model: str, cons: dict[str, float]
         return (_parameter_set(where, "wpidhy", _wpidhy(cons)),)
     if model == "HYGOV4":
         return (_parameter_set(where, "hygov4", _hygov4(cons)),)
+    if model in PSLF_FORM:  # WSHYGP, WSHYDD: may raise NotModelled
+        model, cons = PSLF_FORM[model][0], pslf_cons(where, model, cons)
     if model in ("GPWSCC", "G2WSCC"):
         return (_parameter_set(where, model.lower(), _wecc(model.lower(), cons)),)
     return (_parameter_set(where, model.lower(), cons),)
@@ -353,10 +351,11 @@ def parameter_sets(where: str, model: str, cons: dict[str, float]
 
 def read_dyr_file(path: str | Path) -> DyrFile:
     """Every record of a .dyr file: the hydro records hydrofmu covers, as parameter sets,
-    and the others by model. A malformed record is a ParameterError naming file and line."""
+    and the others by model (a covered record that uses what hydrofmu does not model with its
+    reason). A malformed record is a ParameterError naming file and line."""
     path = Path(path)
     text = read_text(path, "dyr", "PSS/E .dyr")
-    records, skipped = [], {}
+    records, skipped, reasons = [], {}, {}
     try:
         parsed = list(_records(text))
     except _Malformed as error:
@@ -375,9 +374,15 @@ def read_dyr_file(path: str | Path) -> DyrFile:
             skipped.setdefault(model, []).append((line, bus, machine))
             continue
         cons = _numbers(path, line, model, values, RECORD_CONS[model])
-        records.append(DyrRecord(bus, model, machine, line,
-                                 parameter_sets(f"{path}:{line}", model, cons), cons))
-    return DyrFile(records, skipped)
+        try:
+            sets = parameter_sets(f"{path}:{line}", model, cons)
+        except NotModelled as reason:
+            key = f"{model} {reason.name}"
+            reasons.setdefault(key, f"read, not built: {reason}")
+            skipped.setdefault(key, []).append((line, bus, machine))
+            continue
+        records.append(DyrRecord(bus, model, machine, line, sets, cons))
+    return DyrFile(records, skipped, reasons)
 
 
 def skipped_text(skipped: list[tuple[int, int, str]]) -> str:
@@ -429,10 +434,15 @@ def write_records(records: list[DyrRecord], path: str | Path, source: str = "") 
 
 
 def dyr_text(records: list[DyrRecord]) -> str:
-    """The records as PSS/E .dyr text, each CON the shortest text that reads back exactly."""
-    return "".join(f"{record.bus} '{record.model}' '{record.machine}' "
-                   + " ".join(repr(v) for v in record.cons.values()) + " /\n"
-                   for record in records)
+    """The records as PSS/E .dyr text, each CON the shortest text that reads back exactly;
+    GPWSCC and G2WSCC records as PSS/E's WSHYGP and WSHYDD where these hold them exactly
+    (:func:`.wecc.psse_form`)."""
+    lines = []
+    for record in records:
+        model, cons, _ = psse_form(record)
+        lines.append(f"{record.bus} '{model}' '{record.machine}' "
+                     + " ".join(repr(v) for v in cons.values()) + " /\n")
+    return "".join(lines)
 
 
 def write_dyr(records: list[DyrRecord], path: str | Path) -> Path:
