@@ -75,7 +75,11 @@ def test_each_fmi3_fmu_gives_the_fmi2_results_in_fmpy(fmu_paths, fmu3_paths, key
     """fmpy runs each FMU as co-simulation (10 ms steps) and, with an ODE form, as model
     exchange (CVode, relative tolerance 1e-10), every input moved and back: the FMI 3.0 FMU
     gives the FMI 2.0 FMU's outputs to 1e-12 (the same instance code under the two layers,
-    driven by fmpy's two hosts through the same sequence; measured: bit for bit)."""
+    driven by fmpy's two hosts through the same sequence; measured: bit for bit). Model
+    exchange meets each switch a few times, not again and again: at most 20 events, each a
+    repeated time in fmpy's result (measured: 2 to 10 per model, the inputs' two steps among
+    them; GPWSCC's and G2WSCC's velocity limit, tested on the state alone, gave G2WSCC
+    128,000)."""
     model = REGISTRY[key].model
     stop = 8.0
     signal = _moved_inputs(model, stop)
@@ -86,6 +90,8 @@ def test_each_fmi3_fmu_gives_the_fmi2_results_in_fmpy(fmu_paths, fmu3_paths, key
                                 output=outputs)
                    for paths in (fmu_paths, fmu3_paths)]
         assert len(results[0]) == len(results[1]) > 100
+        events = int(np.sum(np.diff(results[0]["time"]) == 0.0))
+        assert events <= 20, f"{interface}: {events} events"
         for name in ["time", *outputs]:
             np.testing.assert_allclose(results[1][name], results[0][name], rtol=1e-12,
                                        atol=1e-12, err_msg=f"{interface} {name}")

@@ -47,6 +47,19 @@ from .pslf import PslfBase, PslfModel, curve_point, gate_follows, interpolate
 CURVE = tuple(f"{k}{i}" for i in range(1, 7) for k in ("Gv", "Pgv"))
 """the curve's twelve parameters, in PSLF's order"""
 
+ONTO_LIMIT = 1e-6
+"""The fraction of the velocity range [Velclose, Velopen] within which the lag counts as on a
+limit it pushes on to: held there (its rate 0), the limit's event indicator crossing at the
+band's edge, and the state put on the limit by the projection at each event (and after each
+co-simulation sub-step) from twice as far, since a root finder stops just short of the edge.
+A limit tested on the state alone flips with a unit of rounding, and a model-exchange solver
+moves a held state by that much (-0.09999999999999999 for -0.1) and by its Jacobian's
+difference quotients (CVode's: 1.5e-8 of the state): the free lag, pulled back at once, met
+the limit again and again (fmpy's CVode over the tests' 8 s, G2WSCC: 4,300 events at a
+relative tolerance of 1e-5, 130,000 at 1e-10, 42 s; with the band, 89 and 8, 0.2 s, the
+results at 1e-10 the same to 1.5e-9 pu). The band, 2e-7 pu/s for limits of +-0.1 pu/s, holds
+those increments and is far below what a gate's rate is known to."""
+
 SERVO_FLAGS = {DEMAND_BEYOND: "the governor demands a gate beyond Pmin or Pmax (the gate demand "
                               "is held at the limit, without wind-up; the governor's integrator "
                               "is not)"}
@@ -276,12 +289,14 @@ class WeccGovernor(PslfModel, Model):
     limit_flags = SERVO_FLAGS
     setpoints = (State("Pref", "pu", "load reference holding Pm_0 at the initial speed"),)
     switches = SERVO_SWITCHES
+    native_constants = {"HF_ONTO_LIMIT": ONTO_LIMIT}
 
     def __init__(self, params=None):
         super().__init__(params)
         p = self.p
         self._set_pslf_constants()
         self._v = len(self.states) - len(SERVO_STATES)  # the index of the velocity
+        self._near = ONTO_LIMIT * (p.Velopen - p.Velclose)  # the band on a velocity limit
         interior = set(self._curve[0][1:-1])
         self._breaks = tuple(getattr(p, f"Gv{k}") if getattr(p, f"Gv{k}") in interior
                              else None for k in range(1, 7))
@@ -319,7 +334,8 @@ class WeccGovernor(PslfModel, Model):
         rates, output = self._governor(x, u)
         velocity = self._velocity(x)
         d_velocity = (p.Kg * (output - x[i + 2]) - x[i]) / p.Tp
-        if (x[i] >= p.Velopen and d_velocity > 0.0) or (x[i] <= p.Velclose and d_velocity < 0.0):
+        if (x[i] >= p.Velopen - self._near and d_velocity > 0.0) \
+                or (x[i] <= p.Velclose + self._near and d_velocity < 0.0):
             d_velocity = 0.0
         servo, gate = x[i + 1], x[i + 2]
         rate = velocity
@@ -332,10 +348,15 @@ class WeccGovernor(PslfModel, Model):
         return (*rates, d_velocity, rate, rate if follows else 0.0, turbine)
 
     def limit(self, x, u):
-        """The velocity within its limits, the gate demand within [Pmin, Pmax] and the gate
-        within the backlash's play of it."""
+        """The velocity within its limits (and on one it is within twice the band of
+        :data:`ONTO_LIMIT` of while the lag's input pushes it on: a root finder stops short of
+        the band's edge), the gate demand within [Pmin, Pmax] and the gate within
+        the backlash's play of it."""
         p, i = self.p, self._v
-        velocity = min(max(x[i], p.Velclose), p.Velopen)
+        _, output = self._governor(x, u)
+        demand, v, near = p.Kg * (output - x[i + 2]), x[i], 2.0 * self._near  # from short
+        velocity = p.Velopen if v > p.Velopen or (v >= p.Velopen - near and demand > v) else \
+            p.Velclose if v < p.Velclose or (v <= p.Velclose + near and demand < v) else v
         servo = min(max(x[i + 1], p.Pmin), p.Pmax)
         gate = min(max(x[i + 2], servo - self._play), servo + self._play)
         return (*x[:i], velocity, servo, gate, x[i + 3])
@@ -349,9 +370,11 @@ class WeccGovernor(PslfModel, Model):
         play, band, dw = self._taken_up, self._band, u[0] - 1.0
         # each velocity limit one indicator, never 0 while the lag is held on it (an importer's
         # root finder sees no sign change of an indicator that sits at 0): the distance to
-        # the limit off it, the lag's input less the velocity (pushing further: < 0) on it
-        return (p.Velopen - x[i] if x[i] < p.Velopen else x[i] - demand,
-                x[i] - p.Velclose if x[i] > p.Velclose else demand - x[i],
+        # the band on the limit off it, the lag's input less the velocity (pushing further:
+        # < 0) in it
+        near = self._near
+        return (p.Velopen - near - x[i] if x[i] < p.Velopen - near else x[i] - demand,
+                x[i] - p.Velclose - near if x[i] > p.Velclose + near else demand - x[i],
                 reversal_on_limit(velocity, servo, p.Pmin, p.Pmax),
                 servo - p.Pmax, servo - p.Pmin,
                 servo - gate - play if play > 0.0 else 1.0,

@@ -81,7 +81,7 @@ void model_derivatives(const ModelData *m, const double *x, const double *u, dou
 
 int model_limit(const ModelData *m, double *x, const double *u) {
     (void)u;
-    return hf_wecc_limit(&m->w, &m->p, x);
+    return hf_wecc_limit(&m->w, &m->p, x[X_governor_output], x);
 }
 
 void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {

@@ -105,8 +105,9 @@ void model_derivatives(const ModelData *m, const double *x, const double *u, dou
 }
 
 int model_limit(const ModelData *m, double *x, const double *u) {
-    (void)u;
-    return hf_wecc_limit(&m->w, &m->p, x);
+    double error, pid_input, output;
+    controller(m, x, u, &error, &pid_input, &output);
+    return hf_wecc_limit(&m->w, &m->p, output, x);
 }
 
 void model_event_indicators(const ModelData *m, const double *x, const double *u, double *z) {

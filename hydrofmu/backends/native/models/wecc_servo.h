@@ -21,6 +21,7 @@
 
 typedef struct {
     double band, play, taken_up, power_base, gate_0, max_step;
+    double near; /* the band on a velocity limit (ONTO_LIMIT of the range) */
     double gates[HF_WECC_POINTS], powers[HF_WECC_POINTS];
     double breaks[6];
     int is_break[6];
@@ -94,6 +95,7 @@ static inline int hf_wecc_check_servo(HfInstance *instance, const HfParameters *
     w->play = p->db2 / turbine_base;
     w->taken_up = HF_TAKEN_UP * w->play;
     w->power_base = turbine_base / p->MBASE;
+    w->near = HF_ONTO_LIMIT * (p->Velopen - p->Velclose);
     return 0;
 }
 
@@ -159,8 +161,8 @@ static inline void hf_wecc_derivatives(const HfWeccServo *w, const HfParameters 
     double velocity = hf_wecc_velocity(p, x);
     double d_velocity = (p->Kg * (output - x[X_gate_position]) - x[X_gate_velocity]) / p->Tp;
     double servo = x[X_gate_servo], gate = x[X_gate_position], rate = velocity;
-    if ((x[X_gate_velocity] >= p->Velopen && d_velocity > 0.0)
-        || (x[X_gate_velocity] <= p->Velclose && d_velocity < 0.0))
+    if ((x[X_gate_velocity] >= p->Velopen - w->near && d_velocity > 0.0)
+        || (x[X_gate_velocity] <= p->Velclose + w->near && d_velocity < 0.0))
         d_velocity = 0.0;
     if ((servo >= p->Pmax && rate > 0.0) || (servo <= p->Pmin && rate < 0.0)) rate = 0.0;
     dx[X_gate_velocity] = d_velocity;
@@ -170,10 +172,16 @@ static inline void hf_wecc_derivatives(const HfWeccServo *w, const HfParameters 
                                      / (p->Bturb * p->Tturb) : 0.0;
 }
 
-/* WeccGovernor.limit: the velocity within its limits, the gate demand within [Pmin, Pmax] and
- * the gate within the play of it; nonzero when one moved. */
-static inline int hf_wecc_limit(const HfWeccServo *w, const HfParameters *p, double *x) {
-    double velocity = hf_min(hf_max(x[X_gate_velocity], p->Velclose), p->Velopen);
+/* WeccGovernor.limit, from the governor output CV: the velocity within its limits (and on one
+ * it is within twice the band w->near of while the lag's input pushes it on), the gate demand
+ * within [Pmin, Pmax] and the gate within the play of it; nonzero when one moved. */
+static inline int hf_wecc_limit(const HfWeccServo *w, const HfParameters *p, double output,
+                                double *x) {
+    double demand = p->Kg * (output - x[X_gate_position]), v = x[X_gate_velocity];
+    double near = 2.0 * w->near; /* from short of the band's edge */
+    double velocity = v > p->Velopen || (v >= p->Velopen - near && demand > v) ? p->Velopen
+                      : v < p->Velclose || (v <= p->Velclose + near && demand < v) ? p->Velclose
+                      : v;
     double servo = hf_min(hf_max(x[X_gate_servo], p->Pmin), p->Pmax);
     double gate = hf_min(hf_max(x[X_gate_position], servo - w->play), servo + w->play);
     int moved = velocity != x[X_gate_velocity] || servo != x[X_gate_servo]
@@ -185,7 +193,7 @@ static inline int hf_wecc_limit(const HfWeccServo *w, const HfParameters *p, dou
 }
 
 /* WeccGovernor.event_indicators, from the governor output CV: z[0..14]; each velocity limit
- * one indicator, never 0 while the lag is held on it. */
+ * one indicator, never 0 while the lag is held on it (the band w->near its edge). */
 static inline void hf_wecc_event_indicators(const HfWeccServo *w, const HfParameters *p,
                                             const double *x, double speed, double output,
                                             double *z) {
@@ -194,8 +202,8 @@ static inline void hf_wecc_event_indicators(const HfWeccServo *w, const HfParame
     double servo = x[X_gate_servo], gate = x[X_gate_position], dw = speed - 1.0;
     double v = x[X_gate_velocity];
     int k;
-    z[0] = v < p->Velopen ? p->Velopen - v : v - demand;
-    z[1] = v > p->Velclose ? v - p->Velclose : demand - v;
+    z[0] = v < p->Velopen - w->near ? p->Velopen - w->near - v : v - demand;
+    z[1] = v > p->Velclose + w->near ? v - p->Velclose - w->near : demand - v;
     z[2] = hf_reversal_on_limit(velocity, servo, p->Pmin, p->Pmax);
     z[3] = servo - p->Pmax;
     z[4] = servo - p->Pmin;
