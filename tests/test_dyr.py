@@ -187,7 +187,7 @@ def test_wshygp_and_wshydd_are_built_as_gpwscc_and_g2wscc_in_pslfs_units(tmp_pat
     """PSS/E's records land on gpwscc's and g2wscc's parameters converted (the dead bands from
     pu to Hz and MW, the closing rate signed, the gains of WSHYDD in their places); one with
     a hysteresis ERR, or a backlash with TRATE 0 (MBASE, not in the file), is listed with the
-    value that stops it and the others are built."""
+    value that stops it (and read_dyr warns so) and the others are built."""
     from hydrofmu.cli import main
     from hydrofmu.exchange.dyr import G2WSCC_CONS, GPWSCC_CONS
 
@@ -210,6 +210,11 @@ def test_wshygp_and_wshydd_are_built_as_gpwscc_and_g2wscc_in_pslfs_units(tmp_pat
     assert "built 2 FMUs of 2 hydro records" in out, out
     assert sorted(f.name for f in (tmp_path / "fmus").glob("*.fmu")) == [
         "WSHYDD_105_W3.fmu", "WSHYGP_105_W2.fmu"]
+    with pytest.warns(DyrWarning) as caught:
+        read_dyr(path)
+    assert [str(w.message).partition(": skipped ")[2][:58] for w in caught] == [
+        "WSHYGP ERR, 1 record (line 5): read, not built: ERR = 0.00",
+        "WSHYGP DB2, 1 record (line 7): read, not built: DB2 = 0.01"]
 
 
 def test_a_gpwscc_is_written_as_wshygp_where_wshygp_holds_it_exactly(tmp_path, capsys):

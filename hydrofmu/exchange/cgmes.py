@@ -158,7 +158,7 @@ GOVHYDROWPID_TO_WPIDHY = {"treg": "TREG", "reg": "REG", "kp": "KP", "ki": "KI", 
 """GovHydroWPID's attribute -> WPIDHY's CON, in PSS/E's order but G0. The gate-power curves:
 WPIDHY's runs through (G0, 0), (G1, P1), (G2, P2), (1, P3); GovHydroWPID's through (gv1,
 pgv1), (gv2, pgv2), (gv3, pgv3), each pgv the power at its gv, and gv3 = 1 (CGMES 3.0's text),
-from (0, 0), where CGMES's curves begin (GovHydroPID's, GovHydro4's). So G0 is 0 read, gv3
+from (0, 0), where CGMES's text begins GovHydroPID's and GovHydroDD's. So G0 is 0 read, gv3
 must be 1 (another value is listed, not built: WPIDHY's last point is at full gate), and a
 WPIDHY with G0 other than 0 is refused for CGMES, naming G0. reg is REG with its sign (PSS/E's
 REG multiplies Pe - Pref, so a 5 % droop is -0.05; CGMES names it "permanent drop" and takes

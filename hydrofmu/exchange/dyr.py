@@ -397,8 +397,9 @@ def read_dyr(path: str | Path) -> list[DyrRecord]:
     DyrWarning per model."""
     dyr = read_dyr_file(path)
     for model, where in dyr.skipped.items():
-        warnings.warn(f"{path}: skipped {model}, {skipped_text(where)}: not a hydro model "
-                      "hydrofmu covers", DyrWarning, stacklevel=2)
+        why = dyr.reasons.get(model, "not a hydro model hydrofmu covers")
+        warnings.warn(f"{path}: skipped {model}, {skipped_text(where)}: {why}", DyrWarning,
+                      stacklevel=2)
     return dyr.records
 
 
