@@ -437,7 +437,7 @@ def dy_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
              f'<rdf:RDF xmlns:rdf="{RDF}" xmlns:cim="{CIM16}">']
     for i, record in enumerate(map(as_pslf, records), 1):
         machine = _xml(f"{record.bus} {record.machine}")
-        where = f"{record.model} record of machine {record.bus} {record.machine}"
+        where = record.label
         if record.model not in MODEL_CLASS:
             raise ParameterError(f"{where}: CGMES writing covers "
                                  f"{', '.join(MODEL_CLASS)} ({', '.join(COVERED)})")

@@ -305,7 +305,7 @@ def dyd_text(records: list[DyrRecord], mwbase: float | None = None) -> str:
     A record of another model, or a value PSLF cannot hold, is refused, naming it."""
     lines = []
     for record in map(as_pslf, records):
-        where = f"{record.model} record of machine {record.bus} {record.machine}"
+        where = record.label
         if record.model not in PSLF_MODEL:
             why = (NOT_COVERED["pidgov"].partition(": ")[2] if record.model == "PIDGOV"
                    else f"PSLF has no {record.model}")

@@ -146,6 +146,11 @@ class DyrRecord:
     written back to .dyd"""
     base_kv: float = 0.0
 
+    @property
+    def label(self) -> str:
+        """``HYGOV record of machine 101 1``: how the writers' messages name the record."""
+        return f"{self.model} record of machine {self.bus} {self.machine}"
+
 
 @dataclass(frozen=True)
 class DyrFile:

@@ -146,7 +146,7 @@ def psse_form(record) -> tuple[str, dict[str, float], str]:
     and why; another record as it is."""
     if record.model not in PSSE_FORM:
         return record.model, record.cons, ""
-    where = f"{record.model} record of machine {record.bus} {record.machine}"
+    where = record.label
     try:
         return PSSE_FORM[record.model], psse_cons(where, record.model, record.cons), ""
     except ParameterError as error:
@@ -159,6 +159,6 @@ def as_pslf(record):
     Another record as it is."""
     if record.model not in PSLF_FORM:
         return record
-    where = f"{record.model} record of machine {record.bus} {record.machine}"
+    where = record.label
     return dataclasses.replace(record, model=PSLF_FORM[record.model][0],
                                cons=pslf_cons(where, record.model, record.cons, check=True))
